@@ -1,0 +1,265 @@
+"""Validation engines: which entities fail which instance variation, and by which constraint.
+
+Both engines answer the same question in one pass over all (variation, entity) pairs and
+return the same `MembershipReport`:
+
+* `PyShaclEngine` — the reference. One pyshacl run validates every instance variation against
+  every entity (each variation shape gets `sh:targetObjectsOf kg:hasEntity`), with the ontology
+  as `ont_graph` so `sh:class` sees the concept hierarchy; every report result becomes a
+  `Violation`. The goal shape rides along, giving plain SHACL's own verdict (which does not
+  demand distinct entities).
+* `NativeEngine` — the fast path. It evaluates the variation algebra directly on the
+  environment's nodes and names the SHACL constraint component each failure corresponds to,
+  so its report can be compared result by result with pyshacl's (a test does).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from rdflib import RDF, Literal, URIRef
+from rdflib.namespace import SH
+from rdflib.term import Identifier
+
+from kgoal.environment import Environment, Node
+from kgoal.errors import KGoalError
+from kgoal.goal import GoalDocument
+from kgoal.knowledge import Knowledge
+from kgoal.rdfio import exact_number
+from kgoal.shacl_form import ShapeReader
+from kgoal.terms import KG
+from kgoal.variation import (
+    BallZone,
+    BoxZone,
+    ConceptVariation,
+    Empty,
+    FiniteSet,
+    Fixed,
+    InstanceVariation,
+    Intersection,
+    Interval,
+    Negation,
+    PropertyVariation,
+    Union,
+    Variation,
+    WholeDomain,
+    demands_a_value,
+)
+
+IDENTITY, CONCEPT, PROPERTY = "identity", "concept", "property"
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One failed constraint: variation `index` fails on `entity` (a SHACL report result)."""
+
+    index: int
+    entity: URIRef
+    aspect: str  # identity | concept | property
+    component: URIRef
+    path: tuple[URIRef, ...] | None = None
+    value: Any = None
+    message: str = ""
+
+    @property
+    def key(self) -> tuple:
+        """What two engines must agree on."""
+        return (self.index, self.entity, self.aspect, self.path,
+                self.component if self.aspect == PROPERTY else None)
+
+
+@dataclass
+class MembershipReport:
+    """Failures per (variation index, entity); a pair with no entry is a member."""
+
+    engine: str
+    entities: tuple[URIRef, ...]
+    variation_count: int
+    violations: dict[tuple[int, URIRef], list[Violation]] = field(default_factory=dict)
+    shacl_conforms: bool | None = None
+
+    def members(self, index: int) -> list[URIRef]:
+        return [e for e in self.entities if (index, e) not in self.violations]
+
+    def keys(self) -> set[tuple]:
+        return {v.key for vs in self.violations.values() for v in vs}
+
+
+class ValidationEngine(Protocol):
+    name: str
+
+    def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
+        ...
+
+
+# --- native ----------------------------------------------------------------------------------
+
+
+def _component(name: str) -> URIRef:
+    return SH[f"{name}ConstraintComponent"]
+
+
+def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> list[URIRef]:
+    """The SHACL components a non-member value violates, as the shape writer expresses them."""
+    if variation.contains(value, knowledge):
+        return []
+    if isinstance(variation, Interval | Fixed) and not (
+            isinstance(variation, Fixed) and demands_a_value(variation)):
+        lower, upper = ((variation.value, variation.value) if isinstance(variation, Fixed)
+                        else (variation.lower, variation.upper))
+        lower_closed = isinstance(variation, Fixed) or variation.lower_closed
+        upper_closed = isinstance(variation, Fixed) or variation.upper_closed
+        probe_lower = Interval(lower, None, lower_closed, False) if lower is not None else None
+        probe_upper = Interval(None, upper, False, upper_closed) if upper is not None else None
+        out = []
+        if probe_lower is not None and not probe_lower.contains(value):
+            out.append(_component("MinInclusive" if lower_closed else "MinExclusive"))
+        if probe_upper is not None and not probe_upper.contains(value):
+            out.append(_component("MaxInclusive" if upper_closed else "MaxExclusive"))
+        return out
+    if isinstance(variation, FiniteSet | Empty):
+        return [_component("In")]
+    if isinstance(variation, Union):
+        return [_component("Or")]
+    if isinstance(variation, Intersection):
+        return [_component("And")]
+    if isinstance(variation, Negation):
+        return [_component("Not")]
+    if isinstance(variation, ConceptVariation):
+        return [_component("Class")] if variation.include_subconcepts and \
+            len(variation.concepts) == 1 else [_component("Node")]
+    if isinstance(variation, BoxZone | BallZone):
+        return [_component("Node")]
+    return []
+
+
+def property_violations(index: int, node: Node, prop: PropertyVariation, knowledge: Knowledge
+                        ) -> list[Violation]:
+    values = node.values_at(prop.path)
+    out: list[Violation] = []
+    if not values and prop.required:
+        out.append(Violation(index, node.id, PROPERTY, _component("MinCount"), prop.path))
+    if demands_a_value(prop.variation):
+        if not any(prop.variation.contains(v, knowledge) for v in values):
+            out.append(Violation(index, node.id, PROPERTY, _component("HasValue"), prop.path))
+        return out
+    for value in values:
+        for component in value_components(value, prop.variation, knowledge):
+            out.append(Violation(index, node.id, PROPERTY, component, prop.path, value))
+    return out
+
+
+def instance_violations(index: int, node: Node, variation: InstanceVariation, knowledge: Knowledge,
+                        concept_cache: dict) -> list[Violation]:
+    out: list[Violation] = []
+    if variation.entity is not None and node.id != variation.entity:
+        out.append(Violation(index, node.id, IDENTITY, _component("HasValue")))
+    if variation.concept is not None:
+        ok = concept_cache.get(node.types)
+        if ok is None:
+            ok = concept_cache[node.types] = variation.concept.contains(node.types, knowledge)
+        if not ok:
+            concept = variation.concept
+            single_class = isinstance(concept, ConceptVariation) and concept.include_subconcepts \
+                and len(concept.concepts) == 1
+            out.append(Violation(index, node.id, CONCEPT,
+                                 _component("Class" if single_class else "Node"), value=node.types))
+    for prop in variation.properties:
+        out.extend(property_violations(index, node, prop, knowledge))
+    return out
+
+
+class NativeEngine:
+    """kgoal's own evaluator of the variation algebra: same answers as pyshacl, much faster."""
+
+    name = "native"
+
+    def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
+        variations = doc.goal.instance_variations
+        report = MembershipReport(self.name, tuple(env.entities), len(variations))
+        for index, variation in enumerate(variations):
+            cache: dict = {}
+            for node in env.entities.values():
+                found = instance_violations(index, node, variation, knowledge, cache)
+                if found:
+                    report.violations[(index, node.id)] = found
+        return report
+
+
+# --- pyshacl ---------------------------------------------------------------------------------
+
+
+class PyShaclEngine:
+    """The reference: pyshacl over the environment graph, one run for all variations."""
+
+    name = "pyshacl"
+
+    def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
+        import pyshacl  # heavy import: only when this engine runs
+
+        shapes = doc.graph.__class__()
+        for triple in doc.graph:
+            shapes.add(triple)
+        reader = ShapeReader(doc.graph, doc.source)
+        owner: dict[Identifier, tuple[int, str, tuple | None]] = {}
+        for index, node in enumerate(doc.instance_nodes):
+            shapes.add((node, SH.targetObjectsOf, KG.hasEntity))
+            owner[node] = (index, CONCEPT, None)
+            for shape in doc.graph.objects(node, SH.property):
+                path = reader.path(shape)
+                owner[shape] = (index, CONCEPT, None) if path == (RDF.type,) else \
+                    (index, PROPERTY, path)
+        data = env.to_graph(knowledge)
+        conforms, results_graph, _ = pyshacl.validate(
+            data, shacl_graph=shapes, ont_graph=knowledge.graph, inference="none",
+            abort_on_first=False, allow_warnings=True, advanced=False, meta_shacl=False,
+        )
+        report = MembershipReport(self.name, tuple(env.entities), len(doc.instance_nodes),
+                                  shacl_conforms=True)
+        grouped: dict[tuple[int, URIRef], list[Violation]] = defaultdict(list)
+        for result in results_graph.subjects(RDF.type, SH.ValidationResult):
+            source = results_graph.value(result, SH.sourceShape)
+            focus = results_graph.value(result, SH.focusNode)
+            component = results_graph.value(result, SH.sourceConstraintComponent)
+            message = results_graph.value(result, SH.resultMessage)
+            if focus == env.iri:
+                report.shacl_conforms = False
+                continue
+            if source not in owner:
+                raise KGoalError(f"pyshacl reported a result for a shape kgoal did not write "
+                                 f"({source}); the goal uses SHACL kgoal cannot explain")
+            index, aspect, path = owner[source]
+            if aspect == CONCEPT and component == _component("HasValue"):
+                aspect = IDENTITY
+            value = results_graph.value(result, SH.value)
+            grouped[(index, focus)].append(Violation(
+                index, focus, aspect, component, path, _python(value),
+                str(message) if message is not None else ""))
+        report.violations = dict(grouped)
+        del conforms
+        return report
+
+
+def _python(term):
+    if isinstance(term, Literal):
+        number = exact_number(term)
+        if number is not None:
+            return number
+        return term.toPython()
+    return term
+
+
+ENGINES = {"native": NativeEngine, "pyshacl": PyShaclEngine}
+
+
+def engine_named(name: str) -> ValidationEngine:
+    try:
+        return ENGINES[name]()
+    except KeyError:
+        raise KGoalError(f"unknown engine {name!r}; choose one of {', '.join(ENGINES)}") from None
+
+
+__all__ = ["Violation", "MembershipReport", "NativeEngine", "PyShaclEngine", "engine_named",
+           "WholeDomain"]

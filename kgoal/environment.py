@@ -1,0 +1,410 @@
+"""Environment states: one kg:Environment node and the entities it links with kg:hasEntity.
+
+An environment is held as immutable `Node`s (subject, asserted concepts, property values) rather
+than as an rdflib Graph: reading 10 000 entities this way takes a fraction of a second, the
+planner can change a copy cheaply, and the same nodes serve the fast comparison path. Nested
+values such as a location and its pose are nodes too; references to other entities stay IRIs.
+`to_graph` gives the RDF graph back for SHACL engines and for writing Turtle.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from decimal import Decimal
+from pathlib import Path
+from typing import Any
+
+from rdflib import RDF, BNode, Graph, Literal, URIRef
+from rdflib.namespace import XSD
+from rdflib.term import Identifier
+
+from kgoal.errors import EnvironmentDataError, UnknownTermError
+from kgoal.knowledge import Knowledge, short
+from kgoal.rdfio import INTEGER_DATATYPES, exact_number, parse_turtle, write_graph
+from kgoal.terms import KG
+
+Value = Any  # Decimal | bool | str | URIRef | Literal | Node
+
+QUATERNION_TOLERANCE = Decimal("0.001")
+
+
+@dataclass(frozen=True)
+class Node:
+    """A subject with its asserted concepts and its property values (in file order)."""
+
+    id: Identifier
+    types: frozenset[URIRef] = frozenset()
+    values: Mapping[URIRef, tuple[Value, ...]] = field(default_factory=dict)
+
+    def value(self, prop: URIRef, default: Value = None) -> Value:
+        found = self.values.get(prop, ())
+        return found[0] if found else default
+
+    def values_at(self, path: Iterable[URIRef]) -> list[Value]:
+        """All values reached along a property sequence (SHACL sequence-path semantics)."""
+        frontier: list[Value] = [self]
+        for prop in path:
+            nxt: list[Value] = []
+            for item in frontier:
+                if prop == RDF.type and isinstance(item, Node):
+                    nxt.extend(sorted(item.types))
+                elif isinstance(item, Node):
+                    nxt.extend(item.values.get(prop, ()))
+            frontier = nxt
+        return frontier
+
+    def with_value(self, prop: URIRef, value: Value | None) -> Node:
+        """A copy with `prop` set to one value (or removed when value is None)."""
+        values = dict(self.values)
+        if value is None:
+            values.pop(prop, None)
+        else:
+            values[prop] = (value,)
+        return replace(self, values=values)
+
+
+@dataclass(frozen=True)
+class Environment:
+    """An environment state: its IRI and its entities by IRI (in file order)."""
+
+    iri: URIRef
+    entities: Mapping[URIRef, Node]
+    source: str | None = field(default=None, compare=False)
+    prefixes: Mapping[str, str] = field(default_factory=dict, compare=False)
+
+    def entity(self, iri: URIRef | str) -> Node:
+        try:
+            return self.entities[URIRef(iri)]
+        except KeyError:
+            raise UnknownTermError(f"no entity {short(iri)} in environment {short(self.iri)}",
+                                   file=self.source, term=str(iri)) from None
+
+    def with_entity(self, node: Node) -> Environment:
+        entities = dict(self.entities)
+        entities[URIRef(node.id)] = node
+        return replace(self, entities=entities)
+
+    def with_value(self, entity: URIRef | str, prop: URIRef, value: Value | None) -> Environment:
+        """A copy in which one entity's property holds `value` (None removes it)."""
+        return self.with_entity(self.entity(entity).with_value(prop, value))
+
+    def to_graph(self, knowledge: Knowledge | None = None) -> Graph:
+        graph = Graph()
+        graph.bind("kg", str(KG._NS))
+        for prefix, ns in self.prefixes.items():
+            graph.bind(prefix, ns, replace=True)
+        graph.add((self.iri, RDF.type, KG.Environment))
+        for iri, node in self.entities.items():
+            graph.add((self.iri, KG.hasEntity, iri))
+            _add_node(graph, node, knowledge)
+        return graph
+
+    def write(self, path: str | Path, knowledge: Knowledge | None = None) -> None:
+        """Write as Turtle, atomically (a failed write leaves no half file)."""
+        write_graph(self.to_graph(knowledge), path)
+
+
+def _add_node(graph: Graph, node: Node, knowledge: Knowledge | None) -> Identifier:
+    for concept in sorted(node.types):
+        graph.add((node.id, RDF.type, concept))
+    for prop, values in node.values.items():
+        for value in values:
+            graph.add((node.id, prop, _to_term(graph, prop, value, knowledge)))
+    return node.id
+
+
+def _to_term(graph: Graph, prop: URIRef, value: Value, knowledge: Knowledge | None) -> Identifier:
+    if isinstance(value, Node):
+        return _add_node(graph, value, knowledge)
+    if isinstance(value, Identifier):
+        return value
+    if isinstance(value, bool):
+        return Literal(value)
+    if isinstance(value, Decimal):
+        info = knowledge.properties.get(prop) if knowledge else None
+        if info is not None and info.range is not None and str(info.range) in INTEGER_DATATYPES:
+            return Literal(int(value), datatype=info.range)
+        return Literal(value, datatype=XSD.decimal)
+    if isinstance(value, int | float):
+        return Literal(Decimal(repr(value)) if isinstance(value, float) else Decimal(value),
+                       datatype=XSD.decimal)
+    return Literal(value)
+
+
+# --- building ---------------------------------------------------------------------------------
+
+
+def entity(iri: str | URIRef, concept: URIRef | Iterable[URIRef], **values: Any) -> Node:
+    """An entity node: `entity(EX.B, KG.Bowl, contentLevel="0.1", contentVolume="0.5")`.
+
+    Keyword names are kgoal properties; numbers may be given as str, int, float or Decimal and
+    are stored exactly; `location=location(EX.Table, x=0.1, y=0.2)` nests a location.
+    """
+    concepts = frozenset((concept,) if isinstance(concept, URIRef) else concept)
+    return Node(URIRef(iri), concepts, {getattr(KG, k): (_python_value(v),) for k, v in values.items()})
+
+
+def location(reference: str | URIRef, x=0, y=0, z=0, qx=0, qy=0, qz=0, qw=1) -> Node:
+    """A location node: a reference entity and a pose relative to it."""
+    pose = Node(BNode(), frozenset({KG.Pose}), {
+        axis: (_python_value(v),)
+        for axis, v in zip((KG.x, KG.y, KG.z, KG.qx, KG.qy, KG.qz, KG.qw),
+                           (x, y, z, qx, qy, qz, qw), strict=True)
+    })
+    return Node(BNode(), frozenset({KG.Location}),
+                {KG.reference: (URIRef(reference),), KG.pose: (pose,)})
+
+
+def build_environment(iri: str | URIRef, entities: Iterable[Node],
+                      knowledge: Knowledge | None = None) -> Environment:
+    """An environment from entity nodes, checked against the ontology when knowledge is given."""
+    env = Environment(URIRef(iri), {URIRef(n.id): n for n in entities})
+    if knowledge is not None:
+        validate_environment(env, knowledge)
+    return env
+
+
+def _python_value(v: Any) -> Value:
+    if isinstance(v, Node | URIRef | bool | Decimal):
+        return v
+    if isinstance(v, int):
+        return Decimal(v)
+    if isinstance(v, float):
+        return Decimal(repr(v))
+    if isinstance(v, str):
+        try:
+            return Decimal(v)
+        except ArithmeticError:
+            return v
+    return v
+
+
+# --- reading ----------------------------------------------------------------------------------
+
+
+def read_environment(path: str | Path, knowledge: Knowledge, environment: str | None = None
+                     ) -> Environment:
+    """Read and check an environment Turtle file.
+
+    The file must hold exactly one kg:Environment, or `environment` names the one to use.
+    """
+    triples = list(parse_turtle(path))
+    return environment_from_triples(triples, knowledge, source=str(path), environment=environment,
+                                    prefixes=_declared_prefixes(path))
+
+
+def environment_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = None,
+                           environment: str | None = None) -> Environment:
+    return environment_from_triples(list(graph), knowledge, source=source, environment=environment,
+                                    prefixes={p: str(n) for p, n in graph.namespaces()
+                                              if p not in ("", "brick", "csvw")})
+
+
+def environment_from_triples(triples: list, knowledge: Knowledge, source: str | None = None,
+                             environment: str | None = None,
+                             prefixes: Mapping[str, str] | None = None) -> Environment:
+    by_subject: dict[Identifier, list[tuple[URIRef, Identifier]]] = defaultdict(list)
+    for s, p, o in triples:
+        by_subject[s].append((p, o))
+    envs = [s for s, pairs in by_subject.items() if (RDF.type, KG.Environment) in pairs]
+    if environment is not None:
+        env_iri = URIRef(environment)
+        if env_iri not in by_subject:
+            raise EnvironmentDataError(f"no environment {environment} in the file", file=source)
+    elif len(envs) == 1:
+        env_iri = envs[0]
+    elif not envs:
+        raise EnvironmentDataError("holds no kg:Environment (an environment state needs one "
+                                   "node typed kg:Environment)", file=source)
+    else:
+        names = ", ".join(sorted(short(e) for e in envs))
+        raise EnvironmentDataError(f"holds several kg:Environment nodes ({names}); "
+                                   "choose one with --environment", file=source)
+    if not isinstance(env_iri, URIRef):
+        raise EnvironmentDataError("the kg:Environment node must be an IRI, not a blank node",
+                                   file=source)
+    entity_iris = [o for p, o in by_subject[env_iri] if p == KG.hasEntity]
+    reader = _NodeReader(by_subject, set(entity_iris), knowledge, source)
+    entities: dict[URIRef, Node] = {}
+    for iri in entity_iris:
+        if not isinstance(iri, URIRef):
+            raise EnvironmentDataError("kg:hasEntity must link to entity IRIs, not blank nodes",
+                                       file=source)
+        entities[iri] = reader.node(iri, ())
+    env = Environment(env_iri, entities, source=source, prefixes=dict(prefixes or {}))
+    validate_environment(env, knowledge)
+    return env
+
+
+class _NodeReader:
+    """Turns grouped triples into nested Nodes, converting literals to exact Python values."""
+
+    def __init__(self, by_subject, entity_iris, knowledge: Knowledge, source):
+        self.by_subject = by_subject
+        self.entity_iris = entity_iris
+        self.knowledge = knowledge
+        self.source = source
+
+    def node(self, subject: Identifier, trail: tuple) -> Node:
+        if subject in trail:
+            raise EnvironmentDataError(f"{short(subject)} contains itself", file=self.source)
+        types: set[URIRef] = set()
+        values: dict[URIRef, list[Value]] = defaultdict(list)
+        for p, o in self.by_subject.get(subject, ()):
+            if p == RDF.type:
+                types.add(o)
+            else:
+                values[p].append(self.value(subject, p, o, (*trail, subject)))
+        return Node(subject, frozenset(types), {p: tuple(v) for p, v in values.items()})
+
+    def value(self, subject, prop: URIRef, obj: Identifier, trail: tuple) -> Value:
+        if isinstance(obj, Literal):
+            if obj.language is None and obj.datatype is not None:
+                number = exact_number(obj)
+                if number is not None:
+                    if not number.is_finite():
+                        raise EnvironmentDataError(
+                            f"{short(subject)} {short(prop)} is {obj}, which is not a finite "
+                            "number", file=self.source, term=str(prop))
+                    return number
+                if obj.datatype == XSD.boolean:
+                    text = str(obj).strip()
+                    if text not in ("true", "false", "1", "0"):
+                        raise EnvironmentDataError(
+                            f"{short(subject)} {short(prop)} is {text!r}, not a Boolean",
+                            file=self.source, term=str(prop))
+                    return text in ("true", "1")
+                if obj.datatype == XSD.string:
+                    return str(obj)
+                return obj
+            return str(obj) if obj.language is None else obj
+        if isinstance(obj, BNode) or (obj in self.by_subject and obj not in self.entity_iris):
+            return self.node(obj, trail)
+        return obj
+
+
+def _declared_prefixes(path) -> dict[str, str]:
+    prefixes = {}
+    try:
+        with open(path, encoding="utf-8") as handle:
+            for line in handle:
+                stripped = line.strip()
+                if stripped.lower().startswith(("@prefix", "prefix")):
+                    parts = stripped.split()
+                    if len(parts) >= 3 and parts[1].endswith(":"):
+                        prefixes[parts[1][:-1]] = parts[2].strip("<>")
+                elif stripped and not stripped.startswith("#"):
+                    break
+    except (OSError, UnicodeDecodeError):
+        pass
+    return prefixes
+
+
+# --- checks against the ontology -------------------------------------------------------------
+
+
+def validate_environment(env: Environment, knowledge: Knowledge) -> None:
+    """Raise EnvironmentDataError / UnknownTermError for the first thing the ontology forbids."""
+    for iri, node in env.entities.items():
+        if not node.types:
+            raise EnvironmentDataError(f"entity {short(iri)} has no concept (add rdf:type)",
+                                       file=env.source, term=str(iri))
+        for concept in node.types:
+            if not knowledge.is_known_term(concept):
+                raise UnknownTermError(f"entity {short(iri)} has unknown concept {short(concept)}",
+                                       file=env.source, term=str(concept))
+        _validate_values(node, knowledge, env.source, owner=iri)
+        level, volume = node.value(KG.contentLevel), node.value(KG.contentVolume)
+        if isinstance(level, Decimal) and isinstance(volume, Decimal) and level > volume:
+            raise EnvironmentDataError(
+                f"entity {short(iri)} has contentLevel {level} above its contentVolume {volume}",
+                file=env.source, term=str(KG.contentLevel))
+        for loc in node.values.get(KG.location, ()):
+            _validate_location(iri, loc, env, knowledge)
+
+
+def _validate_values(node: Node, knowledge: Knowledge, source, owner) -> None:
+    for prop, values in node.values.items():
+        if not knowledge.is_known_term(prop):
+            raise UnknownTermError(f"{short(owner)} uses unknown property {short(prop)}",
+                                   file=source, term=str(prop))
+        info = knowledge.properties.get(prop)
+        if info is None:
+            continue
+        if node.types and not knowledge.property_applies(info, node.types):
+            domain = " or ".join(sorted(short(d) for d in info.domains))
+            concepts = ", ".join(sorted(short(t) for t in node.types))
+            raise EnvironmentDataError(
+                f"{short(owner)} is a {concepts}, but {short(prop)} is defined for {domain}",
+                file=source, term=str(prop))
+        if info.functional and len(values) > 1:
+            raise EnvironmentDataError(f"{short(owner)} has {len(values)} values for "
+                                       f"{short(prop)}, which takes one", file=source,
+                                       term=str(prop))
+        for value in values:
+            _validate_value(owner, prop, info, value, knowledge, source)
+
+
+def _validate_value(owner, prop, info, value, knowledge: Knowledge, source) -> None:
+    numeric_domains = {KG.Number, KG.NonNegativeNumber, KG.Integer}
+    if info.value_domain in numeric_domains:
+        if not isinstance(value, Decimal) or isinstance(value, bool):
+            raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {_show(value)}, "
+                                       "not a number", file=source, term=str(prop))
+        non_negative = info.value_domain == KG.NonNegativeNumber or (
+            info.range is not None and str(info.range) == str(XSD.nonNegativeInteger))
+        if non_negative and value < 0:
+            raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {value}, but it cannot be "
+                                       "negative", file=source, term=str(prop))
+        if info.value_domain == KG.Integer and value != value.to_integral_value():
+            raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {value}, not an integer",
+                                       file=source, term=str(prop))
+    elif info.value_domain == KG.Boolean and not isinstance(value, bool):
+        raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {_show(value)}, not a Boolean "
+                                   "(true or false)", file=source, term=str(prop))
+    elif info.value_domain == KG.ConceptValue:
+        if not isinstance(value, URIRef) or value not in knowledge.classes:
+            raise UnknownTermError(f"{short(owner)} {short(prop)} is {_show(value)}, which is not "
+                                   "a concept of the ontology", file=source, term=str(value))
+    elif isinstance(value, Node):
+        _validate_values(value, knowledge, source, owner=owner)
+
+
+def _validate_location(iri, loc: Value, env: Environment, knowledge: Knowledge) -> None:
+    if not isinstance(loc, Node):
+        raise EnvironmentDataError(f"{short(iri)} kg:location must be a location node with "
+                                   "kg:reference and kg:pose", file=env.source,
+                                   term=str(KG.location))
+    reference = loc.value(KG.reference)
+    if reference is None:
+        raise EnvironmentDataError(f"{short(iri)}'s location has no kg:reference",
+                                   file=env.source, term=str(KG.reference))
+    if reference == iri:
+        raise EnvironmentDataError(f"{short(iri)}'s location is relative to itself",
+                                   file=env.source, term=str(KG.reference))
+    pose = loc.value(KG.pose)
+    if not isinstance(pose, Node):
+        raise EnvironmentDataError(f"{short(iri)}'s location has no kg:pose", file=env.source,
+                                   term=str(KG.pose))
+    quaternion = [pose.value(axis) for axis in (KG.qx, KG.qy, KG.qz, KG.qw)]
+    if any(q is not None for q in quaternion):
+        if any(q is None for q in quaternion):
+            raise EnvironmentDataError(f"{short(iri)}'s pose gives only part of its orientation "
+                                       "quaternion (qx, qy, qz, qw)", file=env.source,
+                                       term=str(KG.pose))
+        norm_sq = sum((q * q for q in quaternion), Decimal(0))
+        if abs(norm_sq.sqrt() - 1) > QUATERNION_TOLERANCE:
+            shown = ", ".join(str(q) for q in quaternion)
+            raise EnvironmentDataError(f"{short(iri)}'s orientation quaternion ({shown}) has norm "
+                                       f"{norm_sq.sqrt():.4f}, not 1", file=env.source,
+                                       term=str(KG.pose))
+
+
+def _show(value: Value) -> str:
+    if isinstance(value, Node):
+        return "a node"
+    if isinstance(value, URIRef):
+        return short(value)
+    return repr(value) if isinstance(value, str) else str(value)

@@ -1,0 +1,142 @@
+"""The kgoal vocabulary as a closed rdflib namespace.
+
+`KG.contentLevel` is a term; `KG.contentLevle` raises AttributeError, so a typo fails where it
+is written instead of producing an IRI that silently matches nothing. The list below and the
+declarations in `ontology/kgoal.ttl` are kept equal by a test.
+"""
+
+from rdflib import URIRef
+from rdflib.namespace import DefinedNamespace, Namespace
+
+KGOAL_NS = "https://w3id.org/kgoal#"
+ONTOLOGY_IRI = URIRef("https://w3id.org/kgoal/ontology")
+
+
+class KG(DefinedNamespace):
+    """Every class, property and annotation property that `ontology/kgoal.ttl` declares."""
+
+    _NS = Namespace(KGOAL_NS)
+    _fail = True
+
+    # --- concepts: environment and entities -------------------------------------------------
+    Environment: URIRef
+    PhysicalEntity: URIRef
+    Agent: URIRef
+    Person: URIRef
+    Robot: URIRef
+    Object: URIRef
+    Furniture: URIRef
+    Table: URIRef
+    Counter: URIRef
+    Shelf: URIRef
+    Cupboard: URIRef
+    Drawer: URIRef
+    Container: URIRef
+    LiquidContainer: URIRef
+    Bowl: URIRef
+    Cup: URIRef
+    Mug: URIRef
+    Glass: URIRef
+    Carton: URIRef
+    Bottle: URIRef
+    Jar: URIRef
+    Pot: URIRef
+    Utensil: URIRef
+    Spoon: URIRef
+    Fork: URIRef
+    Knife: URIRef
+    Substance: URIRef
+    Liquid: URIRef
+    Milk: URIRef
+    Water: URIRef
+    Juice: URIRef
+    Coffee: URIRef
+    Spread: URIRef
+    Jam: URIRef
+    Granular: URIRef
+    Sugar: URIRef
+
+    # --- value domains ----------------------------------------------------------------------
+    ValueDomain: URIRef
+    Number: URIRef
+    NonNegativeNumber: URIRef
+    Integer: URIRef
+    Boolean: URIRef
+    Text: URIRef
+    ConceptValue: URIRef
+    Pose: URIRef
+    Location: URIRef
+    InstanceValue: URIRef
+    Collection: URIRef
+    EnvironmentData: URIRef
+
+    # --- variations (subsets of a value domain) ---------------------------------------------
+    Variation: URIRef
+    EmptyVariation: URIRef
+    FixedVariation: URIRef
+    IntervalVariation: URIRef
+    ClosedIntervalVariation: URIRef
+    OpenIntervalVariation: URIRef
+    LeftOpenIntervalVariation: URIRef
+    RightOpenIntervalVariation: URIRef
+    UnboundedIntervalVariation: URIRef
+    FiniteSetVariation: URIRef
+    UnionVariation: URIRef
+    IntersectionVariation: URIRef
+    NegationVariation: URIRef
+    WholeDomainVariation: URIRef
+    ExactConceptVariation: URIRef
+    SubconceptVariation: URIRef
+    ConceptSetVariation: URIRef
+    InstanceVariation: URIRef
+    LocationZoneVariation: URIRef
+    BoxZoneVariation: URIRef
+    BallZoneVariation: URIRef
+    CollectionVariationTypeA: URIRef
+    EnvironmentVariation: URIRef
+    Goal: URIRef
+
+    # --- actions and skills (what changes / how) --------------------------------------------
+    Action: URIRef
+    TransferringContents: URIRef
+    Opening: URIRef
+    Moving: URIRef
+    Skill: URIRef
+    Pouring: URIRef
+    Scooping: URIRef
+    OpeningContainer: URIRef
+    PickAndPlace: URIRef
+
+    # --- object properties ------------------------------------------------------------------
+    hasEntity: URIRef
+    location: URIRef
+    reference: URIRef
+    pose: URIRef
+    contentType: URIRef
+
+    # --- datatype properties ----------------------------------------------------------------
+    contentLevel: URIRef
+    contentVolume: URIRef
+    isOpen: URIRef
+    isDirty: URIRef
+    mass: URIRef
+    color: URIRef
+    markerId: URIRef
+    width: URIRef
+    depth: URIRef
+    height: URIRef
+    x: URIRef
+    y: URIRef
+    z: URIRef
+    qx: URIRef
+    qy: URIRef
+    qz: URIRef
+    qw: URIRef
+
+    # --- annotation properties --------------------------------------------------------------
+    valueDomain: URIRef
+    subData: URIRef
+    supportsVariation: URIRef
+    unit: URIRef
+    center: URIRef
+    radius: URIRef
