@@ -14,10 +14,11 @@ from functools import cached_property
 
 from rdflib import URIRef
 
-from kgoal.comparison import Comparison, describe, explain_instance
+from kgoal.comparison import Comparison, describe, domain_set, explain_instance, path_text
 from kgoal.engines import CONCEPT, IDENTITY, MembershipReport, NativeEngine, ValidationEngine, Violation
 from kgoal.environment import Environment
 from kgoal.goal import GoalDocument
+from kgoal.intervals import interval_set, is_numeric
 from kgoal.knowledge import Knowledge, short
 from kgoal.matching import competing_group, maximum_matching
 from kgoal.variation import Empty, InstanceVariation
@@ -95,8 +96,9 @@ class CheckResult:
                 "Competition", False, variation=outcome.id, reasons=reasons,
                 message=f"{short_id(outcome.id)} competes with {rivals} for the same "
                         f"entities ({taken}); each variation needs a different entity")
-        if isinstance(outcome.variation.concept, Empty) or not self.environment.entities:
-            message = f"nothing can satisfy {short_id(outcome.id)}"
+        impossible = unsatisfiable_because(outcome.variation, self.knowledge)
+        if impossible is not None:
+            message = f"nothing can satisfy {short_id(outcome.id)}: {impossible}"
         else:
             message = f"no entity satisfies {short_id(outcome.id)} " \
                       f"({describe(outcome.variation)})"
@@ -129,6 +131,26 @@ class CheckResult:
             ],
             "reasons": self.reasons.to_dict(),
         }
+
+
+def unsatisfiable_because(variation: InstanceVariation, knowledge: Knowledge) -> str | None:
+    """Why no entity could ever satisfy the variation (an empty part), or None."""
+    if isinstance(variation.concept, Empty):
+        return "its concept variation is empty"
+    for prop in variation.properties:
+        if not prop.required:
+            continue
+        if isinstance(prop.variation, Empty):
+            empty = True
+        elif is_numeric(prop.variation):
+            members = interval_set(prop.variation)
+            domain = domain_set(prop.path[-1], knowledge)
+            empty = (members.intersection(domain) if domain is not None else members).is_empty
+        else:
+            empty = False
+        if empty:
+            return f"{path_text(prop.path)} ∈ {describe(prop.variation)} is an empty set"
+    return None
 
 
 def _closeness(c: Comparison):

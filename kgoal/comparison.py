@@ -17,7 +17,7 @@ from typing import Any
 from rdflib import URIRef
 
 from kgoal.environment import Environment, Node
-from kgoal.intervals import is_numeric, signed_distance
+from kgoal.intervals import IntervalSet, Span, interval_set, is_numeric
 from kgoal.knowledge import Knowledge, short
 from kgoal.terms import KG
 from kgoal.variation import (
@@ -155,7 +155,9 @@ def describe(variation: Variation) -> str:
     if isinstance(variation, Intersection):
         return " ∩ ".join(_grouped(p) for p in variation.parts) if variation.parts else "anything"
     if isinstance(variation, Negation):
-        return f"not {_grouped(variation.part)}"
+        if is_numeric(variation.part):
+            return f"ℝ ∖ {_grouped(variation.part)}"
+        return f"anything but {_grouped(variation.part)}"
     if isinstance(variation, ConceptVariation):
         names = sorted(short(c) for c in variation.concepts)
         if variation.include_subconcepts:
@@ -175,7 +177,8 @@ def describe(variation: Variation) -> str:
         parts = [describe(variation.concept)] if variation.concept else []
         if variation.entity is not None:
             parts.append(f"the entity {short(variation.entity)}")
-        parts += [f"{path_text(p.path)} ∈ {describe(p.variation)}" for p in variation.properties]
+        parts += [f"{path_text(p.path)} {'=' if isinstance(p.variation, Fixed) else '∈'} "
+                  f"{describe(p.variation)}" for p in variation.properties]
         return "; ".join(parts) or "any entity"
     return type(variation).__name__
 
@@ -201,17 +204,34 @@ def _boolean(kind: str, holds: bool, **arguments) -> Comparison:
                       message=f"{kind}({shown}) is {'true' if holds else 'false'}")
 
 
-def _numeric_distance(value: Any, variation: Variation) -> Decimal | None:
-    if isinstance(value, Decimal) and not isinstance(value, bool) and is_numeric(variation):
-        return signed_distance(value, variation)
+NON_NEGATIVE = IntervalSet.of([Span(Decimal(0), None, True, False)])
+
+
+def domain_set(prop: URIRef, knowledge: Knowledge | None) -> IntervalSet | None:
+    """The numbers a property can hold, from its ValueDomain (None: all reals)."""
+    info = knowledge.properties.get(prop) if knowledge is not None else None
+    if info is not None and info.value_domain == KG.NonNegativeNumber:
+        return NON_NEGATIVE
     return None
 
 
-def explain(value: Any, variation: Variation, knowledge: Knowledge | None = None) -> Comparison:
-    """Why `value` is (not) a member of `variation`, as a tree down to Boolean comparisons."""
+def _numeric_distance(value: Any, variation: Variation, domain: IntervalSet | None) -> Decimal | None:
+    if isinstance(value, Decimal) and not isinstance(value, bool) and is_numeric(variation):
+        members = interval_set(variation)
+        return (members.intersection(domain) if domain is not None else members).nearest(value)
+    return None
+
+
+def explain(value: Any, variation: Variation, knowledge: Knowledge | None = None,
+            domain: IntervalSet | None = None) -> Comparison:
+    """Why `value` is (not) a member of `variation`, as a tree down to Boolean comparisons.
+
+    `domain` (the property's ValueDomain as numbers) keeps the distance to reachable members:
+    the nearest level outside [0, 0.2] is 0.2+, not a negative volume.
+    """
     holds = variation.contains(value, knowledge)
     kind = type(variation).__name__
-    distance = None if holds else _numeric_distance(value, variation)
+    distance = None if holds else _numeric_distance(value, variation, domain)
     reasons: tuple[Comparison, ...] = ()
     message = ""
     if isinstance(variation, Interval):
@@ -322,7 +342,8 @@ def explain_property(node: Node, prop: PropertyVariation, knowledge: Knowledge |
                           variation=variation_id,
                           message=f"{short(node.id)} has no {name}" if not holds else
                           f"{short(node.id)} has no {name}, which is allowed")
-    reasons = tuple(explain(v, prop.variation, knowledge) for v in values)
+    domain = domain_set(prop.path[-1], knowledge)
+    reasons = tuple(explain(v, prop.variation, knowledge, domain) for v in values)
     holds = all(r.holds for r in reasons)
     distance = reasons[0].distance if len(reasons) == 1 else None
     shown = ", ".join(show(v) for v in values)

@@ -44,7 +44,6 @@ from kgoal.variation import (
     PropertyVariation,
     Union,
     Variation,
-    WholeDomain,
     demands_a_value,
 )
 
@@ -212,7 +211,7 @@ class PyShaclEngine:
                 owner[shape] = (index, CONCEPT, None) if path == (RDF.type,) else \
                     (index, PROPERTY, path)
         data = env.to_graph(knowledge)
-        conforms, results_graph, _ = pyshacl.validate(
+        _, results_graph, _ = pyshacl.validate(
             data, shacl_graph=shapes, ont_graph=knowledge.graph, inference="none",
             abort_on_first=False, allow_warnings=True, advanced=False, meta_shacl=False,
         )
@@ -227,6 +226,8 @@ class PyShaclEngine:
             if focus == env.iri:
                 report.shacl_conforms = False
                 continue
+            if focus not in env.entities:
+                continue  # detail of a nested shape (a location node); its parent result counts
             if source not in owner:
                 raise KGoalError(f"pyshacl reported a result for a shape kgoal did not write "
                                  f"({source}); the goal uses SHACL kgoal cannot explain")
@@ -238,7 +239,6 @@ class PyShaclEngine:
                 index, focus, aspect, component, path, _python(value),
                 str(message) if message is not None else ""))
         report.violations = dict(grouped)
-        del conforms
         return report
 
 
@@ -260,6 +260,3 @@ def engine_named(name: str) -> ValidationEngine:
     except KeyError:
         raise KGoalError(f"unknown engine {name!r}; choose one of {', '.join(ENGINES)}") from None
 
-
-__all__ = ["Violation", "MembershipReport", "NativeEngine", "PyShaclEngine", "engine_named",
-           "WholeDomain"]

@@ -1,6 +1,6 @@
 """Type-A matching: every instance variation needs its own, different entity.
 
-A maximum bipartite matching (Hopcroft-Karp via networkx) decides membership; when it is not
+A maximum bipartite matching decides membership; when it is not
 perfect, König's theorem gives the reason: a set of variations whose candidates are fewer than
 they are (Hall's condition fails), which is what "the variations compete" means.
 """
@@ -9,22 +9,29 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
 
-import networkx as nx
-from networkx.algorithms import bipartite
-
 
 def maximum_matching(candidates: Mapping[Hashable, Sequence[Hashable]]) -> dict:
-    """A maximum matching {variation: entity}; deterministic for the same input order."""
-    graph = nx.Graph()
-    left = [("v", v) for v in candidates]
-    graph.add_nodes_from(left, bipartite=0)
-    for v, entities in candidates.items():
-        for e in entities:
-            graph.add_edge(("v", v), ("e", e))
-    if not graph.number_of_edges():
-        return {}
-    matching = bipartite.hopcroft_karp_matching(graph, top_nodes=left)
-    return {v: matching[("v", v)][1] for v in candidates if ("v", v) in matching}
+    """A maximum matching {variation: entity} by augmenting paths (Kuhn's algorithm).
+
+    Goals have a handful of variations, so O(variations x edges) is microseconds; it replaces
+    networkx here because importing networkx alone costs 90 ms of the CLI's start-up.
+    Deterministic: variations and their candidates are tried in the given order.
+    """
+    owner: dict[Hashable, Hashable] = {}
+
+    def augment(v, seen: set) -> bool:
+        for e in candidates[v]:
+            if e in seen:
+                continue
+            seen.add(e)
+            if e not in owner or augment(owner[e], seen):
+                owner[e] = v
+                return True
+        return False
+
+    for v in candidates:
+        augment(v, set())
+    return {v: e for e, v in sorted(owner.items(), key=lambda item: list(candidates).index(item[1]))}
 
 
 def competing_group(candidates: Mapping[Hashable, Sequence[Hashable]], matching: Mapping,

@@ -73,9 +73,18 @@ def to_term(value) -> Identifier:
 
 
 def _rdf_list(graph: Graph, items: Iterable[Identifier]) -> Identifier:
+    items = list(items)
+    if not items:
+        return RDF.nil
     head = BNode()
-    Collection(graph, head, list(items))
+    Collection(graph, head, items)
     return head
+
+
+def sh_name(term: URIRef) -> str:
+    """`sh:in` rather than the bare local name in messages."""
+    text = str(term)
+    return "sh:" + text[len(str(SH)):] if text.startswith(str(SH)) else short(term)
 
 
 def write_variation(graph: Graph, variation: Variation, node: Identifier | None = None
@@ -235,15 +244,15 @@ class ShapeReader:
         try:
             items = list(Collection(self.graph, head))
         except Exception:  # rdflib raises bare errors on broken lists
-            self.fail(f"the value of {short(key)} is not a well-formed RDF list")
+            self.fail(f"the value of {sh_name(key)} is not a well-formed RDF list")
         if head != RDF.nil and not items and (head, RDF.first, None) not in self.graph:
-            self.fail(f"the value of {short(key)} must be an RDF list ( ... )")
+            self.fail(f"the value of {sh_name(key)} must be an RDF list ( ... )")
         return items
 
     def single(self, node: Identifier, key: URIRef) -> Identifier | None:
         values = list(self.graph.objects(node, key))
         if len(values) > 1:
-            self.fail(f"a shape has {len(values)} values for {short(key)}; give one", key)
+            self.fail(f"a shape has {len(values)} values for {sh_name(key)}; give one", key)
         return values[0] if values else None
 
     def number(self, node: Identifier, key: URIRef) -> Decimal | None:
@@ -252,7 +261,7 @@ class ShapeReader:
             return None
         number = exact_number(term) if isinstance(term, Literal) else None
         if number is None or not number.is_finite():
-            self.fail(f"{short(key)} {term} is not a finite number", key)
+            self.fail(f"{sh_name(key)} {term} is not a finite number", key)
         return number
 
     def path(self, shape: Identifier) -> tuple[URIRef, ...]:
@@ -276,8 +285,7 @@ class ShapeReader:
         keys = {p for p in g.predicates(node, None) if str(p).startswith(str(SH))}
         unknown = keys - VARIATION_KEYS - META_KEYS - {SH.path, SH.minCount}
         if unknown:
-            names = ", ".join(sorted(short(k) if not str(k).startswith(str(SH)) else
-                                     "sh:" + str(k)[len(str(SH)):] for k in unknown))
+            names = ", ".join(sorted(sh_name(k) for k in unknown))
             self.fail(f"uses {names}, which kgoal variations do not express", sorted(unknown)[0])
         if KG.radius in set(g.predicates(node, None)) or KG.BallZoneVariation in types \
                 or KG.BoxZoneVariation in types:
@@ -389,7 +397,7 @@ class ShapeReader:
         keys = {p for p in g.predicates(node, None) if str(p).startswith(str(SH))}
         unknown = keys - INSTANCE_KEYS - META_KEYS
         if unknown:
-            names = ", ".join(sorted("sh:" + str(k)[len(str(SH)):] for k in unknown))
+            names = ", ".join(sorted(sh_name(k) for k in unknown))
             self.fail(f"instance variation {short(node)} uses {names}, which kgoal does not "
                       "express", sorted(unknown)[0])
         entity = self.single(node, SH.hasValue)

@@ -1,0 +1,102 @@
+"""Human-readable text of a check: who met what, and for each failure the closest candidates."""
+
+from __future__ import annotations
+
+from kgoal.check import CheckResult, VariationOutcome, short_id
+from kgoal.comparison import Comparison, describe, path_text, show
+from kgoal.knowledge import short
+
+SHOWN_CANDIDATES = 3
+
+
+def check_text(result: CheckResult, verbose: bool = False) -> str:
+    lines = [f"{short(result.environment.iri)} vs {_goal_name(result)}: "
+             + ("SATISFIED" if result.satisfied else "NOT SATISFIED")]
+    for outcome in result.outcomes:
+        lines.extend(_outcome_lines(result, outcome, verbose))
+    if result.report.shacl_conforms is not None and result.report.shacl_conforms != result.satisfied:
+        lines.append("  note: plain SHACL " + ("accepts" if result.report.shacl_conforms else "rejects")
+                     + " this goal because it does not require distinct entities")
+    return "\n".join(lines)
+
+
+def _goal_name(result: CheckResult) -> str:
+    iri = result.goal.goal.iri
+    return short(iri) if iri is not None else "goal"
+
+
+def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool) -> list[str]:
+    name = short_id(outcome.id)
+    head = f"  {name} ({describe(outcome.variation)})"
+    if outcome.entity is not None:
+        return [f"{head}\n    met by {short(outcome.entity)}"]
+    lines = [head]
+    if outcome.members:
+        rivals = ", ".join(short_id(c) for c in outcome.competitors)
+        lines.append(f"    not met: {', '.join(short(m) for m in outcome.members)} would satisfy it "
+                     f"but {'is' if len(outcome.members) == 1 else 'are'} needed by {rivals}; "
+                     "each variation needs a different entity")
+        return lines
+    unmatched = result.reasons.reasons[outcome.index]
+    if unmatched.message.startswith("nothing can satisfy"):
+        lines.append(f"    not met: {unmatched.message}")
+        return lines
+    reasons = unmatched.reasons
+    relevant = [c for c in reasons if not _wrong_kind(c)]
+    others = len(reasons) - len(relevant)
+    if not relevant:
+        concepts = sorted({short(t) for c in reasons
+                           for t in result.environment.entities[c.entity].types})
+        lines.append("    not met: no entity has the right concept or identity "
+                     f"(the environment has {', '.join(concepts) or 'no entities'})")
+        return lines
+    lines.append("    not met: no entity satisfies it")
+    shown = relevant if verbose else relevant[:SHOWN_CANDIDATES]
+    for candidate in shown:
+        lines.append(f"    - {short(candidate.entity)}:")
+        for reason in candidate.failing():
+            lines.extend("      " + line for line in _reason_lines(reason))
+    hidden = len(relevant) - len(shown)
+    if hidden > 0:
+        lines.append(f"    ... and {hidden} more candidate{'s' if hidden > 1 else ''} "
+                     "(--verbose or --json shows all)")
+    if others:
+        lines.append(f"    ({others} other entit{'ies have' if others > 1 else 'y has'} the wrong "
+                     "concept or identity)")
+    return lines
+
+
+def _wrong_kind(candidate: Comparison) -> bool:
+    return any(r.kind in ("Concept", "Identity") for r in candidate.failing())
+
+
+def _reason_lines(reason: Comparison) -> list[str]:
+    if reason.kind == "Property" and reason.value is not None:
+        line = (f"{path_text(reason.path)} {show(reason.value)} is not in "
+                f"{describe(reason.target)}")
+        if reason.distance is not None:
+            line += f" (distance {'+' if reason.distance > 0 else ''}{reason.distance})"
+        becauses = _because(reason)
+        return [line] + [f"  because {b}" for b in becauses]
+    return [reason.message]
+
+
+def _because(reason: Comparison) -> list[str]:
+    """The deepest failing Boolean comparisons (or negation messages) under a reason."""
+    out: list[str] = []
+    for child in reason.reasons:
+        if child.holds:
+            continue
+        if child.kind == "Negation":
+            out.append(child.message)
+        elif child.arguments:
+            out.append(child.message)
+        elif child.reasons:
+            nested = _because(child)
+            if child.kind == "Union":
+                out.append("in none of: " + "; ".join(nested))
+            else:
+                out.extend(nested)
+        else:
+            out.append(child.message)
+    return out
