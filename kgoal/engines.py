@@ -218,7 +218,8 @@ class PyShaclEngine:
         report = MembershipReport(self.name, tuple(env.entities), len(doc.instance_nodes),
                                   shacl_conforms=True)
         grouped: dict[tuple[int, URIRef], list[Violation]] = defaultdict(list)
-        for result in results_graph.subjects(RDF.type, SH.ValidationResult):
+        # Only top-level results: nested ones (sh:detail, from sh:node) explain their parent.
+        for result in results_graph.objects(None, SH.result):
             source = results_graph.value(result, SH.sourceShape)
             focus = results_graph.value(result, SH.focusNode)
             component = results_graph.value(result, SH.sourceConstraintComponent)
@@ -226,8 +227,6 @@ class PyShaclEngine:
             if focus == env.iri:
                 report.shacl_conforms = False
                 continue
-            if focus not in env.entities:
-                continue  # detail of a nested shape (a location node); its parent result counts
             if source not in owner:
                 raise KGoalError(f"pyshacl reported a result for a shape kgoal did not write "
                                  f"({source}); the goal uses SHACL kgoal cannot explain")

@@ -65,8 +65,7 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     else:
         node = goals[0]
     check_goal_terms(graph, knowledge, source)
-    instance_nodes: list[Identifier] = []
-    elements: list[InstanceVariation] = []
+    found: list[tuple[Identifier, InstanceVariation]] = []
     for shape in graph.objects(node, SH.property):
         path = reader.path(shape)
         if path != (KG.hasEntity,):
@@ -83,12 +82,14 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
                 f"goal {short(node)}: instance variation {short(target)} needs "
                 f"sh:qualifiedMinCount 1 (found {count}); to ask for two entities, give two "
                 "instance variations", file=source)
-        instance_nodes.append(target)
-        elements.append(reader.instance_variation(target))
-    if not elements:
+        found.append((target, reader.instance_variation(target)))
+    if not found:
         raise GoalFormatError(f"goal {short(node)} has no instance variation "
                               "(sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ... ])",
                               file=source)
+    collection = CollectionTypeA(v for _, v in found)
+    elements = collection.elements
+    instance_nodes = [next(n for n, v in found if v is e) for e in elements]
     property_nodes = {
         shape: (i, j)
         for i, inst in enumerate(instance_nodes)
@@ -96,7 +97,7 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     }
     comment = graph.value(node, RDFS.comment)
     goal_variation = EnvironmentVariation(
-        node if isinstance(node, URIRef) else None, CollectionTypeA(elements),
+        node if isinstance(node, URIRef) else None, collection,
         comment=str(comment) if comment is not None else None)
     return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes), property_nodes)
 

@@ -8,6 +8,7 @@ because pyshacl and the rest of the Python RDF world speak rdflib.
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from collections.abc import Iterator
 from decimal import Decimal, InvalidOperation
@@ -54,13 +55,11 @@ def parse_turtle(path: str | Path, data: bytes | None = None) -> Iterator[Triple
     try:
         quads = list(ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base))
     except SyntaxError as exc:
-        message = str(exc)
-        line = exc.lineno
-        raise TurtleSyntaxError(
-            f"malformed Turtle at line {line}: {message}" if line else f"malformed Turtle: {message}",
-            file=path,
-            line=line,
-        ) from None
+        line, column = exc.lineno, exc.offset
+        message = re.sub(r"^Parser error (at|between) .*?: ", "", exc.msg or str(exc))
+        message = re.sub(r" \(line \d+\)$", "", message)
+        where = f" at line {line}, column {column}" if line else ""
+        raise TurtleSyntaxError(f"malformed Turtle{where}: {message}", file=path, line=line) from None
     except ValueError as exc:
         raise TurtleSyntaxError(f"malformed Turtle: {exc}", file=path) from None
     for quad in quads:

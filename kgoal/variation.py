@@ -418,6 +418,10 @@ class InstanceVariation(Variation):
         return all(p.contains(value, knowledge) for p in self.properties)
 
 
+def _element_key(element: InstanceVariation) -> tuple[bool, str]:
+    return (element.iri is None, str(element.iri) if element.iri is not None else repr(element))
+
+
 @dataclass(frozen=True)
 class CollectionTypeA(Variation):
     """kg:CollectionVariationTypeA — every element variation met by a *different* element."""
@@ -426,7 +430,8 @@ class CollectionTypeA(Variation):
     kind = KG.CollectionVariationTypeA
 
     def __init__(self, elements: Iterable[InstanceVariation]):
-        object.__setattr__(self, "elements", tuple(elements))
+        # A type-A variation is a set: a canonical order makes equal goals equal.
+        object.__setattr__(self, "elements", tuple(sorted(elements, key=_element_key)))
 
     def contains(self, value: Iterable[Node], knowledge=None) -> bool:
         from kgoal.matching import maximum_matching

@@ -1,0 +1,24 @@
+"""Paths of the bundled examples and a helper to run the CLI in-process."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from pathlib import Path
+
+from kgoal.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+KITCHEN = ROOT / "examples" / "kitchen"
+KITCHEN_ENV = KITCHEN / "kitchen.ttl"
+GOALS = KITCHEN / "goals"
+DATA = Path(__file__).resolve().parent / "data"
+ENV_NS = "https://w3id.org/kgoal/examples/kitchen#"
+
+
+def run_cli(*argv) -> tuple[int, str, str]:
+    """Run `kgoal ARGV` in this process; returns (exit code, stdout, stderr)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main([str(a) for a in argv])
+    return code, out.getvalue(), err.getvalue()
