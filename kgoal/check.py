@@ -64,7 +64,7 @@ class CheckResult:
         outcome = self.outcomes[index]
         node = self.environment.entities[entity]
         base = explain_instance(node, outcome.variation, self.knowledge, outcome.id)
-        violations = self.report.violations.get((index, entity), [])
+        violations = self.report.violations_of(index, entity)
         return attach_violations(base, violations)
 
     @cached_property
@@ -98,15 +98,38 @@ class CheckResult:
                         f"entities ({taken}); each variation needs a different entity")
         impossible = unsatisfiable_because(outcome.variation, self.knowledge)
         if impossible is not None:
-            message = f"nothing can satisfy {short_id(outcome.id)}: {impossible}"
-        else:
-            message = f"no entity satisfies {short_id(outcome.id)} " \
-                      f"({describe(outcome.variation)})"
-        candidates = sorted(
-            (self.instance_comparison(outcome.index, e) for e in self.environment.entities),
-            key=_closeness)
-        return Comparison("Unmatched", False, variation=outcome.id, reasons=tuple(candidates),
-                          message=message)
+            return Comparison("Impossible", False, variation=outcome.id,
+                              message=f"nothing can satisfy {short_id(outcome.id)}: {impossible}")
+        return Comparison("Unmatched", False, variation=outcome.id,
+                          reasons=self._candidate_reasons(outcome),
+                          message=f"no entity satisfies {short_id(outcome.id)} "
+                                  f"({describe(outcome.variation)})")
+
+    def _candidate_reasons(self, outcome: VariationOutcome) -> tuple[Comparison, ...]:
+        """Why each candidate fails, closest first; entities excluded by identity or concept
+        alone are grouped per concept (one line for 3 000 tables, not 3 000 lines)."""
+        candidates: list[Comparison] = []
+        excluded: dict[tuple[str, frozenset], list[URIRef]] = {}
+        for entity in self.environment.entities:
+            violations = self.report.violations_of(outcome.index, entity)
+            aspects = [v.aspect for v in violations if v.aspect in (IDENTITY, CONCEPT)]
+            if aspects:
+                types = self.environment.entities[entity].types
+                excluded.setdefault((aspects[0], types), []).append(entity)
+            else:
+                candidates.append(self.instance_comparison(outcome.index, entity))
+        candidates.sort(key=_closeness)
+        groups = []
+        for (aspect, types), entities in excluded.items():
+            names = ", ".join(sorted(short(t) for t in types))
+            count = f"{len(entities)} entit{'y is' if len(entities) == 1 else 'ies are'}"
+            if aspect == IDENTITY:
+                message = f"{count} not {short(outcome.variation.entity)}"
+            else:
+                message = f"{count} {names}, not {describe(outcome.variation.concept)}"
+            groups.append(Comparison("Excluded", False, value=tuple(entities), target=types,
+                                     variation=outcome.id, message=message))
+        return (*candidates, *groups)
 
     def _owner(self, entity: URIRef) -> str:
         for o in self.outcomes:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 from rdflib import RDF, Literal, URIRef
 from rdflib.namespace import SH
@@ -50,9 +50,11 @@ from kgoal.variation import (
 IDENTITY, CONCEPT, PROPERTY = "identity", "concept", "property"
 
 
-@dataclass(frozen=True)
-class Violation:
-    """One failed constraint: variation `index` fails on `entity` (a SHACL report result)."""
+class Violation(NamedTuple):
+    """One failed constraint: variation `index` fails on `entity` (a SHACL report result).
+
+    A NamedTuple rather than a dataclass: a large environment makes tens of thousands.
+    """
 
     index: int
     entity: URIRef
@@ -71,19 +73,32 @@ class Violation:
 
 @dataclass
 class MembershipReport:
-    """Failures per (variation index, entity); a pair with no entry is a member."""
+    """Failures per (variation index, entity); a pair with no entry is a member.
+
+    `excluded` records pairs ruled out by identity or concept alone, as the failing aspect and
+    component, without building a Violation for each of thousands of wrong-concept entities.
+    """
 
     engine: str
     entities: tuple[URIRef, ...]
     variation_count: int
     violations: dict[tuple[int, URIRef], list[Violation]] = field(default_factory=dict)
+    excluded: dict[tuple[int, URIRef], tuple[tuple[str, URIRef], ...]] = field(default_factory=dict)
     shacl_conforms: bool | None = None
 
     def members(self, index: int) -> list[URIRef]:
-        return [e for e in self.entities if (index, e) not in self.violations]
+        return [e for e in self.entities
+                if (index, e) not in self.violations and (index, e) not in self.excluded]
+
+    def violations_of(self, index: int, entity: URIRef) -> list[Violation]:
+        found = list(self.violations.get((index, entity), ()))
+        excluded = [Violation(index, entity, aspect, component)
+                    for aspect, component in self.excluded.get((index, entity), ())]
+        return excluded + found
 
     def keys(self) -> set[tuple]:
-        return {v.key for vs in self.violations.values() for v in vs}
+        return {v.key for (i, e) in {*self.violations, *self.excluded}
+                for v in self.violations_of(i, e)}
 
 
 class ValidationEngine(Protocol):
@@ -98,6 +113,9 @@ class ValidationEngine(Protocol):
 
 def _component(name: str) -> URIRef:
     return SH[f"{name}ConstraintComponent"]
+
+
+MIN_COUNT, HAS_VALUE, CLASS, NODE = (_component(n) for n in ("MinCount", "HasValue", "Class", "Node"))
 
 
 def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> list[URIRef]:
@@ -139,10 +157,10 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
     values = node.values_at(prop.path)
     out: list[Violation] = []
     if not values and prop.required:
-        out.append(Violation(index, node.id, PROPERTY, _component("MinCount"), prop.path))
+        out.append(Violation(index, node.id, PROPERTY, MIN_COUNT, prop.path))
     if demands_a_value(prop.variation):
         if not any(prop.variation.contains(v, knowledge) for v in values):
-            out.append(Violation(index, node.id, PROPERTY, _component("HasValue"), prop.path))
+            out.append(Violation(index, node.id, PROPERTY, HAS_VALUE, prop.path))
         return out
     for value in values:
         for component in value_components(value, prop.variation, knowledge):
@@ -150,40 +168,56 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
     return out
 
 
-def instance_violations(index: int, node: Node, variation: InstanceVariation, knowledge: Knowledge,
-                        concept_cache: dict) -> list[Violation]:
-    out: list[Violation] = []
-    if variation.entity is not None and node.id != variation.entity:
-        out.append(Violation(index, node.id, IDENTITY, _component("HasValue")))
-    if variation.concept is not None:
-        ok = concept_cache.get(node.types)
-        if ok is None:
-            ok = concept_cache[node.types] = variation.concept.contains(node.types, knowledge)
-        if not ok:
-            concept = variation.concept
-            single_class = isinstance(concept, ConceptVariation) and concept.include_subconcepts \
-                and len(concept.concepts) == 1
-            out.append(Violation(index, node.id, CONCEPT,
-                                 _component("Class" if single_class else "Node"), value=node.types))
-    for prop in variation.properties:
-        out.extend(property_violations(index, node, prop, knowledge))
-    return out
+def concept_component(variation: InstanceVariation) -> URIRef:
+    """`sh:class` for one concept with subconcepts, else the `sh:node` the writer uses."""
+    concept = variation.concept
+    single = isinstance(concept, ConceptVariation) and concept.include_subconcepts \
+        and len(concept.concepts) == 1
+    return CLASS if single else NODE
 
 
 class NativeEngine:
-    """kgoal's own evaluator of the variation algebra: same answers as pyshacl, much faster."""
+    """kgoal's own evaluator of the variation algebra: same answers as pyshacl, much faster.
+
+    Identity and concept are decided once per concept set; only entities they admit have their
+    properties checked. `complete=True` also reports the property constraints of excluded
+    entities, exactly as pyshacl does (the cross-check uses it).
+    """
 
     name = "native"
+
+    def __init__(self, complete: bool = False):
+        self.complete = complete
 
     def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
         variations = doc.goal.instance_variations
         report = MembershipReport(self.name, tuple(env.entities), len(variations))
+        violations, excluded = report.violations, report.excluded
+        nodes = list(env.entities.values())
         for index, variation in enumerate(variations):
-            cache: dict = {}
-            for node in env.entities.values():
-                found = instance_violations(index, node, variation, knowledge, cache)
+            concept, pinned = variation.concept, variation.entity
+            component = concept_component(variation)
+            properties = variation.properties
+            admitted: dict[frozenset, bool] = {}
+            for node in nodes:
+                reasons = ()
+                if pinned is not None and node.id != pinned:
+                    reasons = ((IDENTITY, HAS_VALUE),)
+                if concept is not None:
+                    ok = admitted.get(node.types)
+                    if ok is None:
+                        ok = admitted[node.types] = concept.contains(node.types, knowledge)
+                    if not ok:
+                        reasons += ((CONCEPT, component),)
+                if reasons:
+                    excluded[(index, node.id)] = reasons
+                    if not self.complete:
+                        continue
+                if all(p.contains(node, knowledge) for p in properties):
+                    continue
+                found = [v for p in properties for v in property_violations(index, node, p, knowledge)]
                 if found:
-                    report.violations[(index, node.id)] = found
+                    violations[(index, node.id)] = found
         return report
 
 

@@ -22,12 +22,13 @@ from rdflib.term import Identifier
 
 from kgoal.errors import EnvironmentDataError, UnknownTermError
 from kgoal.knowledge import Knowledge, short
-from kgoal.rdfio import INTEGER_DATATYPES, exact_number, parse_turtle, write_graph
-from kgoal.terms import KG
+from kgoal.rdfio import INTEGER_DATATYPES, parse_turtle_values, python_value, write_graph
+from kgoal.terms import KG, canonical
 
 Value = Any  # Decimal | bool | str | URIRef | Literal | Node
 
 QUATERNION_TOLERANCE = Decimal("0.001")
+_RDF_TYPE = RDF.type
 
 
 @dataclass(frozen=True)
@@ -48,7 +49,7 @@ class Node:
         for prop in path:
             nxt: list[Value] = []
             for item in frontier:
-                if prop == RDF.type and isinstance(item, Node):
+                if prop == _RDF_TYPE and isinstance(item, Node):
                     nxt.extend(sorted(item.types))
                 elif isinstance(item, Node):
                     nxt.extend(item.values.get(prop, ()))
@@ -190,14 +191,15 @@ def read_environment(path: str | Path, knowledge: Knowledge, environment: str | 
 
     The file must hold exactly one kg:Environment, or `environment` names the one to use.
     """
-    triples = list(parse_turtle(path))
+    triples = parse_turtle_values(path)
     return environment_from_triples(triples, knowledge, source=str(path), environment=environment,
                                     prefixes=_declared_prefixes(path))
 
 
 def environment_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = None,
                            environment: str | None = None) -> Environment:
-    return environment_from_triples(list(graph), knowledge, source=source, environment=environment,
+    triples = [(canonical(s), canonical(p), canonical(python_value(o))) for s, p, o in graph]
+    return environment_from_triples(triples, knowledge, source=source, environment=environment,
                                     prefixes={p: str(n) for p, n in graph.namespaces()
                                               if p not in ("", "brick", "csvw")})
 
@@ -205,10 +207,15 @@ def environment_from_graph(graph: Graph, knowledge: Knowledge, source: str | Non
 def environment_from_triples(triples: list, knowledge: Knowledge, source: str | None = None,
                              environment: str | None = None,
                              prefixes: Mapping[str, str] | None = None) -> Environment:
+    """An environment from (subject, predicate, value) triples whose vocabulary IRIs are the
+    shared objects of `terms.VOCABULARY` (as `parse_turtle_values` and `canonical` give)."""
     by_subject: dict[Identifier, list[tuple[URIRef, Identifier]]] = defaultdict(list)
+    envs = []
+    rdf_type, environment_class = _RDF_TYPE, KG.Environment
     for s, p, o in triples:
         by_subject[s].append((p, o))
-    envs = [s for s, pairs in by_subject.items() if (RDF.type, KG.Environment) in pairs]
+        if p is rdf_type and o is environment_class:
+            envs.append(s)
     if environment is not None:
         env_iri = URIRef(environment)
         if env_iri not in by_subject:
@@ -252,35 +259,17 @@ class _NodeReader:
             raise EnvironmentDataError(f"{short(subject)} contains itself", file=self.source)
         types: set[URIRef] = set()
         values: dict[URIRef, list[Value]] = defaultdict(list)
+        rdf_type = _RDF_TYPE
         for p, o in self.by_subject.get(subject, ()):
-            if p == RDF.type:
+            if p is rdf_type:
                 types.add(o)
             else:
                 values[p].append(self.value(subject, p, o, (*trail, subject)))
         return Node(subject, frozenset(types), {p: tuple(v) for p, v in values.items()})
 
-    def value(self, subject, prop: URIRef, obj: Identifier, trail: tuple) -> Value:
-        if isinstance(obj, Literal):
-            if obj.language is None and obj.datatype is not None:
-                number = exact_number(obj)
-                if number is not None:
-                    if not number.is_finite():
-                        raise EnvironmentDataError(
-                            f"{short(subject)} {short(prop)} is {obj}, which is not a finite "
-                            "number", file=self.source, term=str(prop))
-                    return number
-                if obj.datatype == XSD.boolean:
-                    text = str(obj).strip()
-                    if text not in ("true", "false", "1", "0"):
-                        raise EnvironmentDataError(
-                            f"{short(subject)} {short(prop)} is {text!r}, not a Boolean",
-                            file=self.source, term=str(prop))
-                    return text in ("true", "1")
-                if obj.datatype == XSD.string:
-                    return str(obj)
-                return obj
-            return str(obj) if obj.language is None else obj
-        if isinstance(obj, BNode) or (obj in self.by_subject and obj not in self.entity_iris):
+    def value(self, subject, prop: URIRef, obj: Value, trail: tuple) -> Value:
+        if isinstance(obj, BNode) or (isinstance(obj, URIRef) and obj in self.by_subject
+                                      and obj not in self.entity_iris):
             return self.node(obj, trail)
         return obj
 
@@ -307,69 +296,100 @@ def _declared_prefixes(path) -> dict[str, str]:
 
 def validate_environment(env: Environment, knowledge: Knowledge) -> None:
     """Raise EnvironmentDataError / UnknownTermError for the first thing the ontology forbids."""
-    for iri, node in env.entities.items():
-        if not node.types:
-            raise EnvironmentDataError(f"entity {short(iri)} has no concept (add rdf:type)",
-                                       file=env.source, term=str(iri))
-        for concept in node.types:
-            if not knowledge.is_known_term(concept):
-                raise UnknownTermError(f"entity {short(iri)} has unknown concept {short(concept)}",
-                                       file=env.source, term=str(concept))
-        _validate_values(node, knowledge, env.source, owner=iri)
-        level, volume = node.value(KG.contentLevel), node.value(KG.contentVolume)
-        if isinstance(level, Decimal) and isinstance(volume, Decimal) and level > volume:
-            raise EnvironmentDataError(
-                f"entity {short(iri)} has contentLevel {level} above its contentVolume {volume}",
-                file=env.source, term=str(KG.contentLevel))
-        for loc in node.values.get(KG.location, ()):
-            _validate_location(iri, loc, env, knowledge)
+    _Validator(knowledge, env.source).environment(env)
 
 
-def _validate_values(node: Node, knowledge: Knowledge, source, owner) -> None:
-    for prop, values in node.values.items():
-        if not knowledge.is_known_term(prop):
-            raise UnknownTermError(f"{short(owner)} uses unknown property {short(prop)}",
-                                   file=source, term=str(prop))
-        info = knowledge.properties.get(prop)
-        if info is None:
-            continue
-        if node.types and not knowledge.property_applies(info, node.types):
-            domain = " or ".join(sorted(short(d) for d in info.domains))
-            concepts = ", ".join(sorted(short(t) for t in node.types))
-            raise EnvironmentDataError(
-                f"{short(owner)} is a {concepts}, but {short(prop)} is defined for {domain}",
-                file=source, term=str(prop))
-        if info.functional and len(values) > 1:
-            raise EnvironmentDataError(f"{short(owner)} has {len(values)} values for "
-                                       f"{short(prop)}, which takes one", file=source,
-                                       term=str(prop))
-        for value in values:
-            _validate_value(owner, prop, info, value, knowledge, source)
+_NUMERIC_DOMAINS = frozenset({KG.Number, KG.NonNegativeNumber, KG.Integer})
 
 
-def _validate_value(owner, prop, info, value, knowledge: Knowledge, source) -> None:
-    numeric_domains = {KG.Number, KG.NonNegativeNumber, KG.Integer}
-    if info.value_domain in numeric_domains:
-        if not isinstance(value, Decimal) or isinstance(value, bool):
-            raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {_show(value)}, "
-                                       "not a number", file=source, term=str(prop))
-        non_negative = info.value_domain == KG.NonNegativeNumber or (
-            info.range is not None and str(info.range) == str(XSD.nonNegativeInteger))
-        if non_negative and value < 0:
-            raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {value}, but it cannot be "
-                                       "negative", file=source, term=str(prop))
-        if info.value_domain == KG.Integer and value != value.to_integral_value():
-            raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {value}, not an integer",
-                                       file=source, term=str(prop))
-    elif info.value_domain == KG.Boolean and not isinstance(value, bool):
-        raise EnvironmentDataError(f"{short(owner)} {short(prop)} is {_show(value)}, not a Boolean "
-                                   "(true or false)", file=source, term=str(prop))
-    elif info.value_domain == KG.ConceptValue:
-        if not isinstance(value, URIRef) or value not in knowledge.classes:
-            raise UnknownTermError(f"{short(owner)} {short(prop)} is {_show(value)}, which is not "
-                                   "a concept of the ontology", file=source, term=str(value))
-    elif isinstance(value, Node):
-        _validate_values(value, knowledge, source, owner=owner)
+class _Validator:
+    """Checks entities against the ontology; caches per term and per concept set, since a
+    large kitchen repeats the same few concepts and properties thousands of times."""
+
+    def __init__(self, knowledge: Knowledge, source: str | None):
+        self.knowledge = knowledge
+        self.source = source
+        self.known: set[URIRef] = set()
+        self.applies: dict[tuple[URIRef, frozenset], bool] = {}
+
+    def fail(self, error, message: str, term) -> None:
+        raise error(message, file=self.source, term=str(term))
+
+    def is_known(self, term: URIRef) -> bool:
+        if term in self.known:
+            return True
+        if self.knowledge.is_known_term(term):
+            self.known.add(term)
+            return True
+        return False
+
+    def environment(self, env: Environment) -> None:
+        for iri, node in env.entities.items():
+            if not node.types:
+                self.fail(EnvironmentDataError, f"entity {short(iri)} has no concept (add rdf:type)", iri)
+            for concept in node.types:
+                if not self.is_known(concept):
+                    self.fail(UnknownTermError,
+                              f"entity {short(iri)} has unknown concept {short(concept)}", concept)
+            self.values(node, owner=iri)
+            level, volume = node.value(KG.contentLevel), node.value(KG.contentVolume)
+            if isinstance(level, Decimal) and isinstance(volume, Decimal) and level > volume:
+                self.fail(EnvironmentDataError, f"entity {short(iri)} has contentLevel {level} above "
+                          f"its contentVolume {volume}", KG.contentLevel)
+            for loc in node.values.get(KG.location, ()):
+                _validate_location(iri, loc, env, self.knowledge)
+
+    def values(self, node: Node, owner: URIRef) -> None:
+        knowledge = self.knowledge
+        for prop, values in node.values.items():
+            if not self.is_known(prop):
+                self.fail(UnknownTermError, f"{short(owner)} uses unknown property {short(prop)}", prop)
+            for value in values:
+                if isinstance(value, Decimal) and not value.is_finite():
+                    self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {value}, which "
+                              "is not a finite number", prop)
+            info = knowledge.properties.get(prop)
+            if info is None:
+                continue
+            if node.types:
+                key = (prop, node.types)
+                ok = self.applies.get(key)
+                if ok is None:
+                    ok = self.applies[key] = knowledge.property_applies(info, node.types)
+                if not ok:
+                    domain = " or ".join(sorted(short(d) for d in info.domains))
+                    concepts = ", ".join(sorted(short(t) for t in node.types))
+                    self.fail(EnvironmentDataError, f"{short(owner)} is a {concepts}, but "
+                              f"{short(prop)} is defined for {domain}", prop)
+            if info.functional and len(values) > 1:
+                self.fail(EnvironmentDataError, f"{short(owner)} has {len(values)} values for "
+                          f"{short(prop)}, which takes one", prop)
+            for value in values:
+                self.value(owner, prop, info, value)
+
+    def value(self, owner, prop, info, value) -> None:
+        domain = info.value_domain
+        if domain in _NUMERIC_DOMAINS:
+            if not isinstance(value, Decimal):
+                self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {_show(value)}, "
+                          "not a number", prop)
+            if value < 0 and (domain == KG.NonNegativeNumber
+                              or info.range == XSD.nonNegativeInteger):
+                self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {value}, but it "
+                          "cannot be negative", prop)
+            if domain == KG.Integer and value != value.to_integral_value():
+                self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {value}, not an "
+                          "integer", prop)
+        elif domain == KG.Boolean:
+            if not isinstance(value, bool):
+                self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {_show(value)}, not "
+                          "a Boolean (true or false)", prop)
+        elif domain == KG.ConceptValue:
+            if not isinstance(value, URIRef) or value not in self.knowledge.classes:
+                self.fail(UnknownTermError, f"{short(owner)} {short(prop)} is {_show(value)}, which "
+                          "is not a concept of the ontology", value)
+        elif isinstance(value, Node):
+            self.values(value, owner=owner)
 
 
 def _validate_location(iri, loc: Value, env: Environment, knowledge: Knowledge) -> None:

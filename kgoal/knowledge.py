@@ -17,7 +17,7 @@ from rdflib.namespace import XSD
 
 from kgoal.rdfio import read_graph
 from kgoal.resources import ontology_files
-from kgoal.terms import KG, KGOAL_NS
+from kgoal.terms import KG, KGOAL_NS, canonical
 
 # Terms of these vocabularies may appear in data without being declared in kgoal's ontology.
 STANDARD_NAMESPACES = (
@@ -44,6 +44,7 @@ class Knowledge:
     """Read-only view of the ontology graph with the lookups the rest of kgoal needs."""
 
     def __init__(self, graph: Graph, sources: tuple[Path, ...] = ()):
+        graph = _canonical_graph(graph)
         self.graph = graph
         self.sources = sources
         self.classes = frozenset(
@@ -142,6 +143,15 @@ class Knowledge:
             return True
         ancestors = self.ancestors_of_all(concepts)
         return bool(prop.domains & ancestors)
+
+
+def _canonical_graph(graph: Graph) -> Graph:
+    """The same graph with every IRI replaced by its shared vocabulary object (see terms)."""
+    out = Graph()
+    for prefix, namespace in graph.namespaces():
+        out.bind(prefix, namespace, override=True)
+    out.addN((canonical(s), canonical(p), canonical(o), out) for s, p, o in graph)
+    return out
 
 
 def short(term: URIRef | str) -> str:

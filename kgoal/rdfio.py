@@ -20,6 +20,7 @@ from rdflib.namespace import XSD
 from rdflib.term import Identifier
 
 from kgoal.errors import InputFileError, TurtleSyntaxError
+from kgoal.terms import VOCABULARY
 
 Triple = tuple[Identifier, Identifier, Identifier]
 
@@ -55,15 +56,83 @@ def parse_turtle(path: str | Path, data: bytes | None = None) -> Iterator[Triple
     try:
         quads = list(ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base))
     except SyntaxError as exc:
-        line, column = exc.lineno, exc.offset
-        message = re.sub(r"^Parser error (at|between) .*?: ", "", exc.msg or str(exc))
-        message = re.sub(r" \(line \d+\)$", "", message)
-        where = f" at line {line}, column {column}" if line else ""
-        raise TurtleSyntaxError(f"malformed Turtle{where}: {message}", file=path, line=line) from None
+        raise _syntax_error(exc, path) from None
     except ValueError as exc:
         raise TurtleSyntaxError(f"malformed Turtle: {exc}", file=path) from None
     for quad in quads:
         yield _term(quad.subject), _term(quad.predicate), _term(quad.object)
+
+
+def parse_turtle_values(path: str | Path) -> list[tuple]:
+    """The file's triples with literals already turned into exact Python values.
+
+    This is the fast path for environment states (10 000 entities are ~170 000 triples): no
+    rdflib Literal is built, and each IRI object is made once.
+    """
+    data = read_bytes(path)
+    base = Path(path).resolve().as_uri()
+    try:
+        quads = ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base)
+        iris: dict[str, URIRef] = dict(VOCABULARY)
+        out = []
+        named, blank = ox.NamedNode, ox.BlankNode
+        for quad in quads:
+            s, p, o = quad.subject, quad.predicate, quad.object
+            subject = _iri(iris, s.value) if type(s) is named else BNode(s.value)
+            if type(o) is named:
+                obj = _iri(iris, o.value)
+            elif type(o) is blank:
+                obj = BNode(o.value)
+            else:
+                obj = literal_value(o.value, o.datatype.value, o.language)
+            out.append((subject, _iri(iris, p.value), obj))
+        return out
+    except SyntaxError as exc:
+        raise _syntax_error(exc, path) from None
+
+
+def _iri(cache: dict[str, URIRef], text: str) -> URIRef:
+    iri = cache.get(text)
+    if iri is None:
+        iri = cache[text] = URIRef(text)
+    return iri
+
+
+_XSD_BOOLEAN = str(XSD.boolean)
+_BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
+
+
+def literal_value(lexical: str, datatype: str | None, language: str | None = None):
+    """An exact Python value for a literal: Decimal (as written; NaN and INF stay visible so
+    the caller can say what is wrong), bool, str; an rdflib Literal for anything else."""
+    if language:
+        return Literal(lexical, lang=language)
+    if datatype in NUMERIC_DATATYPES:
+        try:
+            return Decimal(lexical.strip())
+        except InvalidOperation:
+            return Decimal("NaN")
+    if datatype == _XSD_BOOLEAN:
+        value = _BOOLEANS.get(lexical.strip())
+        return value if value is not None else Literal(lexical, datatype=XSD.boolean)
+    if datatype is None or datatype == _XSD_STRING:
+        return lexical
+    return Literal(lexical, datatype=URIRef(datatype))
+
+
+def python_value(term):
+    """The same conversion for an rdflib term (IRIs and blank nodes pass through)."""
+    if isinstance(term, Literal):
+        return literal_value(str(term), str(term.datatype) if term.datatype else None, term.language)
+    return term
+
+
+def _syntax_error(exc: SyntaxError, path) -> TurtleSyntaxError:
+    line, column = exc.lineno, exc.offset
+    message = re.sub(r"^Parser error (at|between) .*?: ", "", exc.msg or str(exc))
+    message = re.sub(r" \(line \d+\)$", "", message)
+    where = f" at line {line}, column {column}" if line else ""
+    return TurtleSyntaxError(f"malformed Turtle{where}: {message}", file=path, line=line)
 
 
 def read_graph(*paths: str | Path) -> Graph:
@@ -76,7 +145,7 @@ def read_graph(*paths: str | Path) -> Graph:
 
 def _term(term) -> Identifier:
     if isinstance(term, ox.NamedNode):
-        return URIRef(term.value)
+        return VOCABULARY.get(term.value) or URIRef(term.value)
     if isinstance(term, ox.BlankNode):
         return BNode(term.value)
     if isinstance(term, ox.Literal):

@@ -38,17 +38,15 @@ def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool
                      "each variation needs a different entity")
         return lines
     unmatched = result.reasons.reasons[outcome.index]
-    if unmatched.message.startswith("nothing can satisfy"):
+    if unmatched.kind == "Impossible":
         lines.append(f"    not met: {unmatched.message}")
         return lines
-    reasons = unmatched.reasons
-    relevant = [c for c in reasons if not _wrong_kind(c)]
-    others = len(reasons) - len(relevant)
+    relevant = [c for c in unmatched.reasons if c.kind != "Excluded"]
+    excluded = [c for c in unmatched.reasons if c.kind == "Excluded"]
+    others = sum(len(c.value) for c in excluded)
     if not relevant:
-        concepts = sorted({short(t) for c in reasons
-                           for t in result.environment.entities[c.entity].types})
-        lines.append("    not met: no entity has the right concept or identity "
-                     f"(the environment has {', '.join(concepts) or 'no entities'})")
+        lines.append("    not met: no entity has the right concept or identity:")
+        lines.extend(f"      {c.message}" for c in excluded)
         return lines
     lines.append("    not met: no entity satisfies it")
     shown = relevant if verbose else relevant[:SHOWN_CANDIDATES]
@@ -64,10 +62,6 @@ def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool
         lines.append(f"    ({others} other entit{'ies have' if others > 1 else 'y has'} the wrong "
                      "concept or identity)")
     return lines
-
-
-def _wrong_kind(candidate: Comparison) -> bool:
-    return any(r.kind in ("Concept", "Identity") for r in candidate.failing())
 
 
 def _reason_lines(reason: Comparison) -> list[str]:

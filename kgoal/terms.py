@@ -6,7 +6,7 @@ declarations in `ontology/kgoal.ttl` are kept equal by a test.
 """
 
 from rdflib import URIRef
-from rdflib.namespace import DefinedNamespace, Namespace
+from rdflib.namespace import RDF, RDFS, DefinedNamespace, Namespace
 
 KGOAL_NS = "https://w3id.org/kgoal#"
 ONTOLOGY_IRI = URIRef("https://w3id.org/kgoal/ontology")
@@ -140,3 +140,22 @@ class KG(DefinedNamespace):
     unit: URIRef
     center: URIRef
     radius: URIRef
+
+
+# DefinedNamespace resolves every attribute through a slow metaclass __getattr__; binding the
+# terms as plain class attributes makes `KG.x` a dictionary lookup (unknown names still raise).
+for _name in KG.__annotations__:
+    type.__setattr__(KG, _name, URIRef(KGOAL_NS + _name))
+
+# One object per vocabulary IRI. Parsers hand out these very objects, so the dictionaries keyed
+# by terms hit on identity instead of calling rdflib's Python-level __eq__ (a 10 000-entity
+# kitchen makes a million such comparisons).
+VOCABULARY: dict[str, URIRef] = {str(getattr(KG, n)): getattr(KG, n) for n in KG.__annotations__}
+VOCABULARY.update({str(t): t for t in (RDF.type, RDFS.label, RDFS.comment, RDFS.subClassOf)})
+
+
+def canonical(term):
+    """The shared object for a vocabulary IRI (registering it); other terms pass through."""
+    if isinstance(term, URIRef) and type(term) is URIRef:
+        return VOCABULARY.setdefault(str(term), term)
+    return term

@@ -64,7 +64,7 @@ def test_kitchen_examples(name, engine, knowledge, kitchen):
 @pytest.mark.parametrize("name", sorted(EXAMPLES))
 def test_engines_agree_result_by_result(name, knowledge, kitchen):
     doc = read_goal(GOALS / f"{name}.ttl", knowledge)
-    native = NativeEngine().evaluate(kitchen, doc, knowledge)
+    native = NativeEngine(complete=True).evaluate(kitchen, doc, knowledge)
     reference = PyShaclEngine().evaluate(kitchen, doc, knowledge)
     assert native.keys() == reference.keys()
     # distinctness is what kgoal adds: plain SHACL conforms whenever each variation has a member
@@ -85,7 +85,7 @@ def test_engines_agree_on_perturbed_kitchens(knowledge, kitchen, b, c1, c2, m_op
     env = env.with_value(ENV_NS + "M", KG.isOpen, m_open)
     env = env.with_value(ENV_NS + "C1", KG.location, location(ENV_NS + "FrontTable", x=x, y="-0.2"))
     doc = read_goal(GOALS / f"{name}.ttl", knowledge)
-    native = check(env, doc, knowledge, NativeEngine())
+    native = check(env, doc, knowledge, NativeEngine(complete=True))
     reference = check(env, doc, knowledge, PyShaclEngine())
     assert native.report.keys() == reference.report.keys()
     assert native.assignment == reference.assignment

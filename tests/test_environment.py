@@ -5,6 +5,7 @@ from __future__ import annotations
 from decimal import Decimal
 
 import pytest
+from helpers import ENV_NS, KITCHEN_ENV, run_cli
 from rdflib import URIRef
 
 from kgoal.comparison import compare_values
@@ -17,8 +18,6 @@ from kgoal.errors import (
     UnknownTermError,
 )
 from kgoal.terms import KG
-
-from helpers import ENV_NS, KITCHEN_ENV, run_cli
 
 B = URIRef(ENV_NS + "B")
 

@@ -95,14 +95,14 @@ def test_written_goals_check_the_same_with_both_engines(tmp_path, knowledge, kit
     path = tmp_path / "goal.ttl"
     write_goal_file(full_goal(), path)
     doc = read_goal(path, knowledge)
-    native = check(kitchen, doc, knowledge, NativeEngine())
+    native = check(kitchen, doc, knowledge, NativeEngine(complete=True))
     reference = check(kitchen, doc, knowledge, PyShaclEngine())
     assert native.report.keys() == reference.report.keys()
     assert native.assignment == reference.assignment
     # C1 is in the ball around (0.3, -0.2, 0): the ball's SPARQL constraint passes on it
     cup = doc.instance_nodes.index(URIRef(EX + "Cup"))
-    assert (cup, URIRef(ENV + "C1")) not in reference.report.violations
-    assert (cup, URIRef(ENV + "C2")) in reference.report.violations
+    assert reference.report.violations_of(cup, URIRef(ENV + "C1")) == []
+    assert reference.report.violations_of(cup, URIRef(ENV + "C2"))
 
 
 GOAL_HEAD = """@prefix sh: <http://www.w3.org/ns/shacl#> .
@@ -131,7 +131,8 @@ BAD_GOALS = [
         body='sh:property [ sh:path kg:contentLevel ; sh:minInclusive "low" ]'),
      GoalFormatError, "not a finite number"),
     ("NaN bound", WRAP.format(
-        body='sh:property [ sh:path kg:contentLevel ; sh:minInclusive "NaN"^^<http://www.w3.org/2001/XMLSchema#double> ]'),
+        body='sh:property [ sh:path kg:contentLevel ; '
+             'sh:minInclusive "NaN"^^<http://www.w3.org/2001/XMLSchema#double> ]'),
      GoalFormatError, "not a finite number"),
     ("count two", WRAP.format(body="sh:class kg:Cup").replace("sh:qualifiedMinCount 1",
                                                                 "sh:qualifiedMinCount 2"),
