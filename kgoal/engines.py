@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass, field
+from decimal import Decimal
 from typing import Any, NamedTuple, Protocol
 
 from rdflib import RDF, Literal, URIRef
@@ -116,25 +117,26 @@ def _component(name: str) -> URIRef:
 
 
 MIN_COUNT, HAS_VALUE, CLASS, NODE = (_component(n) for n in ("MinCount", "HasValue", "Class", "Node"))
+MIN_INCLUSIVE, MIN_EXCLUSIVE, MAX_INCLUSIVE, MAX_EXCLUSIVE = (
+    _component(n) for n in ("MinInclusive", "MinExclusive", "MaxInclusive", "MaxExclusive"))
 
 
 def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> list[URIRef]:
     """The SHACL components a non-member value violates, as the shape writer expresses them."""
     if variation.contains(value, knowledge):
         return []
-    if isinstance(variation, Interval | Fixed) and not (
-            isinstance(variation, Fixed) and demands_a_value(variation)):
-        lower, upper = ((variation.value, variation.value) if isinstance(variation, Fixed)
-                        else (variation.lower, variation.upper))
-        lower_closed = isinstance(variation, Fixed) or variation.lower_closed
-        upper_closed = isinstance(variation, Fixed) or variation.upper_closed
-        probe_lower = Interval(lower, None, lower_closed, False) if lower is not None else None
-        probe_upper = Interval(None, upper, False, upper_closed) if upper is not None else None
+    if isinstance(variation, Fixed) and not demands_a_value(variation):
+        variation = Interval(variation.value, variation.value)  # written as min = max inclusive
+    if isinstance(variation, Interval):
+        number = isinstance(value, Decimal) and not isinstance(value, bool)
         out = []
-        if probe_lower is not None and not probe_lower.contains(value):
-            out.append(_component("MinInclusive" if lower_closed else "MinExclusive"))
-        if probe_upper is not None and not probe_upper.contains(value):
-            out.append(_component("MaxInclusive" if upper_closed else "MaxExclusive"))
+        lower, upper = variation.lower, variation.upper
+        if lower is not None and (not number or value < lower
+                                  or (value == lower and not variation.lower_closed)):
+            out.append(MIN_INCLUSIVE if variation.lower_closed else MIN_EXCLUSIVE)
+        if upper is not None and (not number or value > upper
+                                  or (value == upper and not variation.upper_closed)):
+            out.append(MAX_INCLUSIVE if variation.upper_closed else MAX_EXCLUSIVE)
         return out
     if isinstance(variation, FiniteSet | Empty):
         return [_component("In")]
@@ -213,8 +215,6 @@ class NativeEngine:
                     excluded[(index, node.id)] = reasons
                     if not self.complete:
                         continue
-                if all(p.contains(node, knowledge) for p in properties):
-                    continue
                 found = [v for p in properties for v in property_violations(index, node, p, knowledge)]
                 if found:
                     violations[(index, node.id)] = found

@@ -49,7 +49,7 @@ class Node:
         for prop in path:
             nxt: list[Value] = []
             for item in frontier:
-                if prop == _RDF_TYPE and isinstance(item, Node):
+                if str.__eq__(prop, _RDF_TYPE) and isinstance(item, Node):
                     nxt.extend(sorted(item.types))
                 elif isinstance(item, Node):
                     nxt.extend(item.values.get(prop, ()))

@@ -1,0 +1,42 @@
+"""The README's two quick-start commands, piece by piece, so they cannot rot."""
+
+from __future__ import annotations
+
+import re
+import shlex
+
+from helpers import ROOT, run_cli
+
+
+def quick_start(name: str) -> str:
+    text = (ROOT / "README.md").read_text()
+    match = re.search(rf"<!-- quick-start:{name} -->\s*```sh\n(.+?)\n```", text, re.S)
+    assert match, f"README has no quick-start:{name} block"
+    return match.group(1).strip()
+
+
+def pieces(command: str) -> list[list[str]]:
+    return [shlex.split(part) for part in command.split("&&")]
+
+
+def test_main_command_sets_up_and_checks_the_kitchen():
+    setup, install, run = pieces(quick_start("main"))
+    assert setup == ["python3", "-m", "venv", ".venv"]
+    assert install[:2] == [".venv/bin/pip", "install"] and install[-1] == "." and "-e" in install
+    assert run[0] == ".venv/bin/kgoal"
+    code, out, err = run_cli(*run[1:2], *(ROOT / p for p in run[2:]))
+    assert code == 1 and err == ""
+    assert "because LessEqual(lower=0.28, value=0.10) is false" in out
+
+
+def test_test_command_is_what_ci_runs():
+    setup, install, test = pieces(quick_start("test"))
+    assert setup == ["python3", "-m", "venv", ".venv"]
+    assert install[-1] == ".[test]"
+    assert test[:3] == [".venv/bin/python", "-m", "pytest"]
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "quick-start:test" in ci and "bash -c" in ci
+
+
+def test_console_script_is_declared():
+    assert 'kgoal = "kgoal.cli:main"' in (ROOT / "pyproject.toml").read_text()
