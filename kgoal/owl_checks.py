@@ -15,12 +15,10 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+from kgoal.errors import OwlToolError
+
 _JAVA_SOURCE = Path(__file__).parent / "owl" / "DLProfileCheck.java"
 _JAVA_CLASS = "DLProfileCheck"
-
-
-class OwlToolError(Exception):
-    """An OWL tool (Java, javac, the OWL API, HermiT) is missing or failed."""
 
 
 def to_rdfxml(turtle_path: str | os.PathLike[str], out_path: str | os.PathLike[str]) -> Path:

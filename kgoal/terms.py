@@ -107,6 +107,55 @@ class KG(DefinedNamespace):
     OpeningContainer: URIRef
     PickAndPlace: URIRef
 
+    # --- skill descriptions: parameters, effects, change directions ------------------------
+    ChangeDirection: URIRef
+    Effect: URIRef
+    SkillParameter: URIRef
+    Increase: URIRef
+    Decrease: URIRef
+    Assign: URIRef
+    MovingRelocates: URIRef
+    OpeningContainerOpens: URIRef
+    OpeningContainerTarget: URIRef
+    OpeningOpens: URIRef
+    PickAndPlaceDestination: URIRef
+    PickAndPlaceMoves: URIRef
+    PickAndPlaceObject: URIRef
+    PouringAmount: URIRef
+    PouringLowersSource: URIRef
+    PouringRaisesTarget: URIRef
+    PouringSource: URIRef
+    PouringTarget: URIRef
+    ScoopingAmount: URIRef
+    ScoopingDirtiesUtensil: URIRef
+    ScoopingLowersSource: URIRef
+    ScoopingRaisesTarget: URIRef
+    ScoopingSource: URIRef
+    ScoopingTarget: URIRef
+    ScoopingUtensil: URIRef
+    TransferringContentsLowers: URIRef
+    TransferringContentsRaises: URIRef
+
+    # --- annotation properties describing actions and skills -------------------------------
+    byParameter: URIRef
+    direction: URIRef
+    durationBase: URIRef
+    durationPerLitre: URIRef
+    durationPerMetre: URIRef
+    forParameter: URIRef
+    hasEffect: URIRef
+    hasParameter: URIRef
+    implements: URIRef
+    onParameter: URIRef
+    onProperty: URIRef
+    parameterName: URIRef
+    parameterOrder: URIRef
+    parameterType: URIRef
+    precondition: URIRef
+    recognitionCheck: URIRef
+    toParameter: URIRef
+    toValue: URIRef
+
     # --- object properties ------------------------------------------------------------------
     hasEntity: URIRef
     location: URIRef

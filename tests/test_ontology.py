@@ -31,6 +31,7 @@ DECLARATION_TYPES = {
     OWL.ObjectProperty,
     OWL.DatatypeProperty,
     OWL.AnnotationProperty,
+    OWL.NamedIndividual,
 }
 
 # superclass -> its direct subclasses, as the rest of kgoal relies on them
@@ -200,6 +201,7 @@ def test_every_other_iri_used_is_declared(graph: Graph) -> None:
     """Also dcterms: etc.; only the built-in vocabularies and plain annotation values are exempt."""
     declared_any = set(graph.subjects(RDF.type, None))
     values = set(graph.objects(ONTOLOGY_IRI, None))  # version IRI, licence document
+    values |= set(graph.objects(None, KG.precondition))  # IRIs of SHACL shapes in shapes/
     for triple in graph:
         for node in triple:
             if not isinstance(node, URIRef) or str(node).startswith(BUILTIN) or node in values:
