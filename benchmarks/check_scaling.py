@@ -5,8 +5,8 @@ Run by hand (not a test; these machines are shared and noisy):
     .venv/bin/python benchmarks/check_scaling.py [--sizes 10 1000 10000] [--repeat 3]
 
 Prints one markdown table. Baseline: plain pyshacl on the same files in the same run
-(`pyshacl.validate(data, shacl_graph=goal, ont_graph=ontology)`, which parses the data with
-rdflib and does not demand distinct entities). Columns, each the median of `--repeat` runs:
+(`pyshacl.validate(data, shacl_graph=goal, ont_graph=concept hierarchy)`, which parses the data
+with rdflib and does not demand distinct entities). Columns, each the median of `--repeat` runs:
 
 * read      - kgoal reads and checks the environment file against the ontology
 * native    - kgoal's full explained check on the read environment (engine run, matching and
@@ -33,7 +33,6 @@ from kgoal.engines import NativeEngine, PyShaclEngine  # noqa: E402
 from kgoal.environment import read_environment  # noqa: E402
 from kgoal.goal import read_goal  # noqa: E402
 from kgoal.knowledge import load_knowledge  # noqa: E402
-from kgoal.resources import ontology_path  # noqa: E402
 
 GOAL = """@prefix sh: <http://www.w3.org/ns/shacl#> .
 @prefix kg: <https://w3id.org/kgoal#> .
@@ -118,9 +117,7 @@ def main() -> None:
                         help="skip the pyshacl columns above this many entities")
     args = parser.parse_args()
     knowledge = load_knowledge()
-    from rdflib import Graph
-
-    ontology = Graph().parse(ontology_path(), format="turtle")
+    ontology = knowledge.hierarchy_graph  # the concept hierarchy, as kgoal's pyshacl engine passes
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         goal_path = Path(tmp) / "goal.ttl"

@@ -246,7 +246,7 @@ class PyShaclEngine:
                     (index, PROPERTY, path)
         data = env.to_graph(knowledge)
         _, results_graph, _ = pyshacl.validate(
-            data, shacl_graph=shapes, ont_graph=knowledge.graph, inference="none",
+            data, shacl_graph=shapes, ont_graph=knowledge.hierarchy_graph, inference="none",
             abort_on_first=False, allow_warnings=True, advanced=False, meta_shacl=False,
         )
         report = MembershipReport(self.name, tuple(env.entities), len(doc.instance_nodes),

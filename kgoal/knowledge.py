@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 
 from rdflib import OWL, RDF, RDFS, Graph, URIRef
@@ -79,6 +79,20 @@ class Knowledge:
             functional=(p, RDF.type, OWL.FunctionalProperty) in g,
             unit=str(unit) if unit is not None else None,
         )
+
+    @cached_property
+    def hierarchy_graph(self) -> Graph:
+        """Only the concept hierarchy: what a SHACL engine's `sh:class` needs as `ont_graph`.
+
+        pyshacl copies the ontology graph node by node, following every annotation; with the
+        skill descriptions that costs seconds per validation, the hierarchy alone milliseconds.
+        """
+        graph = Graph()
+        for concept, parents in self._parents.items():
+            graph.add((concept, RDF.type, OWL.Class))
+            for parent in parents:
+                graph.add((concept, RDFS.subClassOf, parent))
+        return graph
 
     # --- terms ------------------------------------------------------------------------------
     def is_declared(self, term: URIRef) -> bool:

@@ -9,6 +9,7 @@ from rdflib import Graph
 
 from kgoal.environment import read_environment
 from kgoal.errors import EnvironmentDataError
+from kgoal.knowledge import load_knowledge
 from kgoal.resources import data_dir
 
 SHAPES = data_dir("shapes") / "value_domains.ttl"
@@ -17,7 +18,7 @@ SHAPES = data_dir("shapes") / "value_domains.ttl"
 def shapes_conform(path) -> bool:
     data = Graph().parse(path, format="turtle")
     conforms, _, _ = pyshacl.validate(data, shacl_graph=Graph().parse(SHAPES, format="turtle"),
-                                      ont_graph=Graph().parse(data_dir("ontology") / "kgoal.ttl"))
+                                      ont_graph=load_knowledge().hierarchy_graph)
     return conforms
 
 
