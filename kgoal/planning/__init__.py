@@ -1,0 +1,1 @@
+"""From difference to plan (paper III-D): actions, skills, plans, selection, verification."""

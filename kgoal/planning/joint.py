@@ -1,0 +1,323 @@
+"""The default planner: the whole environment planned jointly, optimal for the chosen metric.
+
+A* over environment states. Moves are skill calls generated from what the goal still lacks:
+for an entity that could meet a variation but misses a numeric property, the skills whose
+effects raise or lower that property (found through the ontology, not by name), with amounts
+that land exactly on the variation's boundaries (decimal arithmetic, open bounds by one
+millilitre), pour everything or fill up; for a missing fixed value, the skills that assign it.
+A move whose skill precondition fails gets the sub-plan that fixes it prepended (a closed
+carton is opened first), recursively. The goal test is the type-A check, so solving one
+variation can never silently break another (the paper's stated limitation).
+
+The heuristic is admissible, so the first plan found is optimal: for each variation, the fewest
+steps any candidate needs if all other containers served it alone, and since one step changes
+at most `k` entities, at least ceil(sum / k) steps remain.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from dataclasses import dataclass
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.environment import Environment, Node
+from kgoal.intervals import IntervalSet, is_numeric
+from kgoal.knowledge import Knowledge
+from kgoal.matching import maximum_matching
+from kgoal.planning.skills import SkillDefinition
+from kgoal.planning.steps import InfeasibleStep, Step, apply_step, failed_preconditions
+from kgoal.planning.unreachable import admitted, level_set
+from kgoal.terms import KG
+from kgoal.variation import Fixed, InstanceVariation
+
+RESOLUTION = Decimal("0.001")  # one millilitre: how far inside an open bound a plan aims
+PRECONDITION_DEPTH = 3
+
+
+@dataclass(frozen=True)
+class SearchOutcome:
+    steps: tuple[Step, ...] | None
+    cost: Decimal
+    expanded: int
+    exhausted: bool
+
+
+class JointPlanner:
+    def __init__(self, env: Environment, variations: tuple[InstanceVariation, ...],
+                 knowledge: Knowledge, skills: dict[URIRef, SkillDefinition], metric: str = "steps",
+                 max_expansions: int = 20000):
+        self.knowledge = knowledge
+        self.variations = variations
+        self.skills = list(skills.values())
+        self.metric = metric
+        self.max_expansions = max_expansions
+        self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
+        self.numeric_skills = [s for s in self.skills if _transfer_effects(s) is not None]
+        self.width = max((len({e.parameter for e in s.effects if e.parameter}) for s in self.skills),
+                         default=1) or 1
+        self.min_cost = min((self._unit_cost(s) for s in self.skills), default=Decimal(1))
+
+    # --- costs and bounds ----------------------------------------------------------------------
+    def _unit_cost(self, skill: SkillDefinition) -> Decimal:
+        return Decimal(1) if self.metric == "steps" else skill.duration_base
+
+    def step_cost(self, env: Environment, step: Step) -> Decimal:
+        return Decimal(1) if self.metric == "steps" else step.duration(env)
+
+    def members(self, env: Environment) -> list[list[URIRef]]:
+        return [[e for e in self.admitted[i] if v.contains(env.entities[e], self.knowledge)]
+                for i, v in enumerate(self.variations)]
+
+    def satisfied(self, env: Environment) -> bool:
+        members = self.members(env)
+        return len(maximum_matching(dict(enumerate(members)))) == len(self.variations)
+
+    def heuristic(self, env: Environment) -> Decimal:
+        levels = sorted((n.value(KG.contentLevel) for n in env.entities.values()
+                         if isinstance(n.value(KG.contentLevel), Decimal)), reverse=True)
+        rooms = sorted((n.value(KG.contentVolume) - n.value(KG.contentLevel)
+                        for n in env.entities.values()
+                        if isinstance(n.value(KG.contentLevel), Decimal)
+                        and isinstance(n.value(KG.contentVolume), Decimal)), reverse=True)
+        needs = []
+        for i, variation in enumerate(self.variations):
+            best = None
+            for iri in self.admitted[i]:
+                k = self._steps_needed(env.entities[iri], variation, levels, rooms)
+                if best is None or k < best:
+                    best = k
+                if best == 0:
+                    break
+            needs.append(best if best is not None else 10**6)
+        bound = max(max(needs, default=0), -(-sum(needs) // self.width))
+        return Decimal(bound) * self.min_cost
+
+    def _steps_needed(self, node: Node, variation: InstanceVariation, levels, rooms) -> int:
+        """A lower bound on the steps that bring this entity into the variation."""
+        steps = 0
+        for prop in variation.properties:
+            if prop.contains(node, self.knowledge):
+                continue
+            if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
+                level = node.value(KG.contentLevel)
+                members = level_set(prop, node, self.knowledge)
+                if not isinstance(level, Decimal) or members.is_empty:
+                    return 10**6
+                gap = _gap(members, level)
+                pool, own = (levels, level) if gap > 0 else (rooms, _room(node))
+                steps += _count_to_cover(pool, abs(gap), own)
+            else:
+                steps += 1
+        return steps
+
+    # --- moves ---------------------------------------------------------------------------------
+    def moves(self, env: Environment) -> list[list[Step]]:
+        """Useful macro moves: each a list of steps (precondition fixes, then the step)."""
+        found: dict[tuple, list[Step]] = {}
+        for i, variation in enumerate(self.variations):
+            for iri in self.admitted[i]:
+                node = env.entities[iri]
+                for prop in variation.properties:
+                    if prop.contains(node, self.knowledge):
+                        continue
+                    for step in self._steps_for(env, node, prop):
+                        macro = self._with_preconditions(env, step, PRECONDITION_DEPTH)
+                        if macro is not None:
+                            found.setdefault(tuple(s.arguments for s in macro) +
+                                             tuple(s.skill.iri for s in macro), macro)
+        return list(found.values())
+
+    def _steps_for(self, env: Environment, node: Node, prop):
+        if len(prop.path) == 1 and is_numeric(prop.variation):
+            yield from self._transfers(env, node, prop)
+        elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
+            yield from self._assignments(node, prop.path[0], prop.variation.value)
+
+    def _assignments(self, node: Node, prop: URIRef, value):
+        for skill in self.skills:
+            for effect in skill.changes(prop):
+                if effect.direction == KG.Assign and effect.value == value and effect.parameter:
+                    if len(skill.parameters) == 1:
+                        yield Step(skill, ((effect.parameter, node.id),))
+
+    def _transfers(self, env: Environment, node: Node, prop):
+        level = node.value(prop.path[0])
+        if not isinstance(level, Decimal):
+            return
+        members = level_set(prop, node, self.knowledge)
+        if members.is_empty:
+            return
+        raise_needed = _gap(members, level) > 0
+        for skill in self.numeric_skills:
+            up, down, amount_name, extra = _transfer_effects(skill)
+            if up.prop != prop.path[0] or extra:
+                continue
+            for other in env.entities.values():
+                if other.id == node.id:
+                    continue
+                source, target = (other, node) if raise_needed else (node, other)
+                if not _has_number(source, KG.contentLevel) or not _has_number(target, KG.contentVolume):
+                    continue
+                for amount in self._amounts(source, target, node, members):
+                    yield Step(skill, tuple(sorted(((up.parameter, target.id),
+                                                    (down.parameter, source.id),
+                                                    (amount_name, amount)))))
+
+    def _amounts(self, source: Node, target: Node, focus: Node, members: IntervalSet):
+        available = source.value(KG.contentLevel)
+        room = _room(target)
+        limit = min(available, room)
+        if limit <= 0:
+            return []
+        candidates = {available, room}
+        for point in _aim_points(members):
+            delta = point - focus.value(KG.contentLevel)
+            candidates.add(delta if focus is target else -delta)
+        for other, sign in ((source, -1), (target, 1)):
+            if other is focus:
+                continue
+            for i, variation in enumerate(self.variations):
+                if other.id in self.admitted[i]:
+                    for p in variation.properties:
+                        if p.path == (KG.contentLevel,) and is_numeric(p.variation):
+                            for point in _aim_points(level_set(p, other, self.knowledge)):
+                                candidates.add((point - other.value(KG.contentLevel)) * sign)
+        return sorted(a for a in candidates if 0 < a <= limit)
+
+    def _with_preconditions(self, env: Environment, step: Step, depth: int) -> list[Step] | None:
+        failures = failed_preconditions(env, step, self.knowledge)
+        if not failures:
+            return [step]
+        if depth == 0:
+            return None
+        prefix: list[Step] = []
+        state = env
+        for parameter, iri in failures:
+            shape = dict(step.skill.preconditions)[parameter]
+            node = state.entities.get(iri)
+            if node is None:
+                return None
+            for prop in shape.properties:
+                if prop.contains(node, self.knowledge):
+                    continue
+                if not (len(prop.path) == 1 and isinstance(prop.variation, Fixed)):
+                    return None  # only fixed values (open it, clean it) are fixed by sub-plans
+                fixes = list(self._assignments(node, prop.path[0], prop.variation.value))
+                if not fixes:
+                    return None
+                sub = self._with_preconditions(state, fixes[0], depth - 1)
+                if sub is None:
+                    return None
+                try:
+                    for s in sub:
+                        state = apply_step(state, s)
+                except InfeasibleStep:
+                    return None
+                prefix.extend(sub)
+                node = state.entities[iri]
+            if shape.concept is not None and not shape.concept.contains(node.types, self.knowledge):
+                return None
+        if failed_preconditions(state, step, self.knowledge):
+            return None
+        return prefix + [step]
+
+    # --- search --------------------------------------------------------------------------------
+    def search(self, env: Environment) -> SearchOutcome:
+        counter = itertools.count()
+        start_h = self.heuristic(env)
+        frontier = [(start_h, start_h, next(counter), Decimal(0), env, ())]
+        best_cost: dict[tuple, Decimal] = {_key(env): Decimal(0)}
+        expanded = 0
+        while frontier:
+            _, _, _, cost, state, steps = heapq.heappop(frontier)
+            if best_cost.get(_key(state), cost) < cost:
+                continue
+            if self.satisfied(state):
+                return SearchOutcome(tuple(steps), cost, expanded, False)
+            expanded += 1
+            if expanded > self.max_expansions:
+                return SearchOutcome(None, Decimal(0), expanded, False)
+            for macro in self.moves(state):
+                try:
+                    nxt = state
+                    added = Decimal(0)
+                    for step in macro:
+                        added += self.step_cost(nxt, step)
+                        nxt = apply_step(nxt, step)
+                except InfeasibleStep:
+                    continue
+                g = cost + added
+                key = _key(nxt)
+                if key in best_cost and best_cost[key] <= g:
+                    continue
+                best_cost[key] = g
+                h = self.heuristic(nxt)
+                heapq.heappush(frontier, (g + h, h, next(counter), g, nxt, (*steps, *macro)))
+        return SearchOutcome(None, Decimal(0), expanded, True)
+
+
+def _transfer_effects(skill: SkillDefinition):
+    """(increase effect, decrease effect, amount parameter, other effects) of a transfer skill."""
+    ups = [e for e in skill.effects if e.direction == KG.Increase and e.by and e.parameter]
+    downs = [e for e in skill.effects if e.direction == KG.Decrease and e.by and e.parameter]
+    if len(ups) != 1 or len(downs) != 1 or ups[0].by != downs[0].by or ups[0].prop != downs[0].prop:
+        return None
+    extra = [e for e in skill.effects if e not in (ups[0], downs[0])]
+    return ups[0], downs[0], ups[0].by, extra
+
+
+def _has_number(node: Node, prop: URIRef) -> bool:
+    return isinstance(node.value(prop), Decimal)
+
+
+def _room(node: Node) -> Decimal:
+    volume, level = node.value(KG.contentVolume), node.value(KG.contentLevel)
+    if isinstance(volume, Decimal) and isinstance(level, Decimal):
+        return volume - level
+    return Decimal(0)
+
+
+def _gap(members: IntervalSet, level: Decimal) -> Decimal:
+    distance = members.nearest(level)
+    return distance if distance is not None else Decimal(0)
+
+
+def _aim_points(members: IntervalSet) -> list[Decimal]:
+    """Levels a plan aims at: each span's bounds, one millilitre inside an open bound."""
+    points = []
+    for span in members.spans:
+        for bound, closed, inward in ((span.lower, span.lower_closed, 1),
+                                      (span.upper, span.upper_closed, -1)):
+            if bound is None:
+                continue
+            point = bound if closed else bound + inward * RESOLUTION
+            if span.contains(point):
+                points.append(point)
+            elif span.lower is not None and span.upper is not None:
+                points.append((span.lower + span.upper) / 2)
+    return points
+
+
+def _count_to_cover(pool: list[Decimal], need: Decimal, own: Decimal) -> int:
+    """How many of the largest amounts in `pool` (one of which may be the entity's own, which it
+    cannot use) it takes to reach `need`."""
+    if need <= 0:
+        return 0
+    total, count, skipped = Decimal(0), 0, False
+    for amount in pool:
+        if not skipped and amount == own:
+            skipped = True
+            continue
+        total += amount
+        count += 1
+        if total >= need:
+            return count
+    return 10**6
+
+
+def _key(env: Environment) -> tuple:
+    return tuple((iri, node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty))
+                 for iri, node in env.entities.items())

@@ -1,0 +1,75 @@
+"""`plan`: compare, prove unreachable or search, then verify the plan before returning it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from decimal import Decimal
+from enum import Enum
+
+from kgoal.check import check
+from kgoal.environment import Environment
+from kgoal.errors import KGoalError
+from kgoal.goal import GoalDocument
+from kgoal.knowledge import Knowledge
+from kgoal.planning.joint import JointPlanner
+from kgoal.planning.skills import load_skills
+from kgoal.planning.steps import Step, apply_plan
+from kgoal.planning.unreachable import prove_unreachable
+
+METRICS = ("steps", "duration")
+
+
+class PlanStatus(Enum):
+    SATISFIED = "satisfied"
+    PLANNED = "planned"
+    UNREACHABLE = "unreachable"
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    status: PlanStatus
+    steps: tuple[Step, ...] = ()
+    cost: Decimal = Decimal(0)
+    metric: str = "steps"
+    explanation: str | None = None
+    assignment: dict = field(default_factory=dict)
+    expanded: int = 0
+
+    def to_json(self) -> dict:
+        out = {"status": self.status.value, "metric": self.metric, "cost": str(self.cost),
+               "steps": [s.to_json() for s in self.steps], "assignment": self.assignment,
+               "expanded": self.expanded}
+        if self.explanation is not None:
+            out["explanation"] = self.explanation
+        return out
+
+
+class PlanVerificationError(KGoalError):
+    """A plan that does not reach the goal when its effects are applied: a planner bug."""
+
+
+def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str = "steps",
+         max_expansions: int = 20000) -> PlanResult:
+    if metric not in METRICS:
+        raise KGoalError(f"unknown metric {metric!r}; choose one of {', '.join(METRICS)}")
+    initial = check(env, doc, knowledge)
+    if initial.satisfied:
+        return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment)
+    skills = load_skills(knowledge)
+    changeable = {e.prop for s in skills.values() for e in s.effects}
+    proof = prove_unreachable(env, doc, knowledge, changeable)
+    if proof is not None:
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof)
+    planner = JointPlanner(env, doc.goal.instance_variations, knowledge, skills, metric,
+                           max_expansions=max_expansions)
+    outcome = planner.search(env)
+    if outcome.steps is None:
+        why = ("no sequence of skills reaches the goal" if outcome.exhausted else
+               f"no plan found within {max_expansions} expanded states")
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=why,
+                          expanded=outcome.expanded)
+    final = check(apply_plan(env, outcome.steps), doc, knowledge)
+    if not final.satisfied:
+        raise PlanVerificationError("the planner returned a plan whose effects do not reach the goal")
+    return PlanResult(PlanStatus.PLANNED, outcome.steps, outcome.cost, metric,
+                      assignment=final.assignment, expanded=outcome.expanded)

@@ -1,0 +1,158 @@
+"""Skill definitions read from the knowledge graph: parameters, effects, preconditions, durations.
+
+Nothing here names a particular skill: a skill a user declares in their own ontology module
+(with its precondition shapes in their own shapes file) is found by the same SPARQL queries and
+planned with like the built-in ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from decimal import Decimal
+from functools import cache
+from pathlib import Path
+
+from rdflib import Literal, URIRef
+
+from kgoal.errors import KGoalError
+from kgoal.goal import GoalFormatError
+from kgoal.knowledge import Knowledge, short
+from kgoal.queries import run_query
+from kgoal.rdfio import read_graph
+from kgoal.resources import data_dir
+from kgoal.shacl_form import ShapeReader
+from kgoal.terms import KG
+from kgoal.variation import InstanceVariation
+
+
+class SkillDefinitionError(KGoalError):
+    """A skill in the ontology is described in a way kgoal cannot plan with."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    iri: URIRef
+    name: str
+    type: URIRef | None
+    order: int
+
+    @property
+    def is_amount(self) -> bool:
+        return self.type in (KG.NonNegativeNumber, KG.Number)
+
+
+@dataclass(frozen=True)
+class Effect:
+    """Property `prop` of the entity bound to `parameter` goes up/down by `by`, or is assigned
+    `value` (a constant) or the value bound to `to` (another parameter)."""
+
+    iri: URIRef
+    parameter: str | None
+    prop: URIRef
+    direction: URIRef
+    by: str | None = None
+    value: object = None
+    to: str | None = None
+
+
+@dataclass(frozen=True)
+class SkillDefinition:
+    iri: URIRef
+    action: URIRef | None
+    parameters: tuple[Parameter, ...]
+    effects: tuple[Effect, ...]
+    preconditions: tuple[tuple[str, InstanceVariation], ...]
+    duration_base: Decimal = Decimal(0)
+    duration_per_litre: Decimal = Decimal(0)
+    duration_per_metre: Decimal = Decimal(0)
+    recognition: str | None = None
+
+    @property
+    def name(self) -> str:
+        return short(self.iri)[3:] if str(self.iri).startswith(str(KG._NS)) else short(self.iri)
+
+    def parameter(self, name: str) -> Parameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        known = ", ".join(p.name for p in self.parameters)
+        raise SkillDefinitionError(f"skill {short(self.iri)} has no parameter {name!r} (it has {known})")
+
+    def changes(self, prop: URIRef) -> list[Effect]:
+        return [e for e in self.effects if e.prop == prop]
+
+    def side_effects(self, action_effects: set[URIRef]) -> list[Effect]:
+        """Effects beyond those of the action (scooping also dirties the spoon)."""
+        return [e for e in self.effects if e.prop not in action_effects]
+
+
+def _number(term) -> Decimal:
+    return Decimal(str(term)) if term is not None else Decimal(0)
+
+
+def _value(term):
+    if isinstance(term, Literal):
+        python = term.toPython()
+        return Decimal(str(term)) if isinstance(python, int | float) and not isinstance(python, bool) \
+            else python
+    return term
+
+
+def load_skills(knowledge: Knowledge, shapes: tuple[str | Path, ...] = ()) -> dict[URIRef, SkillDefinition]:
+    """Every skill of the ontology, keyed by IRI (cached per knowledge and shapes files)."""
+    return _load_skills(knowledge, tuple(Path(s).resolve() for s in shapes))
+
+
+@cache
+def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef, SkillDefinition]:
+    shape_files = (data_dir("shapes") / "skills.ttl", *shapes)
+    shape_graph = read_graph(*shape_files)
+    reader = ShapeReader(shape_graph, ", ".join(str(f) for f in shape_files))
+    skills = {}
+    for row in run_query(knowledge.graph, "skills"):
+        iri = row["skill"]
+        parameters = tuple(
+            Parameter(r["parameter"], str(r["name"]), r["type"],
+                      int(r["order"]) if r["order"] is not None else 0)
+            for r in run_query(knowledge.graph, "skill_parameters", skill=iri))
+        by_iri = {p.iri: p.name for p in parameters}
+        effects = tuple(
+            Effect(r["effect"], by_iri.get(r["parameter"]), r["property"], r["direction"],
+                   by=by_iri.get(r["by"]), value=_value(r["value"]), to=by_iri.get(r["to"]))
+            for r in run_query(knowledge.graph, "skill_effects", skill=iri))
+        preconditions = []
+        for shape in str(row["preconditions"] or "").split():
+            node = URIRef(shape)
+            if (node, None, None) not in shape_graph:
+                raise SkillDefinitionError(f"skill {short(iri)} names precondition {shape}, which no "
+                                           f"shapes file defines ({reader.source})")
+            try:
+                variation = reader.instance_variation(node)
+            except GoalFormatError as exc:
+                raise SkillDefinitionError(f"precondition {short(node)} of skill {short(iri)} is "
+                                           f"malformed: {exc.detail}") from None
+            target = shape_graph.value(node, KG.forParameter)
+            if target not in by_iri:
+                raise SkillDefinitionError(f"precondition {short(node)} of skill {short(iri)} has "
+                                           "no kg:forParameter naming one of its parameters")
+            preconditions.append((by_iri[target], variation))
+        skills[iri] = SkillDefinition(
+            iri, row["action"], parameters, effects, tuple(preconditions),
+            _number(row["base"]), _number(row["perLitre"]), _number(row["perMetre"]),
+            str(row["recognition"]) if row["recognition"] is not None else None)
+    return skills
+
+
+def actions_for_property(knowledge: Knowledge, prop: URIRef) -> list[URIRef]:
+    return [r["action"] for r in run_query(knowledge.graph, "actions_for_property", property=prop)]
+
+
+def skills_for_action(knowledge: Knowledge, action: URIRef) -> list[URIRef]:
+    return [r["skill"] for r in run_query(knowledge.graph, "skills_for_action", action=action)]
+
+
+def skills_for_property(knowledge: Knowledge, prop: URIRef) -> list[URIRef]:
+    """Skills whose action changes `prop`, then skills that change it as a side effect."""
+    found = [s for a in actions_for_property(knowledge, prop) for s in skills_for_action(knowledge, a)]
+    extra = [s.iri for s in load_skills(knowledge).values() if s.changes(prop) and s.iri not in found]
+    return list(dict.fromkeys(found + extra))

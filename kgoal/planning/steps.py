@@ -1,0 +1,127 @@
+"""Skill calls and what they do to an environment: effects applied, preconditions checked.
+
+Effects come from the skill definitions in the ontology, so this code knows no skill by name:
+an increase of `contentLevel` by `amount` on the `target` is applied the same way whichever skill
+declares it. After the effects, the changed entities must still be valid (no level below 0 or
+above the volume), which is how "the source holds enough, the target has room" is enforced.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from decimal import Decimal
+from typing import Any
+
+from rdflib import URIRef
+
+from kgoal.environment import Environment, Node
+from kgoal.knowledge import Knowledge, short
+from kgoal.planning.skills import SkillDefinition
+from kgoal.terms import KG
+
+
+class InfeasibleStep(Exception):
+    """Applying a step would leave an impossible state (an overfull or negative container)."""
+
+
+@dataclass(frozen=True)
+class Step:
+    """One skill call with its arguments (entity IRIs, decimals or location nodes)."""
+
+    skill: SkillDefinition
+    arguments: tuple[tuple[str, Any], ...]
+
+    def argument(self, name: str):
+        for key, value in self.arguments:
+            if key == name:
+                return value
+        raise KeyError(name)
+
+    def to_json(self) -> dict:
+        return {"skill": str(self.skill.iri),
+                "parameters": {k: _json_value(v) for k, v in self.arguments}}
+
+    def duration(self, env: Environment) -> Decimal:
+        """Nominal seconds: base + per litre transferred + per metre carried."""
+        seconds = self.skill.duration_base
+        for key, value in self.arguments:
+            if self.skill.parameter(key).is_amount:
+                seconds += self.skill.duration_per_litre * value
+        return seconds
+
+    def describe(self) -> str:
+        """As a person would say it: "pour 0.10 L from milk carton M into bowl B"."""
+        args = dict(self.arguments)
+        name = self.skill.name
+        if self.skill.iri == KG.Pouring:
+            return f"pour {args['amount']} L from {short(args['source'])} into {short(args['target'])}"
+        if self.skill.iri == KG.OpeningContainer:
+            return f"open {short(args['container'])}"
+        if self.skill.iri == KG.Scooping:
+            return (f"scoop {args['amount']} L with {short(args['utensil'])} from "
+                    f"{short(args['source'])} into {short(args['target'])}")
+        shown = ", ".join(f"{k}={_show(v)}" for k, v in self.arguments)
+        return f"{name}({shown})"
+
+
+def _json_value(value) -> Any:
+    if isinstance(value, Decimal):
+        return str(value)
+    if isinstance(value, URIRef):
+        return str(value)
+    if isinstance(value, Node):
+        return str(value.id)
+    return value
+
+
+def _show(value) -> str:
+    return short(value) if isinstance(value, URIRef) else str(value)
+
+
+def apply_step(env: Environment, step: Step) -> Environment:
+    """The environment after the step's effects; InfeasibleStep if that state is impossible."""
+    args = dict(step.arguments)
+    changed: dict[URIRef, Node] = {}
+    for effect in step.skill.effects:
+        if effect.parameter is None:
+            continue
+        iri = args[effect.parameter]
+        node = changed.get(iri) or env.entities.get(iri)
+        if node is None:
+            raise InfeasibleStep(f"{short(iri)} is not in the environment")
+        current = node.value(effect.prop)
+        if effect.direction in (KG.Increase, KG.Decrease):
+            amount = args[effect.by]
+            if not isinstance(current, Decimal):
+                raise InfeasibleStep(f"{short(iri)} has no {short(effect.prop)}")
+            new = current + amount if effect.direction == KG.Increase else current - amount
+        else:
+            new = args[effect.to] if effect.to is not None else effect.value
+        changed[iri] = node.with_value(effect.prop, new)
+    for iri, node in changed.items():
+        level, volume = node.value(KG.contentLevel), node.value(KG.contentVolume)
+        if isinstance(level, Decimal):
+            if level < 0:
+                raise InfeasibleStep(f"{short(iri)} would hold {level} L")
+            if isinstance(volume, Decimal) and level > volume:
+                raise InfeasibleStep(f"{short(iri)} would hold {level} L, more than its {volume} L")
+    entities = dict(env.entities)
+    entities.update(changed)
+    return Environment(env.iri, entities, source=env.source, prefixes=env.prefixes)
+
+
+def failed_preconditions(env: Environment, step: Step, knowledge: Knowledge) -> list[tuple[str, URIRef]]:
+    """(parameter, entity) pairs whose precondition shape the entity does not conform to."""
+    args = dict(step.arguments)
+    failed = []
+    for parameter, shape in step.skill.preconditions:
+        entity = env.entities.get(args.get(parameter))
+        if entity is None or not shape.contains(entity, knowledge):
+            failed.append((parameter, args.get(parameter)))
+    return failed
+
+
+def apply_plan(env: Environment, steps) -> Environment:
+    for step in steps:
+        env = apply_step(env, step)
+    return env

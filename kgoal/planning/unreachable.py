@@ -1,0 +1,145 @@
+"""Fast proofs that a goal cannot be reached, in words a person understands.
+
+Each proof is a necessary condition that fails; all run in milliseconds, before any search:
+no entity of the concept, a capacity below the bound, no skill that changes the property, not
+enough liquid in the whole environment for the variations together.
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+from kgoal.comparison import describe, domain_set, path_text
+from kgoal.environment import Environment
+from kgoal.goal import GoalDocument
+from kgoal.intervals import interval_set, is_numeric
+from kgoal.knowledge import Knowledge, short
+from kgoal.terms import KG
+from kgoal.variation import InstanceVariation, PropertyVariation
+
+
+def admitted(variation: InstanceVariation, env: Environment, knowledge: Knowledge) -> list:
+    """Entities whose identity and concept fit the variation (skills never change those)."""
+    return [
+        node for node in env.entities.values()
+        if (variation.entity is None or node.id == variation.entity)
+        and (variation.concept is None or variation.concept.contains(node.types, knowledge))
+    ]
+
+
+def level_set(prop: PropertyVariation, node, knowledge: Knowledge):
+    """The reachable members of a numeric property variation for this entity: the variation's
+    numbers within the property's domain and, for contentLevel, the entity's volume."""
+    members = interval_set(prop.variation)
+    domain = domain_set(prop.path[-1], knowledge)
+    if domain is not None:
+        members = members.intersection(domain)
+    if prop.path == (KG.contentLevel,):
+        volume = node.value(KG.contentVolume)
+        if isinstance(volume, Decimal):
+            from kgoal.intervals import IntervalSet, Span
+
+            members = members.intersection(IntervalSet.of([Span(Decimal(0), volume, True, True)]))
+    return members
+
+
+def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
+                      changeable: set) -> str | None:
+    """A sentence saying why the goal cannot be reached, or None if no quick proof applies.
+
+    `changeable` is the set of properties some skill changes.
+    """
+    variations = doc.goal.instance_variations
+    needs: list[list[tuple]] = []
+    for index, variation in enumerate(variations):
+        name = _name(doc, index)
+        candidates = admitted(variation, env, knowledge)
+        if not candidates:
+            if variation.entity is not None:
+                return f"{name} asks for {short(variation.entity)}, which is not in the environment"
+            return f"no entity is {describe(variation.concept)}, as {name} needs"
+        reasons = []
+        fitting = []
+        for node in candidates:
+            why = _cannot_fix(node, variation, knowledge, changeable)
+            if why is None:
+                fitting.append(node)
+            else:
+                reasons.append(why)
+        if not fitting:
+            return f"{name} cannot be met: " + "; ".join(reasons)
+        needs.append([(node, _minimum_level(node, variation, knowledge)) for node in fitting])
+    return _not_enough_liquid(env, doc, needs)
+
+
+def _cannot_fix(node, variation: InstanceVariation, knowledge: Knowledge, changeable: set) -> str | None:
+    for prop in variation.properties:
+        if prop.contains(node, knowledge):
+            continue
+        name = path_text(prop.path)
+        if prop.path[-1] not in changeable and prop.path[0] not in changeable:
+            return f"no skill changes {name} ({short(node.id)} has {_value(node, prop)})"
+        if is_numeric(prop.variation):
+            members = level_set(prop, node, knowledge)
+            if members.is_empty:
+                volume = node.value(KG.contentVolume)
+                if prop.path == (KG.contentLevel,) and isinstance(volume, Decimal):
+                    lower = interval_set(prop.variation).spans
+                    bound = lower[0].lower if lower else None
+                    return (f"{short(node.id)}'s capacity {volume} L is below the lower bound "
+                            f"{bound} L" if bound is not None else
+                            f"{short(node.id)} cannot hold {describe(prop.variation)}")
+                return f"{name} ∈ {describe(prop.variation)} is empty"
+    return None
+
+
+def _value(node, prop: PropertyVariation) -> str:
+    values = node.values_at(prop.path)
+    return ", ".join(str(v) for v in values) if values else "no value"
+
+
+def _minimum_level(node, variation: InstanceVariation, knowledge: Knowledge) -> Decimal:
+    """The least contentLevel the entity can end with and satisfy the variation."""
+    for prop in variation.properties:
+        if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
+            spans = level_set(prop, node, knowledge).spans
+            if spans and spans[0].lower is not None:
+                return spans[0].lower
+    return Decimal(0)
+
+
+def _not_enough_liquid(env: Environment, doc: GoalDocument, needs) -> str | None:
+    """Distinct entities must end with at least their minimum levels: a min-cost matching of
+    variations to entities gives the least total the goal needs."""
+    total = sum((n.value(KG.contentLevel) for n in env.entities.values()
+                 if isinstance(n.value(KG.contentLevel), Decimal)), Decimal(0))
+    if len(needs) == 1:
+        least = min(level for _, level in needs[0])
+    else:
+        import numpy as np
+        from scipy.optimize import linear_sum_assignment
+
+        entities = sorted({node.id for row in needs for node, _ in row}, key=str)
+        column = {e: i for i, e in enumerate(entities)}
+        big = float(total) * 10 + 1e6
+        cost = np.full((len(needs), len(entities)), big)
+        for i, row in enumerate(needs):
+            for node, level in row:
+                cost[i, column[node.id]] = float(level)
+        if len(entities) < len(needs):
+            return (f"the goal needs {len(needs)} different entities but only {len(entities)} can "
+                    "satisfy any of its variations")
+        rows, cols = linear_sum_assignment(cost)
+        if any(cost[r, c] >= big for r, c in zip(rows, cols, strict=True)):
+            return "no assignment gives every variation its own entity"
+        least = sum((min(level for node, level in needs[r] if node.id == entities[c])
+                     for r, c in zip(rows, cols, strict=True)), Decimal(0))
+    if least > total:
+        return (f"{total} L in the whole environment, {least} L needed "
+                f"({'the lower bound' if len(needs) == 1 else 'the lower bounds together'})")
+    return None
+
+
+def _name(doc: GoalDocument, index: int) -> str:
+    variation_id = doc.variation_id(index)
+    return variation_id if variation_id.startswith("_:") else short(variation_id)
