@@ -36,7 +36,83 @@ def _parser() -> argparse.ArgumentParser:
                        help="an extra ontology module (Turtle) with your own concepts")
     check.add_argument("--verbose", action="store_true", help="list every failing candidate")
     check.set_defaults(run=_run_check)
+
+    plan = commands.add_parser("plan", help="find the cheapest plan into a goal (exit 0 planned or "
+                                            "already there, 1 unreachable)",
+                               description="Plan the skills that bring an environment into a goal.")
+    plan.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
+    plan.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
+    plan.add_argument("--json", action="store_true", help="print the result as JSON")
+    plan.add_argument("--metric", default="steps", help="steps (default) or duration")
+    plan.add_argument("--strategy", default="joint",
+                      help="joint (default, plans all variations together) or paper (the "
+                           "paper's per-difference procedure)")
+    plan.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
+    plan.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
+    plan.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                      help="an extra ontology module (Turtle) with your own concepts and skills")
+    plan.set_defaults(run=_run_plan)
+
+    skills = commands.add_parser("skills", help="list the skills, or those that change a property")
+    skills.add_argument("--property", metavar="IRI", help="e.g. kg:contentLevel")
+    skills.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                        help="an extra ontology module (Turtle) with your own skills")
+    skills.set_defaults(run=_run_skills)
     return parser
+
+
+def _expand(term: str):
+    from rdflib import URIRef
+
+    from kgoal.terms import KGOAL_NS
+
+    return URIRef(KGOAL_NS + term[3:]) if term.startswith("kg:") else URIRef(term)
+
+
+def _run_plan(args) -> int:
+    from kgoal.environment import read_environment
+    from kgoal.errors import KGoalError
+    from kgoal.goal import read_goal
+    from kgoal.knowledge import load_knowledge
+    from kgoal.planning.planner import METRICS, STRATEGIES, PlanStatus, plan
+
+    if args.metric not in METRICS:
+        raise KGoalError(f"unknown metric {args.metric!r}; choose one of {', '.join(METRICS)}")
+    if args.strategy not in STRATEGIES:
+        raise KGoalError(f"unknown strategy {args.strategy!r}; choose one of {', '.join(STRATEGIES)}")
+    knowledge = load_knowledge(args.ontology)
+    env = read_environment(args.environment_file, knowledge, environment=args.environment)
+    doc = read_goal(args.goal_file, knowledge, goal=args.goal)
+    result = plan(env, doc, knowledge, metric=args.metric, strategy=args.strategy)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2, ensure_ascii=False))
+    else:
+        from kgoal.report import plan_text
+
+        print(plan_text(result))
+    return EXIT_NO if result.status is PlanStatus.UNREACHABLE or not result.verified else EXIT_YES
+
+
+def _run_skills(args) -> int:
+    from kgoal.knowledge import load_knowledge, short
+    from kgoal.planning.skills import load_skills, skills_for_property
+
+    knowledge = load_knowledge(args.ontology)
+    skills = load_skills(knowledge)
+    chosen = list(skills) if args.property is None else skills_for_property(knowledge, _expand(args.property))
+    for iri in chosen:
+        skill = skills[iri]
+        params = ", ".join(f"{p.name}: {short(p.type) if p.type else '?'}" for p in skill.parameters)
+        print(f"{short(iri)}({params})  implements {short(skill.action) if skill.action else '-'}")
+        for effect in skill.effects:
+            how = {"Increase": "+", "Decrease": "-"}.get(short(effect.direction)[3:], ":=")
+            amount = effect.by or effect.to or effect.value
+            print(f"    effect: {effect.parameter}.{short(effect.prop)[3:]} {how} {amount}")
+        for parameter, shape in skill.preconditions:
+            print(f"    precondition on {parameter}: {shape.comment or short(shape.iri)}")
+    if not chosen:
+        print(f"no skill changes {args.property}")
+    return EXIT_YES
 
 
 def _run_check(args) -> int:

@@ -173,7 +173,7 @@ def short(term: URIRef | str) -> str:
     text = str(term)
     if text.startswith(KGOAL_NS):
         return "kg:" + text[len(KGOAL_NS):]
-    for sep in ("#", "/"):
+    for sep in ("#", "/", ":"):
         if sep in text:
             head, tail = text.rsplit(sep, 1)
             if tail:
@@ -182,11 +182,21 @@ def short(term: URIRef | str) -> str:
 
 
 def load_knowledge(extra: Iterable[str | Path] = ()) -> Knowledge:
-    """The ontology plus optional user modules (Turtle), cached per set of files."""
-    return _load(tuple(Path(p).resolve() for p in extra))
+    """The ontology plus optional user modules (Turtle), cached per set of files and their
+    modification times (an edited module is read again)."""
+    paths = tuple(Path(p).resolve() for p in extra)
+    return _load(paths, tuple(_stamp(p) for p in paths))
+
+
+def _stamp(path: Path) -> tuple[int, int] | None:
+    try:
+        status = path.stat()
+    except OSError:
+        return None  # read_graph reports the missing file
+    return status.st_mtime_ns, status.st_size
 
 
 @cache
-def _load(extra: tuple[Path, ...]) -> Knowledge:
+def _load(extra: tuple[Path, ...], stamps: tuple) -> Knowledge:
     files = (*ontology_files(), *extra)
     return Knowledge(read_graph(*files), sources=tuple(files))

@@ -94,3 +94,23 @@ def _because(reason: Comparison) -> list[str]:
         else:
             out.append(child.message)
     return out
+
+
+def plan_text(result) -> str:
+    """The plan as a person would say it, with its cost, or why no plan exists."""
+    from kgoal.planning.planner import PlanStatus
+
+    if result.status is PlanStatus.SATISFIED:
+        return "already in the goal: nothing to do"
+    if result.status is PlanStatus.UNREACHABLE:
+        return f"unreachable: {result.explanation}"
+    unit = "steps" if result.metric == "steps" else "s"
+    lines = [f"plan ({result.strategy}): {len(result.steps)} steps, cost {result.cost} {unit}"]
+    lines += [f"  {i}. {step.describe()}" for i, step in enumerate(result.steps, 1)]
+    met = ", ".join(f"{short_id(v)} by {short(e)}" if e else f"{short_id(v)} by nothing"
+                    for v, e in result.assignment.items())
+    if result.verified:
+        lines.append(f"verified: after these steps {met}")
+    else:
+        lines.append(f"NOT verified: {result.explanation}")
+    return "\n".join(lines)

@@ -47,7 +47,9 @@ def test_build_change_write_and_read_back(tmp_path, knowledge):
     assert compare_values(changed, again, knowledge).holds
     difference = compare_values(env, again, knowledge)
     assert not difference.holds
-    assert "urn:test:bowl" in difference.message
+    (collection,) = difference.reasons
+    assert [e.entity for e in collection.reasons if not e.holds] == [URIRef("urn:test:bowl")]
+    assert difference.message == "environments differ in bowl"
 
 
 def test_kitchen_round_trips_through_turtle(tmp_path, knowledge, kitchen):

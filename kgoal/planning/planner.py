@@ -17,6 +17,7 @@ from kgoal.planning.steps import Step, apply_plan
 from kgoal.planning.unreachable import prove_unreachable
 
 METRICS = ("steps", "duration")
+STRATEGIES = ("joint", "paper")
 
 
 class PlanStatus(Enum):
@@ -34,11 +35,13 @@ class PlanResult:
     explanation: str | None = None
     assignment: dict = field(default_factory=dict)
     expanded: int = 0
+    strategy: str = "joint"
+    verified: bool = True
 
     def to_json(self) -> dict:
-        out = {"status": self.status.value, "metric": self.metric, "cost": str(self.cost),
-               "steps": [s.to_json() for s in self.steps], "assignment": self.assignment,
-               "expanded": self.expanded}
+        out = {"status": self.status.value, "metric": self.metric, "strategy": self.strategy,
+               "cost": str(self.cost), "steps": [s.to_json() for s in self.steps],
+               "assignment": self.assignment, "verified": self.verified, "expanded": self.expanded}
         if self.explanation is not None:
             out["explanation"] = self.explanation
         return out
@@ -49,9 +52,18 @@ class PlanVerificationError(KGoalError):
 
 
 def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str = "steps",
-         max_expansions: int = 20000) -> PlanResult:
+         strategy: str = "joint", max_expansions: int = 20000) -> PlanResult:
+    """Plan into the goal. `joint` (default) is optimal for the metric and verified; `paper`
+    reproduces the paper's per-difference procedure, whose plan is verified and reported as
+    failing when its independent per-variation plans interfere."""
     if metric not in METRICS:
         raise KGoalError(f"unknown metric {metric!r}; choose one of {', '.join(METRICS)}")
+    if strategy not in STRATEGIES:
+        raise KGoalError(f"unknown strategy {strategy!r}; choose one of {', '.join(STRATEGIES)}")
+    if strategy == "paper":
+        from kgoal.planning.paper import paper_plan
+
+        return paper_plan(env, doc, knowledge, metric)
     initial = check(env, doc, knowledge)
     if initial.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment)

@@ -19,7 +19,7 @@ from kgoal.goal import GoalFormatError
 from kgoal.knowledge import Knowledge, short
 from kgoal.queries import run_query
 from kgoal.rdfio import read_graph
-from kgoal.resources import data_dir
+from kgoal.resources import data_dir, ontology_path
 from kgoal.shacl_form import ShapeReader
 from kgoal.terms import KG
 from kgoal.variation import InstanceVariation
@@ -98,6 +98,17 @@ def _value(term):
     return term
 
 
+def _parameter_name(by_iri: dict, skill: URIRef, effect: URIRef, term) -> str | None:
+    """The name of the parameter an effect refers to; an error if the skill has no such one."""
+    if term is None:
+        return None
+    if term not in by_iri:
+        raise SkillDefinitionError(
+            f"effect {short(effect)} of skill {short(skill)} names parameter {short(term)}, which is "
+            f"not one of the skill's parameters ({', '.join(by_iri.values()) or 'none'})")
+    return by_iri[term]
+
+
 def load_skills(knowledge: Knowledge, shapes: tuple[str | Path, ...] = ()) -> dict[URIRef, SkillDefinition]:
     """Every skill of the ontology, keyed by IRI (cached per knowledge and shapes files)."""
     return _load_skills(knowledge, tuple(Path(s).resolve() for s in shapes))
@@ -105,7 +116,9 @@ def load_skills(knowledge: Knowledge, shapes: tuple[str | Path, ...] = ()) -> di
 
 @cache
 def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef, SkillDefinition]:
-    shape_files = (data_dir("shapes") / "skills.ttl", *shapes)
+    # A user's own ontology modules may carry their skills' precondition shapes too.
+    own = tuple(p for p in knowledge.sources if p.parent != ontology_path().parent)
+    shape_files = (data_dir("shapes") / "skills.ttl", *own, *shapes)
     shape_graph = read_graph(*shape_files)
     reader = ShapeReader(shape_graph, ", ".join(str(f) for f in shape_files))
     skills = {}
@@ -117,8 +130,10 @@ def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef,
             for r in run_query(knowledge.graph, "skill_parameters", skill=iri))
         by_iri = {p.iri: p.name for p in parameters}
         effects = tuple(
-            Effect(r["effect"], by_iri.get(r["parameter"]), r["property"], r["direction"],
-                   by=by_iri.get(r["by"]), value=_value(r["value"]), to=by_iri.get(r["to"]))
+            Effect(r["effect"], _parameter_name(by_iri, iri, r["effect"], r["parameter"]),
+                   r["property"], r["direction"],
+                   by=_parameter_name(by_iri, iri, r["effect"], r["by"]), value=_value(r["value"]),
+                   to=_parameter_name(by_iri, iri, r["effect"], r["to"]))
             for r in run_query(knowledge.graph, "skill_effects", skill=iri))
         preconditions = []
         for shape in str(row["preconditions"] or "").split():

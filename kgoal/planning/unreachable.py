@@ -61,7 +61,8 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
         reasons = []
         fitting = []
         for node in candidates:
-            why = _cannot_fix(node, variation, knowledge, changeable)
+            why = _cannot_fix(node, variation, knowledge, changeable) or \
+                _transfer_limit(node, variation, env, knowledge)
             if why is None:
                 fitting.append(node)
             else:
@@ -70,6 +71,32 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
             return f"{name} cannot be met: " + "; ".join(reasons)
         needs.append([(node, _minimum_level(node, variation, knowledge)) for node in fitting])
     return _not_enough_liquid(env, doc, needs)
+
+
+def _transfer_limit(node, variation: InstanceVariation, env: Environment, knowledge) -> str | None:
+    """A level that must rise by more than all other containers hold, or fall by more than all
+    other containers have room for."""
+    for prop in variation.properties:
+        if prop.path != (KG.contentLevel,) or not is_numeric(prop.variation) \
+                or prop.contains(node, knowledge):
+            continue
+        level = node.value(KG.contentLevel)
+        gap = level_set(prop, node, knowledge).nearest(level) if isinstance(level, Decimal) else None
+        if gap is None:
+            continue
+        others = [n for n in env.entities.values() if n.id != node.id
+                  and isinstance(n.value(KG.contentLevel), Decimal)]
+        if gap > 0:
+            held = sum((n.value(KG.contentLevel) for n in others), Decimal(0))
+            if held < gap:
+                return f"{short(node.id)} needs {gap} L more, the other containers hold {held} L"
+        elif gap < 0:
+            room = sum((n.value(KG.contentVolume) - n.value(KG.contentLevel) for n in others
+                        if isinstance(n.value(KG.contentVolume), Decimal)), Decimal(0))
+            if room < -gap:
+                return (f"{short(node.id)} must lose {-gap} L, the other containers have room "
+                        f"for {room} L")
+    return None
 
 
 def _cannot_fix(node, variation: InstanceVariation, knowledge: Knowledge, changeable: set) -> str | None:
@@ -127,8 +154,9 @@ def _not_enough_liquid(env: Environment, doc: GoalDocument, needs) -> str | None
             for node, level in row:
                 cost[i, column[node.id]] = float(level)
         if len(entities) < len(needs):
-            return (f"the goal needs {len(needs)} different entities but only {len(entities)} can "
-                    "satisfy any of its variations")
+            names = ", ".join(short(e) for e in entities)
+            return (f"the goal needs {len(needs)} different entities but only {names} can satisfy "
+                    "any of its variations")
         rows, cols = linear_sum_assignment(cost)
         if any(cost[r, c] >= big for r, c in zip(rows, cols, strict=True)):
             return "no assignment gives every variation its own entity"

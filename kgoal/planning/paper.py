@@ -1,0 +1,164 @@
+"""The paper's procedure as written (III-D), kept to reproduce its results and its failures.
+
+Per instance variation and candidate entity, each difference is solved on its own: for a
+content level, the other containers are sorted by content (ascending when the level must rise,
+descending when it must fall) and poured from or into, one after the other, while that reduces
+the difference; a skill whose precondition fails is skipped (the paper had no recursive
+precondition solving). A min-cost matching then picks one entity per variation, and the
+per-variation plans are concatenated. Nothing checks that one variation's plan leaves another's
+intact — which is why the paper's lower table fails — so the plan is verified here and reported
+as not verified when it does not reach the goal.
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+from kgoal.check import check
+from kgoal.environment import Environment, Node
+from kgoal.goal import GoalDocument
+from kgoal.intervals import is_numeric
+from kgoal.knowledge import Knowledge
+from kgoal.planning.joint import _aim_points, _room, _transfer_effects
+from kgoal.planning.skills import load_skills
+from kgoal.planning.steps import InfeasibleStep, Step, apply_plan, apply_step, failed_preconditions
+from kgoal.planning.unreachable import admitted, level_set
+from kgoal.terms import KG
+from kgoal.variation import Fixed, InstanceVariation
+
+
+def _pair_plan(env: Environment, node: Node, variation: InstanceVariation, knowledge: Knowledge,
+               skills) -> list[Step] | None:
+    """The paper's plan for one entity and one variation, or None (P = ∅)."""
+    steps: list[Step] = []
+    state = env
+    for prop in variation.properties:
+        current = state.entities[node.id]
+        if prop.contains(current, knowledge):
+            continue
+        if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
+            found = _content_plan(state, current, prop, knowledge, skills)
+        elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
+            found = _assign_plan(state, current, prop, knowledge, skills)
+        else:
+            found = None
+        if found is None:
+            return None
+        for step in found:
+            state = apply_step(state, step)
+        steps += found
+    if variation.contains(state.entities[node.id], knowledge):
+        return steps
+    return None
+
+
+def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list[Step] | None:
+    members = level_set(prop, node, knowledge)
+    level = node.value(KG.contentLevel)
+    points = _aim_points(members)
+    if not points:
+        return None
+    target = min(points, key=lambda p: (abs(p - level), p))
+    rising = level <= target
+    pour = next((s for s in skills.values() if s.iri == KG.Pouring), None) or next(
+        (s for s in skills.values() if _transfer_effects(s) and not _transfer_effects(s)[3]), None)
+    if pour is None:
+        return None
+    up, down, amount_name, _ = _transfer_effects(pour)
+    others = sorted((n for n in env.entities.values()
+                     if n.id != node.id and isinstance(n.value(KG.contentLevel), Decimal)),
+                    key=lambda n: (n.value(KG.contentLevel), str(n.id)), reverse=not rising)
+    steps: list[Step] = []
+    state = env
+    for other in others:
+        me = state.entities[node.id]
+        gap = target - me.value(KG.contentLevel)
+        if gap == 0:
+            break
+        other = state.entities[other.id]
+        source, sink = (other, me) if rising else (me, other)
+        amount = min(abs(gap), source.value(KG.contentLevel), _room(sink))
+        if amount <= 0:
+            continue
+        step = Step(pour, tuple(sorted(((up.parameter, sink.id), (down.parameter, source.id),
+                                        (amount_name, amount)))))
+        if failed_preconditions(state, step, knowledge):
+            continue  # "if a skill can be executed with the two objects"
+        state = apply_step(state, step)
+        steps.append(step)
+    final = state.entities[node.id].value(KG.contentLevel)
+    return steps if members.contains(final) else None
+
+
+def _assign_plan(env, node: Node, prop, knowledge, skills) -> list[Step] | None:
+    for skill in skills.values():
+        for effect in skill.changes(prop.path[0]):
+            if effect.direction == KG.Assign and effect.value == prop.variation.value \
+                    and len(skill.parameters) == 1:
+                step = Step(skill, ((effect.parameter, node.id),))
+                if not failed_preconditions(env, step, knowledge):
+                    return [step]
+    return None
+
+
+def paper_plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str = "steps"):
+    from kgoal.planning.planner import PlanResult, PlanStatus
+
+    initial = check(env, doc, knowledge)
+    if initial.satisfied:
+        return PlanResult(PlanStatus.SATISFIED, metric=metric, strategy="paper",
+                          assignment=initial.assignment)
+    skills = load_skills(knowledge)
+    variations = doc.goal.instance_variations
+    options: list[dict] = []
+    for variation in variations:
+        row = {}
+        for node in admitted(variation, env, knowledge):
+            try:
+                steps = _pair_plan(env, node, variation, knowledge, skills)
+            except InfeasibleStep:
+                steps = None
+            if steps is not None:
+                cost = Decimal(len(steps)) if metric == "steps" else sum(
+                    (s.duration(env) for s in steps), Decimal(0))
+                row[node.id] = (cost, steps)
+        options.append(row)
+    choice = _min_cost_matching(options)
+    if choice is None:
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper",
+                          explanation="the paper's procedure finds no plan for every variation")
+    steps = tuple(s for i, entity in enumerate(choice) for s in options[i][entity][1])
+    cost = sum((options[i][entity][0] for i, entity in enumerate(choice)), Decimal(0))
+    assignment = {doc.variation_id(i): str(e) for i, e in enumerate(choice)}
+    try:
+        final = check(apply_plan(env, steps), doc, knowledge)
+        verified = final.satisfied
+        why = None if verified else (
+            "the plans of the variations, made independently, do not reach the goal together: "
+            + "; ".join(r.message for r in final.reasons.reasons if not r.holds))
+    except InfeasibleStep as exc:
+        verified, why = False, f"the plans of the variations, made independently, collide: {exc}"
+    return PlanResult(PlanStatus.PLANNED, steps, cost, metric, explanation=why,
+                      assignment=assignment, strategy="paper", verified=verified)
+
+
+def _min_cost_matching(options: list[dict]) -> list | None:
+    """One entity per variation, distinct, with the least total cost (scipy's Hungarian)."""
+    if any(not row for row in options):
+        return None
+    import numpy as np
+    from scipy.optimize import linear_sum_assignment
+
+    entities = sorted({e for row in options for e in row}, key=str)
+    if len(entities) < len(options):
+        return None
+    big = 1e12
+    cost = np.full((len(options), len(entities)), big)
+    for i, row in enumerate(options):
+        for j, e in enumerate(entities):
+            if e in row:
+                cost[i, j] = float(row[e][0])
+    rows, cols = linear_sum_assignment(cost)
+    if any(cost[r, c] >= big for r, c in zip(rows, cols, strict=True)):
+        return None
+    return [entities[c] for c in cols]  # rows come back in order 0..n-1

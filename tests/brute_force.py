@@ -1,0 +1,81 @@
+"""An independent optimum for pouring problems: every pour sequence, amounts by linear programming.
+
+For each assignment of variations to distinct entities, each choice of one interval per
+variation, and each sequence of k pours (ordered pairs of containers, at least one of them an
+assigned entity), scipy's linprog decides whether amounts exist that keep every container
+between empty and full after every pour and end each assigned entity inside its interval.
+The least feasible k is the optimum in steps. No pour amounts are guessed, so this checks the
+planner's amount candidates too.
+"""
+
+from __future__ import annotations
+
+import itertools
+from decimal import Decimal
+
+import numpy as np
+from scipy.optimize import linprog
+
+from kgoal.environment import Environment
+from kgoal.intervals import interval_set
+from kgoal.planning.unreachable import admitted
+from kgoal.terms import KG
+
+EPSILON = 1e-4  # strictness of open bounds
+
+
+def optimum_steps(env: Environment, variations, knowledge, max_steps: int = 3) -> int | None:
+    containers = [n for n in env.entities.values() if isinstance(n.value(KG.contentLevel), Decimal)]
+    names = [n.id for n in containers]
+    index = {iri: i for i, iri in enumerate(names)}
+    levels = [float(n.value(KG.contentLevel)) for n in containers]
+    volumes = [float(n.value(KG.contentVolume)) for n in containers]
+    options = [[n.id for n in admitted(v, env, knowledge)] for v in variations]
+    spans = [interval_set(v.properties[0].variation).spans for v in variations]
+    for k in range(max_steps + 1):
+        for assignment in itertools.product(*options):
+            if len(set(assignment)) < len(assignment):
+                continue
+            goal_ids = {index[e] for e in assignment}
+            pairs = [(s, t) for s in range(len(names)) for t in range(len(names))
+                     if s != t and (s in goal_ids or t in goal_ids)]
+            for chosen in itertools.product(*spans):
+                for sequence in itertools.product(pairs, repeat=k):
+                    if _feasible(sequence, levels, volumes,
+                                 [(index[e], span) for e, span in zip(assignment, chosen, strict=True)]):
+                        return k
+    return None
+
+
+def _feasible(sequence, levels, volumes, targets) -> bool:
+    k = len(sequence)
+    rows, bounds = [], []
+    # level of container c after pour j: levels[c] + sum_{i<=j} (a_i if t_i == c) - (a_i if s_i == c)
+    def coefficients(c, upto):
+        row = np.zeros(k)
+        for i, (s, t) in enumerate(sequence[:upto + 1]):
+            if t == c:
+                row[i] += 1
+            if s == c:
+                row[i] -= 1
+        return row
+    for j in range(k):
+        for c in {sequence[j][0], sequence[j][1]}:
+            row = coefficients(c, j)
+            rows.append(row)
+            bounds.append(volumes[c] - levels[c])  # not above full
+            rows.append(-row)
+            bounds.append(levels[c])  # not below empty
+    for c, span in targets:
+        row = coefficients(c, k - 1) if k else np.zeros(0)
+        if span.upper is not None:
+            rows.append(row)
+            bounds.append(float(span.upper) - levels[c] - (0 if span.upper_closed else EPSILON))
+        if span.lower is not None:
+            rows.append(-row)
+            bounds.append(levels[c] - float(span.lower) - (0 if span.lower_closed else EPSILON))
+    if k == 0:
+        return all(b >= -1e-12 for b in bounds)
+    result = linprog(np.zeros(k), A_ub=np.array(rows), b_ub=np.array(bounds),
+                     bounds=[(1e-9, None)] * k, method="highs")
+    return result.status == 0
