@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from decimal import Decimal
+from functools import lru_cache
 
 from kgoal.errors import VariationError
 from kgoal.variation import (
@@ -143,8 +144,11 @@ def _merge(a: Span, b: Span) -> Span:
     return a
 
 
+@lru_cache(maxsize=8192)
 def interval_set(variation: Variation) -> IntervalSet:
-    """The canonical form of a numeric variation; VariationError for non-numeric ones."""
+    """The canonical form of a numeric variation; VariationError for non-numeric ones.
+
+    Cached: variations are immutable, and the planner asks for the same few thousands of times."""
     if isinstance(variation, Empty):
         return NOTHING
     if isinstance(variation, WholeDomain):
@@ -178,6 +182,7 @@ def _point(value) -> Span:
     return Span(value, value, True, True)
 
 
+@lru_cache(maxsize=8192)
 def is_numeric(variation: Variation) -> bool:
     try:
         interval_set(variation)

@@ -33,6 +33,7 @@ from kgoal.planning.unreachable import admitted, level_set
 from kgoal.terms import KG
 from kgoal.variation import Fixed, InstanceVariation
 
+INFINITE = 10**6
 RESOLUTION = Decimal("0.001")  # one millilitre: how far inside an open bound a plan aims
 PRECONDITION_DEPTH = 3
 
@@ -59,6 +60,15 @@ class JointPlanner:
         self.width = max((len({e.parameter for e in s.effects if e.parameter}) for s in self.skills),
                          default=1) or 1
         self.min_cost = min((self._unit_cost(s) for s in self.skills), default=Decimal(1))
+        self._level_sets: dict[tuple[int, URIRef], IntervalSet] = {}
+
+    def level_set(self, prop, node: Node) -> IntervalSet:
+        """`level_set` cached: it depends only on the variation and the entity's volume."""
+        key = (id(prop), node.id)
+        found = self._level_sets.get(key)
+        if found is None:
+            found = self._level_sets[key] = level_set(prop, node, self.knowledge)
+        return found
 
     # --- costs and bounds ----------------------------------------------------------------------
     def _unit_cost(self, skill: SkillDefinition) -> Decimal:
@@ -76,42 +86,46 @@ class JointPlanner:
         return len(maximum_matching(dict(enumerate(members)))) == len(self.variations)
 
     def heuristic(self, env: Environment) -> Decimal:
+        """Admissible: per (variation, candidate) the fewest incoming pours (gain), outgoing pours
+        (loss) and other steps it needs if all other containers served it alone. A pour raises
+        one entity and lowers one, so the least total gain over assignments of variations to
+        distinct entities is a bound, as is the least total loss, as is the largest single need."""
         levels = sorted((n.value(KG.contentLevel) for n in env.entities.values()
                          if isinstance(n.value(KG.contentLevel), Decimal)), reverse=True)
-        rooms = sorted((n.value(KG.contentVolume) - n.value(KG.contentLevel)
-                        for n in env.entities.values()
-                        if isinstance(n.value(KG.contentLevel), Decimal)
-                        and isinstance(n.value(KG.contentVolume), Decimal)), reverse=True)
-        needs = []
-        for i, variation in enumerate(self.variations):
-            best = None
-            for iri in self.admitted[i]:
-                k = self._steps_needed(env.entities[iri], variation, levels, rooms)
-                if best is None or k < best:
-                    best = k
-                if best == 0:
-                    break
-            needs.append(best if best is not None else 10**6)
-        bound = max(max(needs, default=0), -(-sum(needs) // self.width))
-        return Decimal(bound) * self.min_cost
+        rooms = sorted((_room(n) for n in env.entities.values()
+                        if isinstance(n.value(KG.contentLevel), Decimal)), reverse=True)
+        needs = [{iri: self._steps_needed(env.entities[iri], v, levels, rooms)
+                  for iri in self.admitted[i]} for i, v in enumerate(self.variations)]
+        single = max((min((sum(n) for n in row.values()), default=INFINITE) for row in needs),
+                     default=0)
+        bound = single
+        if len(needs) > 1 and single < INFINITE:
+            for part in (0, 1):
+                bound = max(bound, _least_assignment(needs, lambda n, p=part: n[p]))
+            total = _least_assignment(needs, sum)
+            bound = max(bound, -(-total // self.width))
+        return Decimal(min(bound, INFINITE)) * self.min_cost
 
-    def _steps_needed(self, node: Node, variation: InstanceVariation, levels, rooms) -> int:
-        """A lower bound on the steps that bring this entity into the variation."""
-        steps = 0
+    def _steps_needed(self, node: Node, variation: InstanceVariation, levels, rooms
+                      ) -> tuple[int, int, int]:
+        """(incoming pours, outgoing pours, other steps) this entity needs at least."""
+        gain = loss = other = 0
         for prop in variation.properties:
             if prop.contains(node, self.knowledge):
                 continue
             if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
                 level = node.value(KG.contentLevel)
-                members = level_set(prop, node, self.knowledge)
+                members = self.level_set(prop, node)
                 if not isinstance(level, Decimal) or members.is_empty:
-                    return 10**6
+                    return (INFINITE, 0, 0)
                 gap = _gap(members, level)
-                pool, own = (levels, level) if gap > 0 else (rooms, _room(node))
-                steps += _count_to_cover(pool, abs(gap), own)
+                if gap > 0:
+                    gain += _count_to_cover(levels, gap, level)
+                else:
+                    loss += _count_to_cover(rooms, -gap, _room(node))
             else:
-                steps += 1
-        return steps
+                other += 1
+        return (min(gain, INFINITE), min(loss, INFINITE), other)
 
     # --- moves ---------------------------------------------------------------------------------
     def moves(self, env: Environment) -> list[list[Step]]:
@@ -147,7 +161,7 @@ class JointPlanner:
         level = node.value(prop.path[0])
         if not isinstance(level, Decimal):
             return
-        members = level_set(prop, node, self.knowledge)
+        members = self.level_set(prop, node)
         if members.is_empty:
             return
         raise_needed = _gap(members, level) > 0
@@ -156,7 +170,7 @@ class JointPlanner:
             if up.prop != prop.path[0] or extra:
                 continue
             for other in env.entities.values():
-                if other.id == node.id:
+                if other is node:
                     continue
                 source, target = (other, node) if raise_needed else (node, other)
                 if not _has_number(source, KG.contentLevel) or not _has_number(target, KG.contentVolume):
@@ -183,7 +197,7 @@ class JointPlanner:
                 if other.id in self.admitted[i]:
                     for p in variation.properties:
                         if p.path == (KG.contentLevel,) and is_numeric(p.variation):
-                            for point in _aim_points(level_set(p, other, self.knowledge)):
+                            for point in _aim_points(self.level_set(p, other)):
                                 candidates.add((point - other.value(KG.contentLevel)) * sign)
         return sorted(a for a in candidates if 0 < a <= limit)
 
@@ -226,20 +240,30 @@ class JointPlanner:
 
     # --- search --------------------------------------------------------------------------------
     def search(self, env: Environment) -> SearchOutcome:
+        """A* with lazy heuristic evaluation: a child is queued under a bound inherited from its
+        parent and gets its own (costlier) heuristic only when it reaches the front; if that is
+        larger it goes back in line. Most children are never evaluated."""
         counter = itertools.count()
-        start_h = self.heuristic(env)
-        frontier = [(start_h, start_h, next(counter), Decimal(0), env, ())]
+        frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False)]
         best_cost: dict[tuple, Decimal] = {_key(env): Decimal(0)}
         expanded = 0
         while frontier:
-            _, _, _, cost, state, steps = heapq.heappop(frontier)
+            bound, negative_g, _, state, steps, evaluated = heapq.heappop(frontier)
+            cost = -negative_g
             if best_cost.get(_key(state), cost) < cost:
                 continue
+            if not evaluated:
+                estimate = cost + self.heuristic(state)
+                if estimate > bound:
+                    heapq.heappush(frontier, (estimate, negative_g, next(counter), state, steps, True))
+                    continue
+                bound = estimate
             if self.satisfied(state):
                 return SearchOutcome(tuple(steps), cost, expanded, False)
             expanded += 1
             if expanded > self.max_expansions:
                 return SearchOutcome(None, Decimal(0), expanded, False)
+            remaining = bound - cost
             for macro in self.moves(state):
                 try:
                     nxt = state
@@ -254,8 +278,8 @@ class JointPlanner:
                 if key in best_cost and best_cost[key] <= g:
                     continue
                 best_cost[key] = g
-                h = self.heuristic(nxt)
-                heapq.heappush(frontier, (g + h, h, next(counter), g, nxt, (*steps, *macro)))
+                inherited = g + max(remaining - added, Decimal(0))
+                heapq.heappush(frontier, (inherited, -g, next(counter), nxt, (*steps, *macro), False))
         return SearchOutcome(None, Decimal(0), expanded, True)
 
 
@@ -301,6 +325,23 @@ def _aim_points(members: IntervalSet) -> list[Decimal]:
     return points
 
 
+def _least_assignment(needs: list[dict], cost) -> int:
+    """The least total cost of giving each variation a distinct candidate (Hungarian method)."""
+    import numpy as np
+    from scipy.optimize import linear_sum_assignment
+
+    entities = sorted({e for row in needs for e in row}, key=str)
+    if len(entities) < len(needs):
+        return INFINITE
+    matrix = np.full((len(needs), len(entities)), float(INFINITE))
+    for i, row in enumerate(needs):
+        for j, e in enumerate(entities):
+            if e in row:
+                matrix[i, j] = min(float(cost(row[e])), float(INFINITE))
+    rows, cols = linear_sum_assignment(matrix)
+    return int(min(matrix[rows, cols].sum(), INFINITE))
+
+
 def _count_to_cover(pool: list[Decimal], need: Decimal, own: Decimal) -> int:
     """How many of the largest amounts in `pool` (one of which may be the entity's own, which it
     cannot use) it takes to reach `need`."""
@@ -315,7 +356,7 @@ def _count_to_cover(pool: list[Decimal], need: Decimal, own: Decimal) -> int:
         count += 1
         if total >= need:
             return count
-    return 10**6
+    return INFINITE
 
 
 def _key(env: Environment) -> tuple:
