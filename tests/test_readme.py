@@ -19,14 +19,14 @@ def pieces(command: str) -> list[list[str]]:
     return [shlex.split(part) for part in command.split("&&")]
 
 
-def test_main_command_sets_up_and_checks_the_kitchen():
+def test_main_command_sets_up_and_plans_the_kitchen():
     setup, install, run = pieces(quick_start("main"))
     assert setup == ["python3", "-m", "venv", ".venv"]
     assert install[:2] == [".venv/bin/pip", "install"] and install[-1] == "." and "-e" in install
-    assert run[0] == ".venv/bin/kgoal"
+    assert run[0] == ".venv/bin/kgoal" and run[1] == "plan"
     code, out, err = run_cli(*run[1:2], *(ROOT / p for p in run[2:]))
-    assert code == 1 and err == ""
-    assert "because LessEqual(lower=0.28, value=0.10) is false" in out
+    assert code == 0 and err == ""
+    assert "1. open M" in out and "2. pour 0.18 L from M into B" in out and "verified" in out
 
 
 def test_test_command_is_what_ci_runs():
