@@ -244,3 +244,37 @@ def test_cli_plan_with_a_broken_user_skill(tmp_path):
                              name="malformed.ttl")
     code, _, err = run_cli("plan", "--ontology", malformed, KITCHEN_ENV, GOALS / "interval.ttl")
     assert code == 2 and "precondition" in err and "sh:pattern" in err
+
+
+KITCHEN_PLANS = {
+    "fixed": ("satisfied", 0), "two_cups": ("satisfied", 0), "union_met": ("satisfied", 0),
+    "intersection": ("satisfied", 0), "concept_generalised": ("satisfied", 0),
+    "zone": ("satisfied", 0),
+    "interval": ("planned", 2), "union": ("planned", 2), "negation": ("planned", 2),
+    "open_carton": ("planned", 1), "zone_back_table": ("planned", 1),
+    "empty": ("unreachable", 0), "competing": ("unreachable", 0), "concept_exact": ("unreachable", 0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(KITCHEN_PLANS))
+def test_every_kitchen_goal_plans(name, knowledge, kitchen):
+    from kgoal.goal import read_goal
+
+    doc = read_goal(GOALS / f"{name}.ttl", knowledge)
+    result = plan(kitchen, doc, knowledge)
+    assert (result.status.value, len(result.steps)) == KITCHEN_PLANS[name]
+    if result.status is PlanStatus.PLANNED:
+        assert check(apply_plan(kitchen, result.steps), doc, knowledge).satisfied
+    if result.status is PlanStatus.UNREACHABLE:
+        assert result.explanation
+
+
+def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
+    from kgoal.goal import read_goal
+
+    result = plan(kitchen, read_goal(GOALS / "zone_back_table.ttl", knowledge), knowledge,
+                  metric="duration")
+    (step,) = result.steps
+    assert step.skill.iri == KG.PickAndPlace
+    assert step.describe() == "move B onto BackTable at (x=0.10, y=0.00, z=0.0)"
+    assert result.cost == Decimal("13.500")  # 6 s + 5 s/m x 1.5 m to the back table

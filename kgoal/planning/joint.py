@@ -23,15 +23,15 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
-from kgoal.environment import Environment, Node
-from kgoal.intervals import IntervalSet, is_numeric
+from kgoal.environment import Environment, Node, location
+from kgoal.intervals import IntervalSet, interval_set, is_numeric
 from kgoal.knowledge import Knowledge
 from kgoal.matching import maximum_matching
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step, failed_preconditions
 from kgoal.planning.unreachable import admitted, level_set
 from kgoal.terms import KG
-from kgoal.variation import Fixed, InstanceVariation
+from kgoal.variation import AXES, BallZone, BoxZone, Fixed, InstanceVariation, closed, location_parts
 
 INFINITE = 10**6
 RESOLUTION = Decimal("0.001")  # one millilitre: how far inside an open bound a plan aims
@@ -140,8 +140,8 @@ class JointPlanner:
                     for step in self._steps_for(env, node, prop):
                         macro = self._with_preconditions(env, step, PRECONDITION_DEPTH)
                         if macro is not None:
-                            found.setdefault(tuple(s.arguments for s in macro) +
-                                             tuple(s.skill.iri for s in macro), macro)
+                            found.setdefault(tuple((s.skill.iri, _hashable(s.arguments))
+                                                   for s in macro), macro)
         return list(found.values())
 
     def _steps_for(self, env: Environment, node: Node, prop):
@@ -149,6 +149,44 @@ class JointPlanner:
             yield from self._transfers(env, node, prop)
         elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
             yield from self._assignments(node, prop.path[0], prop.variation.value)
+        elif prop.path[0] == KG.location:
+            yield from self._relocations(node)
+
+    def _relocations(self, node: Node):
+        """Skills that assign an entity's location from a destination parameter (pick and
+        place), aimed at the middle of what every location variation of the entity allows."""
+        destination = self._destination(node)
+        if destination is None:
+            return
+        for skill in self.skills:
+            for effect in skill.changes(KG.location):
+                if effect.direction == KG.Assign and effect.to and effect.parameter \
+                        and len(skill.parameters) == 2:
+                    yield Step(skill, tuple(sorted(((effect.parameter, node.id),
+                                                    (effect.to, destination)))))
+
+    def _destination(self, node: Node) -> Node | None:
+        reference, position = location_parts(node.value(KG.location))
+        coords = dict(position)
+        for i, variation in enumerate(self.variations):
+            if node.id not in self.admitted[i]:
+                continue
+            for prop in variation.properties:
+                target = _location_target(prop)
+                if target is None:
+                    continue
+                wanted_reference, axes = target
+                reference = wanted_reference or reference
+                for axis, members in axes.items():
+                    points = _aim_points(members)
+                    if members.contains(coords.get(axis, Decimal(0))):
+                        continue
+                    if not points:
+                        return None
+                    coords[axis] = (min(points) + max(points)) / 2
+        if reference is None:
+            return None
+        return location(reference, *(coords.get(a, Decimal(0)) for a in AXES))
 
     def _assignments(self, node: Node, prop: URIRef, value):
         for skill in self.skills:
@@ -283,6 +321,28 @@ class JointPlanner:
         return SearchOutcome(None, Decimal(0), expanded, True)
 
 
+def _hashable(arguments) -> tuple:
+    """Step arguments as a dictionary key (a destination node by its reference and position)."""
+    return tuple((k, (location_parts(v)[0], tuple(sorted(location_parts(v)[1].items())))
+                  if isinstance(v, Node) else v) for k, v in arguments)
+
+
+def _location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | None:
+    """(reference, {axis: allowed coordinates}) that a location property variation asks for."""
+    variation, path = prop.variation, prop.path
+    if path == (KG.location,) and isinstance(variation, BoxZone):
+        return variation.reference, {a: interval_set(v) for a, v in variation.axes()}
+    if path == (KG.location,) and isinstance(variation, BallZone):
+        r = variation.radius / 2
+        return variation.reference, {a: interval_set(closed(c - r, c + r))
+                                     for a, c in zip(AXES, variation.center, strict=True)}
+    if path == (KG.location, KG.reference) and isinstance(variation, Fixed):
+        return variation.value, {}
+    if len(path) == 3 and path[:2] == (KG.location, KG.pose) and is_numeric(variation):
+        return None, {path[2]: interval_set(variation)}
+    return None
+
+
 def _transfer_effects(skill: SkillDefinition):
     """(increase effect, decrease effect, amount parameter, other effects) of a transfer skill."""
     ups = [e for e in skill.effects if e.direction == KG.Increase and e.by and e.parameter]
@@ -313,11 +373,11 @@ def _aim_points(members: IntervalSet) -> list[Decimal]:
     """Levels a plan aims at: each span's bounds, one millilitre inside an open bound."""
     points = []
     for span in members.spans:
-        for bound, closed, inward in ((span.lower, span.lower_closed, 1),
-                                      (span.upper, span.upper_closed, -1)):
+        for bound, is_closed, inward in ((span.lower, span.lower_closed, 1),
+                                         (span.upper, span.upper_closed, -1)):
             if bound is None:
                 continue
-            point = bound if closed else bound + inward * RESOLUTION
+            point = bound if is_closed else bound + inward * RESOLUTION
             if span.contains(point):
                 points.append(point)
             elif span.lower is not None and span.upper is not None:
@@ -360,5 +420,7 @@ def _count_to_cover(pool: list[Decimal], need: Decimal, own: Decimal) -> int:
 
 
 def _key(env: Environment) -> tuple:
-    return tuple((iri, node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty))
+    """What tells two states apart: the properties skills change."""
+    return tuple((iri, node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
+                  _hashable((("at", node.value(KG.location)),)) if KG.location in node.values else None)
                  for iri, node in env.entities.items())

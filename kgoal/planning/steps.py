@@ -18,6 +18,7 @@ from kgoal.environment import Environment, Node
 from kgoal.knowledge import Knowledge, short
 from kgoal.planning.skills import SkillDefinition
 from kgoal.terms import KG
+from kgoal.variation import AXES, location_parts
 
 
 class InfeasibleStep(Exception):
@@ -47,6 +48,15 @@ class Step:
         for key, value in self.arguments:
             if self.skill.parameter(key).is_amount:
                 seconds += self.skill.duration_per_litre * value
+            elif isinstance(value, Node) and self.skill.duration_per_metre:
+                carried = next((v for k, v in self.arguments if isinstance(v, URIRef)), None)
+                start = world_position(env, env.entities[carried].value(KG.location)) \
+                    if carried in env.entities else None
+                end = world_position(env, value)
+                if start is not None and end is not None:
+                    metres = sum(((a - b) ** 2 for a, b in zip(start, end, strict=True)),
+                                 Decimal(0)).sqrt()
+                    seconds += self.skill.duration_per_metre * metres.quantize(Decimal("0.001"))
         return seconds
 
     def describe(self) -> str:
@@ -57,6 +67,10 @@ class Step:
             return f"pour {args['amount']} L from {short(args['source'])} into {short(args['target'])}"
         if self.skill.iri == KG.OpeningContainer:
             return f"open {short(args['container'])}"
+        if self.skill.iri == KG.PickAndPlace:
+            reference, position = location_parts(args["destination"])
+            where = ", ".join(f"{short(a)[3:]}={c}" for a, c in position.items())
+            return f"move {short(args['object'])} onto {short(reference)} at ({where})"
         if self.skill.iri == KG.Scooping:
             return (f"scoop {args['amount']} L with {short(args['utensil'])} from "
                     f"{short(args['source'])} into {short(args['target'])}")
@@ -69,13 +83,29 @@ def _json_value(value) -> Any:
         return str(value)
     if isinstance(value, URIRef):
         return str(value)
-    if isinstance(value, Node):
-        return str(value.id)
+    if isinstance(value, Node):  # a destination: reference and position
+        reference, position = location_parts(value)
+        return {"reference": str(reference), **{short(a)[3:]: str(c) for a, c in position.items()}}
     return value
 
 
 def _show(value) -> str:
     return short(value) if isinstance(value, URIRef) else str(value)
+
+
+def world_position(env: Environment, loc, depth: int = 0) -> tuple[Decimal, ...] | None:
+    """A location's position in the frame of its outermost reference (rotations ignored: the
+    nominal duration only needs a distance)."""
+    reference, position = location_parts(loc)
+    if depth > 16 or not position:
+        return None
+    own = tuple(position.get(a, Decimal(0)) for a in AXES)
+    parent = env.entities.get(reference)
+    above = parent.value(KG.location) if parent is not None else None
+    if above is None:
+        return own
+    base = world_position(env, above, depth + 1)
+    return own if base is None else tuple(a + b for a, b in zip(own, base, strict=True))
 
 
 def apply_step(env: Environment, step: Step) -> Environment:
