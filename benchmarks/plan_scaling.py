@@ -88,6 +88,7 @@ def up_problem(containers, goal):
         LE,
         And,
         BoolType,
+        Equals,
         Fluent,
         InstantaneousAction,
         IntType,
@@ -118,25 +119,20 @@ def up_problem(containers, goal):
     opening.add_effect(is_open(opening.parameter("c")), True)
     pour_all = InstantaneousAction("pour_all", s=Container, t=Container)
     s, t = pour_all.parameter("s"), pour_all.parameter("t")
-    pour_all.add_precondition(And(is_open(s), is_open(t), GE(level(s), 1),
+    pour_all.add_precondition(And(Not(Equals(s, t)), is_open(s), is_open(t), GE(level(s), 1),
                                   LE(Plus(level(t), level(s)), cap(t))))
     pour_all.add_increase_effect(level(t), level(s))
     pour_all.add_effect(level(s), 0)
     pour_to = InstantaneousAction("pour_to_target", s=Container, t=Container)
     s, t = pour_to.parameter("s"), pour_to.parameter("t")
     need = Minus(target(t), level(t))
-    pour_to.add_precondition(And(is_open(s), is_open(t), GE(need, 1), GE(level(s), need)))
+    pour_to.add_precondition(And(Not(Equals(s, t)), is_open(s), is_open(t), GE(need, 1),
+                                 GE(level(s), need)))
     pour_to.add_decrease_effect(level(s), need)
     pour_to.add_effect(level(t), target(t))
-    pour_out = InstantaneousAction("pour_out", s=Container, t=Container)
-    s, t = pour_out.parameter("s"), pour_out.parameter("t")
-    pour_out.add_precondition(And(is_open(s), is_open(t), GE(level(s), 1),
-                                  LE(Plus(level(t), level(s)), cap(t))))
-    pour_out.add_increase_effect(level(t), level(s))
-    pour_out.add_effect(level(s), 0)
-    problem.add_actions([opening, pour_all, pour_to, pour_out])
+    problem.add_actions([opening, pour_all, pour_to])
     free = [name for name, concept, *_ in containers if concept == KG.Cup]
-    for concept, pinned, lo, hi in goal:
+    for _, pinned, lo, hi in goal:
         name = pinned or free.pop(0)
         obj = objects[name]
         problem.set_initial_value(target(obj), int(lo * 1000))

@@ -36,7 +36,6 @@ from kgoal.variation import (
     Union,
     Variation,
     WholeDomain,
-    demands_a_value,
     location_parts,
     same_value,
 )
@@ -413,7 +412,7 @@ def _compare_nodes(target: Node, value: Node, knowledge, path) -> Comparison:
     reasons: list[Comparison] = []
     if target.types != value.types and not (is_location or is_pose):
         reasons.append(Comparison("Concept", False, value=value.types, target=target.types,
-                                  path=(*path, URIRef(str(KG._NS)[:-1] + "#type"))[:0] or None,
+                                  path=path or None,
                                   message=f"concept {show(value.types)} differs from "
                                           f"{show(target.types)}"))
     for prop in _ordered_union(target.values, value.values):
@@ -468,6 +467,3 @@ def _compare_environments(target: Environment, value: Environment, knowledge) ->
                       "environments differ in " + ", ".join(short(e.entity) for e in elements
                                                             if not e.holds and e.entity))
 
-
-__all__ = ["Comparison", "explain", "explain_instance", "explain_property", "compare_values",
-           "describe", "show", "path_text", "demands_a_value"]

@@ -435,8 +435,3 @@ class ShapeReader:
 def read_variation(graph: Graph, node: Identifier) -> Variation:
     return ShapeReader(graph).variation(node)
 
-
-def variation_graph(variation: Variation) -> tuple[Graph, Identifier]:
-    """A fresh graph holding just this variation (handy for tests and tools)."""
-    graph = Graph()
-    return graph, write_variation(graph, variation)

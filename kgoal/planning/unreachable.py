@@ -12,7 +12,7 @@ from decimal import Decimal
 from kgoal.comparison import describe, domain_set, path_text
 from kgoal.environment import Environment
 from kgoal.goal import GoalDocument
-from kgoal.intervals import interval_set, is_numeric
+from kgoal.intervals import IntervalSet, Span, interval_set, is_numeric
 from kgoal.knowledge import Knowledge, short
 from kgoal.terms import KG
 from kgoal.variation import InstanceVariation, PropertyVariation
@@ -37,8 +37,6 @@ def level_set(prop: PropertyVariation, node, knowledge: Knowledge):
     if prop.path == (KG.contentLevel,):
         volume = node.value(KG.contentVolume)
         if isinstance(volume, Decimal):
-            from kgoal.intervals import IntervalSet, Span
-
             members = members.intersection(IntervalSet.of([Span(Decimal(0), volume, True, True)]))
     return members
 
