@@ -130,7 +130,8 @@ class JointPlanner:
     # --- moves ---------------------------------------------------------------------------------
     def moves(self, env: Environment) -> list[list[Step]]:
         """Useful macro moves: each a list of steps (precondition fixes, then the step)."""
-        found: dict[tuple, list[Step]] = {}
+        seen: set[tuple] = set()
+        found: list[list[Step]] = []
         for i, variation in enumerate(self.variations):
             for iri in self.admitted[i]:
                 node = env.entities[iri]
@@ -138,11 +139,14 @@ class JointPlanner:
                     if prop.contains(node, self.knowledge):
                         continue
                     for step in self._steps_for(env, node, prop):
+                        key = (step.skill.iri, _hashable(step.arguments))
+                        if key in seen:  # the same pour serves several variations' candidates
+                            continue
+                        seen.add(key)
                         macro = self._with_preconditions(env, step, PRECONDITION_DEPTH)
                         if macro is not None:
-                            found.setdefault(tuple((s.skill.iri, _hashable(s.arguments))
-                                                   for s in macro), macro)
-        return list(found.values())
+                            found.append(macro)
+        return found
 
     def _steps_for(self, env: Environment, node: Node, prop):
         if len(prop.path) == 1 and is_numeric(prop.variation):
