@@ -61,6 +61,7 @@ class JointPlanner:
                          default=1) or 1
         self.min_cost = min((self._unit_cost(s) for s in self.skills), default=Decimal(1))
         self._level_sets: dict[tuple[int, URIRef], IntervalSet] = {}
+        self._key_parts: dict[int, tuple[Node, tuple]] = {}
 
     def level_set(self, prop, node: Node) -> IntervalSet:
         """`level_set` cached: it depends only on the variation and the entity's volume."""
@@ -280,6 +281,22 @@ class JointPlanner:
             return None
         return prefix + [step]
 
+    def state_key(self, env: Environment) -> tuple:
+        """What tells two states apart: the properties skills change.
+
+        Entity nodes are immutable and shared between states until a step replaces them, so each
+        node's part is computed once (the cache holds the node, which keeps its id unique)."""
+        parts = []
+        for iri, node in env.entities.items():
+            cached = self._key_parts.get(id(node))
+            if cached is None or cached[0] is not node:
+                at = node.value(KG.location)
+                cached = self._key_parts[id(node)] = (node, (
+                    iri, node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
+                    _hashable((("at", at),)) if at is not None else None))
+            parts.append(cached[1])
+        return tuple(parts)
+
     # --- search --------------------------------------------------------------------------------
     def search(self, env: Environment) -> SearchOutcome:
         """A* with lazy heuristic evaluation: a child is queued under a bound inherited from its
@@ -287,12 +304,12 @@ class JointPlanner:
         larger it goes back in line. Most children are never evaluated."""
         counter = itertools.count()
         frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False)]
-        best_cost: dict[tuple, Decimal] = {_key(env): Decimal(0)}
+        best_cost: dict[tuple, Decimal] = {self.state_key(env): Decimal(0)}
         expanded = 0
         while frontier:
             bound, negative_g, _, state, steps, evaluated = heapq.heappop(frontier)
             cost = -negative_g
-            if best_cost.get(_key(state), cost) < cost:
+            if best_cost.get(self.state_key(state), cost) < cost:
                 continue
             if not evaluated:
                 estimate = cost + self.heuristic(state)
@@ -316,7 +333,7 @@ class JointPlanner:
                 except InfeasibleStep:
                     continue
                 g = cost + added
-                key = _key(nxt)
+                key = self.state_key(nxt)
                 if key in best_cost and best_cost[key] <= g:
                     continue
                 best_cost[key] = g
@@ -421,10 +438,3 @@ def _count_to_cover(pool: list[Decimal], need: Decimal, own: Decimal) -> int:
         if total >= need:
             return count
     return INFINITE
-
-
-def _key(env: Environment) -> tuple:
-    """What tells two states apart: the properties skills change."""
-    return tuple((iri, node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
-                  _hashable((("at", node.value(KG.location)),)) if KG.location in node.values else None)
-                 for iri, node in env.entities.items())
