@@ -53,6 +53,22 @@ def _parser() -> argparse.ArgumentParser:
                       help="an extra ontology module (Turtle) with your own concepts and skills")
     plan.set_defaults(run=_run_plan)
 
+    learn = commands.add_parser("learn", help="learn a goal from one demonstration",
+                                description="Learn a goal from the states before and after a "
+                                            "demonstration and a few questions.")
+    learn.add_argument("before_file", metavar="PRE", help="environment before (Turtle)")
+    learn.add_argument("after_file", metavar="POST", help="environment after (Turtle)")
+    learn.add_argument("-o", "--output", metavar="GOAL", required=True, help="goal file to write")
+    learn.add_argument("--answers", metavar="FILE",
+                       help="answers keyed by question id (YAML or JSON) instead of asking")
+    learn.add_argument("--defaults", action="store_true",
+                       help="with --answers: take the default for unanswered questions")
+    learn.add_argument("--ask-all", action="store_true",
+                       help="ask every question, also those whose answer kgoal would assume")
+    learn.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                       help="an extra ontology module (Turtle) with your own concepts")
+    learn.set_defaults(run=_run_learn)
+
     skills = commands.add_parser("skills", help="list the skills, or those that change a property")
     skills.add_argument("--property", metavar="IRI", help="e.g. kg:contentLevel")
     skills.add_argument("--ontology", metavar="FILE", action="append", default=[],
@@ -91,6 +107,36 @@ def _run_plan(args) -> int:
 
         print(plan_text(result))
     return EXIT_NO if result.status is PlanStatus.UNREACHABLE or not result.verified else EXIT_YES
+
+
+def _run_learn(args) -> int:
+    from pathlib import Path
+
+    from kgoal.difference import difference
+    from kgoal.environment import read_environment
+    from kgoal.errors import InputFileError
+    from kgoal.goal import goal_to_graph
+    from kgoal.knowledge import load_knowledge
+    from kgoal.learning import learn
+    from kgoal.questions import ScriptedAnswers, TerminalAnswers
+    from kgoal.rdfio import write_text_atomically
+
+    output = Path(args.output)
+    if not output.parent.is_dir():
+        raise InputFileError(f"cannot be written: folder {output.parent} does not exist", file=output)
+    knowledge = load_knowledge(args.ontology)
+    before = read_environment(args.before_file, knowledge)
+    after = read_environment(args.after_file, knowledge)
+    answers = (ScriptedAnswers.read(args.answers, defaults=args.defaults) if args.answers
+               else TerminalAnswers(sys.stdin, sys.stdout))
+    result = learn(difference(before, after, knowledge), knowledge, answers, ask_all=args.ask_all)
+    write_text_atomically(output, goal_to_graph(result.goal).serialize(format="turtle"))
+    print(f"asked {len(result.asked)} question{'s' if len(result.asked) != 1 else ''}"
+          + (f": {', '.join(result.asked)}" if result.asked else ""))
+    for assumption in result.assumed:
+        print(f"assumed {assumption}")
+    print(f"wrote {output}")
+    return EXIT_YES
 
 
 def _run_skills(args) -> int:

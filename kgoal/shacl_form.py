@@ -145,9 +145,11 @@ def _write_concept(graph: Graph, variation: ConceptVariation, node: Identifier) 
 
 
 def _property_shape(graph: Graph, owner: Identifier, path: tuple[URIRef, ...], variation: Variation,
-                    required: bool) -> Identifier:
+                    required: bool, comment: str | None = None) -> Identifier:
     shape = BNode()
     graph.add((owner, SH.property, shape))
+    if comment:
+        graph.add((shape, RDFS.comment, Literal(comment)))
     graph.add((shape, SH.path, path[0] if len(path) == 1 else _rdf_list(graph, path)))
     if required:
         graph.add((shape, SH.minCount, Literal(1)))
@@ -204,7 +206,7 @@ def write_instance_variation(graph: Graph, variation: InstanceVariation) -> Iden
     elif concept is not None:
         graph.add((node, SH.node, write_variation(graph, concept)))
     for prop in variation.properties:
-        _property_shape(graph, node, prop.path, prop.variation, prop.required)
+        _property_shape(graph, node, prop.path, prop.variation, prop.required, prop.comment)
     return node
 
 
@@ -390,7 +392,9 @@ class ShapeReader:
         if min_count is not None and int(min_count) > 1:
             self.fail(f"sh:minCount {min_count} on {short(path[-1])}: properties here take one "
                       "value, so only sh:minCount 1 is meaningful", path[-1])
-        return PropertyVariation(path, self.variation(shape), required)
+        comment = self.graph.value(shape, RDFS.comment)
+        return PropertyVariation(path, self.variation(shape), required,
+                                 str(comment) if comment is not None else None)
 
     def instance_variation(self, node: Identifier) -> InstanceVariation:
         g = self.graph

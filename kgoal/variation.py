@@ -371,6 +371,7 @@ class PropertyVariation:
     path: tuple[URIRef, ...]
     variation: Variation
     required: bool = True
+    comment: str | None = field(default=None, compare=False)
 
     def __post_init__(self):
         if isinstance(self.path, URIRef):

@@ -1,0 +1,2 @@
+# The carton itself must be open.
+concept.M: this

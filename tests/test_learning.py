@@ -1,0 +1,162 @@
+"""Learning a goal from one demonstration: the paper's example, question counts, both modes."""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+from helpers import ROOT, run_cli
+
+from kgoal.check import check
+from kgoal.comparison import describe
+from kgoal.difference import difference
+from kgoal.environment import read_environment
+from kgoal.experiment import kitchen as experiment_kitchen
+from kgoal.goal import read_goal
+from kgoal.planning.planner import PlanStatus, plan
+from kgoal.terms import KG
+from kgoal.variation import ConceptVariation, closed
+
+DEMOS = ROOT / "examples" / "demonstrations"
+
+
+def learn_demo(tmp_path, name, *extra):
+    out = tmp_path / f"{name}.ttl"
+    code, stdout, stderr = run_cli("learn", DEMOS / name / "before.ttl", DEMOS / name / "after.ttl",
+                                   "--answers", DEMOS / name / "answers.yaml", "-o", out, *extra)
+    return code, stdout, stderr, out
+
+
+def test_the_papers_pouring_example(tmp_path, knowledge):
+    code, out, err, goal_file = learn_demo(tmp_path, "pour")
+    assert code == 0 and err == ""
+    # the paper needs 10 questions; kgoal asks 5 and says what it assumed instead
+    assert out.startswith("asked 5 questions: kind.B.contentLevel, lower.B.contentLevel, "
+                          "upper.B.contentLevel, another.B.contentLevel, concept.B")
+    assert "assumed entities: only B is relevant (M only contentLevel 0.60 → 0.40" in out
+    assert "moved 0.010 m: assumed incidental" in out
+    doc = read_goal(goal_file, knowledge)
+    (bowl,) = doc.goal.instance_variations
+    assert bowl.concept == ConceptVariation(KG.LiquidContainer)
+    assert [(p.path, p.variation) for p in bowl.properties] == [((KG.contentLevel,), closed("0.28", "0.32"))]
+    assert "B's contentLevel: contentLevel 0.10 → 0.30" in goal_file.read_text()
+    before = read_environment(DEMOS / "pour" / "before.ttl", knowledge)
+    after = read_environment(DEMOS / "pour" / "after.ttl", knowledge)
+    assert check(after, doc, knowledge).satisfied
+    assert not check(before, doc, knowledge).satisfied
+    # and it plans on a different kitchen
+    other = experiment_kitchen("enough", knowledge)
+    result = plan(other, doc, knowledge)
+    assert result.status is PlanStatus.PLANNED and result.verified and len(result.steps) == 1
+
+
+@pytest.mark.parametrize("name, asked", [("pour", 5), ("move", 3), ("open", 1)])
+def test_question_counts(tmp_path, knowledge, name, asked):
+    code, out, _, goal_file = learn_demo(tmp_path, name)
+    assert code == 0 and out.startswith(f"asked {asked} question")
+    doc = read_goal(goal_file, knowledge)
+    assert check(read_environment(DEMOS / name / "after.ttl", knowledge), doc, knowledge).satisfied
+    assert not check(read_environment(DEMOS / name / "before.ttl", knowledge), doc, knowledge).satisfied
+
+
+def test_ask_all_asks_what_was_assumed(tmp_path):
+    answers = tmp_path / "a.yaml"
+    answers.write_text((DEMOS / "pour" / "answers.yaml").read_text()
+                       + "entities: [B]\nproperties.B: [contentLevel]\n")
+    code, _, err, _ = learn_demo(tmp_path, "pour", "--ask-all")
+    assert code == 2 and "no answer for question entities" in err
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "--answers", answers, "--ask-all", "-o", tmp_path / "g.ttl")
+    assert code == 0 and out.startswith("asked 7 questions") and "assumed" not in out
+
+
+def test_an_assumption_is_overridden_by_answering_it(tmp_path, knowledge):
+    answers = tmp_path / "a.yaml"
+    answers.write_text((DEMOS / "pour" / "answers.yaml").read_text() + "entities: [B, M]\n"
+                       "properties.M: [isOpen]\nconcept.M: this\n")
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "--answers", answers, "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    doc = read_goal(tmp_path / "g.ttl", knowledge)
+    assert len(doc.goal.instance_variations) == 2
+
+
+def test_a_union_from_another_range(tmp_path, knowledge):
+    answers = tmp_path / "a.yaml"
+    answers.write_text("kind.B.contentLevel: closed\nlower.B.contentLevel: 0.28\n"
+                       "upper.B.contentLevel: 0.32\nanother.B.contentLevel: yes\n"
+                       "kind.B.contentLevel.2: right-open\nlower.B.contentLevel.2: 0.45\n"
+                       "upper.B.contentLevel.2: 0.5\nanother.B.contentLevel.2: no\nconcept.B: Bowl\n")
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "--answers", answers, "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    (bowl,) = read_goal(tmp_path / "g.ttl", knowledge).goal.instance_variations
+    assert describe(bowl.properties[0].variation) == "[0.28, 0.32] ∪ [0.45, 0.5)"
+
+
+def test_interactive_mode(tmp_path, monkeypatch):
+    # kind: ? then an invalid answer then the default; bounds: defaults; another: no; concept: 3
+    monkeypatch.setattr("sys.stdin", io.StringIO("?\nsquare\n\n\n\nno\n3\n"))
+    out_file = tmp_path / "g.ttl"
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "-o", out_file)
+    assert code == 0, err
+    assert "kind.B.contentLevel [closed]:" in out and "1. closed interval [a, b] [closed]" in out
+    assert "Answer one of closed, fixed" in out  # the help
+    assert "'square' is not allowed; answer one of closed" in out  # re-asked
+    assert "lower.B.contentLevel [0.28]:" in out and "upper.B.contentLevel [0.32]:" in out
+    assert "3. any liquid container" in out
+    assert "sh:class kg:LiquidContainer" in out_file.read_text()
+
+
+@pytest.mark.parametrize("typed", ["q\n", ""], ids=["q", "end of input"])
+def test_interactive_abort_writes_nothing(tmp_path, monkeypatch, typed):
+    monkeypatch.setattr("sys.stdin", io.StringIO(typed))
+    out_file = tmp_path / "g.ttl"
+    code, _, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                           "-o", out_file)
+    assert code == 2 and "aborted" in err and not out_file.exists()
+
+
+@pytest.mark.parametrize("text, words", [
+    ("kind.B.contentLevel: closed\nlower.B.contentLevel: 0.28\nupper.B.contentLevel: 0.32\n"
+     "another.B.contentLevel: no\nconcept.B: LiquidContainer\ncolour.B: red\n",
+     "unknown question id colour.B"),
+    ("kind.B.contentLevel: square\n", "'square' is not allowed; answer one of closed, fixed"),
+    ("kind.B.contentLevel: closed\nlower.B.contentLevel: lots\n", "'lots' is not a number"),
+    ("kind.B.contentLevel: closed\n", "no answer for question lower.B.contentLevel"),
+    ("- just a list\n", "must map question ids to answers"),
+])
+def test_bad_answers_fail_loudly(tmp_path, text, words):
+    answers = tmp_path / "a.yaml"
+    answers.write_text(text)
+    out_file = tmp_path / "g.ttl"
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "--answers", answers, "-o", out_file)
+    assert code == 2 and words in err and err.count("\n") == 1
+    assert not out_file.exists()
+
+
+def test_unwritable_output(tmp_path):
+    code, _, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                           "--answers", DEMOS / "pour" / "answers.yaml",
+                           "-o", tmp_path / "no" / "such" / "g.ttl")
+    assert code == 2 and "does not exist" in err
+
+
+def test_states_that_share_no_entity(tmp_path):
+    other = tmp_path / "other.ttl"
+    other.write_text("@prefix kg: <https://w3id.org/kgoal#> .\n<urn:x:E> a kg:Environment ; "
+                     "kg:hasEntity <urn:x:T> .\n<urn:x:T> a kg:Table .\n")
+    code, _, err = run_cli("learn", DEMOS / "pour" / "before.ttl", other,
+                           "--answers", DEMOS / "pour" / "answers.yaml", "-o", tmp_path / "g.ttl")
+    assert code == 2 and "share no entity" in err
+
+
+def test_difference_names_the_sub_data(knowledge):
+    before = read_environment(DEMOS / "move" / "before.ttl", knowledge)
+    after = read_environment(DEMOS / "move" / "after.ttl", knowledge)
+    (change,) = difference(before, after, knowledge).entities
+    (moved,) = change.changes
+    assert moved.prop == KG.location and moved.reference_changed
+    assert moved.describe() == "moved from BackTable to FrontTable"
