@@ -55,6 +55,13 @@ NUMBER_KINDS = (
     ("at-most", "at most b: (-∞, b]"), ("outside", "anything but [a, b] (negation)"),
     ("any", "any value (whole domain)"),
 )
+KIND_TERMS = {
+    "closed": KG.ClosedIntervalVariation, "fixed": KG.FixedVariation,
+    "open": KG.OpenIntervalVariation, "left-open": KG.LeftOpenIntervalVariation,
+    "right-open": KG.RightOpenIntervalVariation, "at-least": KG.UnboundedIntervalVariation,
+    "at-most": KG.UnboundedIntervalVariation, "outside": KG.NegationVariation,
+    "any": KG.WholeDomainVariation,
+}
 LOCATION_KINDS = (
     ("box", "a box around the final position, on the same reference"),
     ("ball", "a ball around the final position, on the same reference"),
@@ -157,7 +164,7 @@ class Learner:
     def _instance_variation(self, iri: URIRef) -> InstanceVariation:
         name = name_of(iri)
         change = next((c for c in self.diff.entities if c.entity == iri), None)
-        changes = change.changes if change else ()
+        changes = change.changes if change else self._kept(iri)
         default = [_pname(p.prop) for p in (self._relevant_changes(change) if change else [])]
         choices = tuple((_pname(p.prop), p.describe()) for p in changes)
         assumption = None
@@ -168,7 +175,7 @@ class Learner:
         properties: list[PropertyVariation] = []
         if changes:
             question = Question(f"properties.{name}", f"Which changes of {name} matter?", "multi",
-                                choices, default=default or [k for k, _ in choices])
+                                choices, default=default or ([k for k, _ in choices] if change else []))
             picked = self.ask_or_assume(question, assumption)
             for p in changes:
                 if _pname(p.prop) in picked:
@@ -180,6 +187,15 @@ class Learner:
             iri=URIRef(GOAL_NS + _local(name)), concept=concept[0], entity=concept[1],
             properties=tuple(properties),
             comment=f"learned from {name} in the demonstration ({source})")
+
+    def _kept(self, iri: URIRef) -> tuple[PropertyChange, ...]:
+        """An unchanged entity's properties, offered as "stays as it is" when the user adds it."""
+        from kgoal.comparison import compare_values
+
+        node = self.diff.after.entities[iri]
+        return tuple(PropertyChange(iri, p, node.value(p), node.value(p),
+                                    compare_values(node.value(p), node.value(p)))
+                     for p in node.values if p in self.knowledge.properties)
 
     def _concept(self, name: str, iri: URIRef, types: frozenset) -> tuple[Variation | None, URIRef | None]:
         own = sorted(types)[0] if types else None
@@ -203,10 +219,8 @@ class Learner:
         if prop == KG.location:
             variation = self._location_variation(name, change)
             return PropertyVariation(prop, variation, comment=note)
-        info = self.knowledge.properties.get(prop)
-        domain = info.value_domain if info else None
-        if domain not in (KG.Number, KG.NonNegativeNumber, KG.Integer) or \
-                not isinstance(change.after, Decimal):
+        kinds = self._number_kinds(prop)
+        if not isinstance(change.after, Decimal) or [k for k, _ in kinds if k != "any"] in ([], ["fixed"]):
             self.known_ids.add(f"kind.{name}.{pname}")
             self.assumed.append(f"kind.{name}.{pname}: {pname} = {_text(change.after)} (its value "
                                 "domain allows no range)")
@@ -229,9 +243,11 @@ class Learner:
         final = change.after
         tolerance = LEVEL_TOLERANCE if change.prop in (KG.contentLevel, KG.contentVolume) else \
             max(abs(final) / 20, Decimal("0.01"))
+        kinds = self._number_kinds(change.prop)
         kind = self.ask(Question(f"kind.{name}.{pname}{suffix}",
                                  f"What may {name}'s {pname} be? (final value {final})", "choice",
-                                 NUMBER_KINDS, default="closed"))
+                                 kinds, default="closed" if ("closed", NUMBER_KINDS[0][1]) in kinds
+                                 else kinds[0][0]))
         if kind == "any":
             return WholeDomain()
         if kind == "fixed":
@@ -249,6 +265,13 @@ class Learner:
             return Negation(closed(lower, upper))
         return Interval(lower, upper, kind in ("closed", "right-open", "at-least"),
                         kind in ("closed", "left-open", "at-most"))
+
+    def _number_kinds(self, prop: URIRef) -> tuple[tuple[str, str], ...]:
+        """The kinds the property's ValueDomain supports (kg:supportsVariation in the ontology)."""
+        info = self.knowledge.properties.get(prop)
+        domain = info.value_domain if info else None
+        supported = set(self.knowledge.graph.objects(domain, KG.supportsVariation)) if domain else set()
+        return tuple((key, label) for key, label in NUMBER_KINDS if KIND_TERMS[key] in supported)
 
     def _location_variation(self, name: str, change: PropertyChange) -> Variation:
         reference, position = location_parts(change.after)

@@ -15,7 +15,7 @@ from kgoal.experiment import kitchen as experiment_kitchen
 from kgoal.goal import read_goal
 from kgoal.planning.planner import PlanStatus, plan
 from kgoal.terms import KG
-from kgoal.variation import ConceptVariation, closed
+from kgoal.variation import ConceptVariation, Fixed, closed
 
 DEMOS = ROOT / "examples" / "demonstrations"
 
@@ -160,3 +160,25 @@ def test_difference_names_the_sub_data(knowledge):
     (moved,) = change.changes
     assert moved.prop == KG.location and moved.reference_changed
     assert moved.describe() == "moved from BackTable to FrontTable"
+
+
+def test_an_unchanged_entity_can_be_added(tmp_path, knowledge):
+    answers = tmp_path / "a.yaml"
+    answers.write_text((DEMOS / "pour" / "answers.yaml").read_text()
+                       + "entities: [B, C1]\nproperties.C1: [isOpen]\nconcept.C1: Cup\n")
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "--answers", answers, "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    cup = next(v for v in read_goal(tmp_path / "g.ttl", knowledge).goal.instance_variations
+               if str(v.iri).endswith("C1"))
+    assert cup.concept == ConceptVariation(KG.Cup)
+    assert [(p.path, p.variation) for p in cup.properties] == [((KG.isOpen,), Fixed(True))]
+
+
+def test_kinds_come_from_the_value_domain(knowledge):
+    from kgoal.learning import Learner
+
+    learner = Learner(None, knowledge, None)
+    assert [k for k, _ in learner._number_kinds(KG.contentLevel)] == [
+        "closed", "fixed", "open", "left-open", "right-open", "at-least", "at-most", "outside", "any"]
+    assert [k for k, _ in learner._number_kinds(KG.isOpen)] == ["fixed", "any"]
