@@ -148,9 +148,6 @@ class Knowledge:
             frontier = nxt
         return order
 
-    def is_entity_concept(self, concept: URIRef) -> bool:
-        return self.is_subconcept(concept, KG.PhysicalEntity)
-
     def property_applies(self, prop: PropertyInfo, concepts: Iterable[URIRef]) -> bool:
         """Whether an entity of these concepts may carry the property (its domain)."""
         if not prop.domains:

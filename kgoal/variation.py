@@ -95,12 +95,30 @@ class WholeDomain(Variation):
         return True
 
 
-@dataclass(frozen=True)
+def _tagged(value: Any) -> tuple[str, Any]:
+    """A value with its kind, for equality and hashing: in Python True == 1 == Decimal(1), and
+    the IRI "x" equals the text "x"; as values of a ValueDomain they differ."""
+    if isinstance(value, bool):
+        return ("boolean", value)
+    if isinstance(value, Decimal):
+        return ("number", value)
+    if isinstance(value, URIRef):
+        return ("iri", str(value))
+    return (type(value).__name__, value)
+
+
+@dataclass(frozen=True, eq=False)
 class Fixed(Variation):
     """kg:FixedVariation — exactly one value: a number, a Boolean, an IRI or a text."""
 
     value: Scalar
     kind = KG.FixedVariation
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Fixed) and _tagged(self.value) == _tagged(other.value)
+
+    def __hash__(self) -> int:
+        return hash(("Fixed", _tagged(self.value)))
 
     def __post_init__(self):
         if isinstance(self.value, int | float) and not isinstance(self.value, bool):
@@ -177,12 +195,21 @@ def at_most(upper: Any) -> Interval:
     return Interval(None, upper, False, True)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FiniteSet(Variation):
     """kg:FiniteSetVariation — one of finitely many values."""
 
     values: frozenset
     kind = KG.FiniteSetVariation
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, FiniteSet) and self._members() == other._members()
+
+    def __hash__(self) -> int:
+        return hash(("FiniteSet", self._members()))
+
+    def _members(self) -> frozenset:
+        return frozenset(_tagged(v) for v in self.values)
 
     def __init__(self, values: Iterable[Any]):
         normalised = frozenset(

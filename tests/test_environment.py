@@ -151,3 +151,10 @@ def test_write_is_atomic(tmp_path, knowledge, kitchen):
         kitchen.write(tmp_path / "missing-folder" / "out.ttl", knowledge)
     assert not (tmp_path / "missing-folder").exists()
     assert issubclass(InputFileError, KGoalError)
+
+
+def test_environment_from_an_rdflib_graph(knowledge, kitchen):
+    from kgoal.environment import environment_from_graph
+
+    again = environment_from_graph(kitchen.to_graph(knowledge), knowledge, source="graph")
+    assert compare_values(kitchen, again, knowledge).holds

@@ -278,3 +278,12 @@ def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
     assert step.skill.iri == KG.PickAndPlace
     assert step.describe() == "move B onto BackTable at (x=0.10, y=0.00, z=0.0)"
     assert result.cost == Decimal("13.500")  # 6 s + 5 s/m x 1.5 m to the back table
+
+
+def test_skills_may_have_more_effects_than_their_action(knowledge):
+    from kgoal.planning.skills import load_skills
+
+    skills = load_skills(knowledge)
+    transferring = {KG.contentLevel}
+    assert [e.prop for e in skills[KG.Scooping].side_effects(transferring)] == [KG.isDirty]
+    assert skills[KG.Pouring].side_effects(transferring) == []

@@ -223,3 +223,20 @@ def _pyshacl_member(variation, value) -> bool:
 @given(variations, st.sampled_from(SAMPLES))
 def test_pyshacl_agrees_with_python(v, x):
     assert _pyshacl_member(v, x) == (x in v)
+
+
+def test_unbounded_helpers():
+    from kgoal.variation import at_least, at_most
+
+    assert Decimal("0.5") in at_least("0.5") and Decimal("0.49") not in at_least("0.5")
+    assert Decimal("-3") in at_most(0) and Decimal("0.01") not in at_most(0)
+    assert normalize(Union([at_most(0), at_least(0)])) == WholeDomain()
+
+
+def test_values_of_different_kinds_are_different_variations():
+    from kgoal.intervals import is_numeric
+
+    assert Fixed(True) != Fixed(Decimal(1)) and FiniteSet([True]) != FiniteSet([Decimal(1)])
+    assert Fixed(Decimal("1.0")) == Fixed(Decimal(1))
+    assert is_numeric(Fixed(Decimal(1))) and not is_numeric(Fixed(True))  # a cache must not mix them
+    assert Fixed(URIRef("urn:x")) != Fixed("urn:x")
