@@ -193,7 +193,7 @@ def main() -> None:
             for baseline in args.baselines:
                 seconds, found = run_up(baseline, up_problem(containers, goal), args.timeout)
                 cells.append(f"{seconds:.3f} | {found}")
-                ratios.append(f"{baseline} {seconds / t_kgoal:.0f}x")
+                ratios.append(f"{baseline} {seconds / t_kgoal:.2g}x")
             print(f"| {problem} | {n} | {t_kgoal:.4f} | {steps} | " + " | ".join(cells) +
                   f" | {', '.join(ratios)} |", flush=True)
 
