@@ -61,8 +61,8 @@ def kitchen(n: int, problem: str, seed: int = 1):
         containers.append(("M", KG.Carton, Decimal("1.0"), Decimal("0.6"), False))
     elif problem == "unreachable":
         goal = [(KG.Bowl, "B", Decimal("0.95"), Decimal("1.0"))]
-        containers = [c[:3] + (min(c[3], Decimal("0.02")), True) if c[0] != "B" else c
-                      for c in containers]
+        containers = [c[:3] + (min(c[3], Decimal("0.01")), True) if c[0] != "B" else c
+                      for c in containers]  # 63 cups of 0.01 L: 0.63 L, below the 0.95 L needed
     return containers, goal
 
 
