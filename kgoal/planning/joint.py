@@ -56,6 +56,14 @@ class JointPlanner:
         self.metric = metric
         self.max_expansions = max_expansions
         self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
+        self.admitted_sets = [frozenset(a) for a in self.admitted]
+        # for each entity, the level sets of the variations it could meet (amounts aim at them)
+        self.aims: dict[URIRef, list] = {}
+        for i, variation in enumerate(variations):
+            for iri in self.admitted[i]:
+                for p in variation.properties:
+                    if p.path == (KG.contentLevel,) and is_numeric(p.variation):
+                        self.aims.setdefault(iri, []).append(p)
         self.numeric_skills = [s for s in self.skills if _transfer_effects(s) is not None]
         self.width = max((len({e.parameter for e in s.effects if e.parameter}) for s in self.skills),
                          default=1) or 1
@@ -174,7 +182,7 @@ class JointPlanner:
         reference, position = location_parts(node.value(KG.location))
         coords = dict(position)
         for i, variation in enumerate(self.variations):
-            if node.id not in self.admitted[i]:
+            if node.id not in self.admitted_sets[i]:
                 continue
             for prop in variation.properties:
                 target = _location_target(prop)
@@ -236,12 +244,9 @@ class JointPlanner:
         for other, sign in ((source, -1), (target, 1)):
             if other is focus:
                 continue
-            for i, variation in enumerate(self.variations):
-                if other.id in self.admitted[i]:
-                    for p in variation.properties:
-                        if p.path == (KG.contentLevel,) and is_numeric(p.variation):
-                            for point in _aim_points(self.level_set(p, other)):
-                                candidates.add((point - other.value(KG.contentLevel)) * sign)
+            for p in self.aims.get(other.id, ()):
+                for point in _aim_points(self.level_set(p, other)):
+                    candidates.add((point - other.value(KG.contentLevel)) * sign)
         return sorted(a for a in candidates if 0 < a <= limit)
 
     def _with_preconditions(self, env: Environment, step: Step, depth: int) -> list[Step] | None:
@@ -344,8 +349,15 @@ class JointPlanner:
 
 def _hashable(arguments) -> tuple:
     """Step arguments as a dictionary key (a destination node by its reference and position)."""
-    return tuple((k, (location_parts(v)[0], tuple(sorted(location_parts(v)[1].items())))
-                  if isinstance(v, Node) else v) for k, v in arguments)
+    if not any(isinstance(v, Node) for _, v in arguments):
+        return arguments
+    out = []
+    for k, v in arguments:
+        if isinstance(v, Node):
+            reference, position = location_parts(v)
+            v = (reference, tuple(sorted(position.items())))
+        out.append((k, v))
+    return tuple(out)
 
 
 def _location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | None:
