@@ -287,3 +287,12 @@ def test_skills_may_have_more_effects_than_their_action(knowledge):
     transferring = {KG.contentLevel}
     assert [e.prop for e in skills[KG.Scooping].side_effects(transferring)] == [KG.isDirty]
     assert skills[KG.Pouring].side_effects(transferring) == []
+
+
+def test_interchangeable_cups_are_pruned_without_losing_the_optimum(knowledge):
+    env = _cups(knowledge, ["0.1", "0.1", "0.1", "0.1"])
+    doc = _goal(knowledge, (KG.Cup, [(KG.contentLevel, closed("0.3", "0.3"))]),
+                (KG.Cup, [(KG.contentLevel, closed("0", "0"))]))
+    result = plan(env, doc, knowledge)
+    assert len(result.steps) == optimum_steps(env, doc.goal.instance_variations, knowledge) == 2
+    assert result.verified

@@ -57,6 +57,11 @@ class JointPlanner:
         self.max_expansions = max_expansions
         self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
         self.admitted_sets = [frozenset(a) for a in self.admitted]
+        # Entities that differ only where neither the goal nor the metric looks are
+        # interchangeable: moves are generated for one of each kind (symmetry pruning).
+        self.location_matters = metric == "duration" or any(
+            p.path[0] == KG.location for v in variations for p in v.properties)
+        self.pinned = {v.entity for v in variations if v.entity is not None}
         # for each entity, the level sets of the variations it could meet (amounts aim at them)
         self.aims: dict[URIRef, list] = {}
         for i, variation in enumerate(variations):
@@ -70,6 +75,7 @@ class JointPlanner:
         self.min_cost = min((self._unit_cost(s) for s in self.skills), default=Decimal(1))
         self._level_sets: dict[tuple[int, URIRef], IntervalSet] = {}
         self._key_parts: dict[int, tuple[Node, tuple]] = {}
+        self._representatives: list[list[Node]] = []
 
     def level_set(self, prop, node: Node) -> IntervalSet:
         """`level_set` cached: it depends only on the variation and the entity's volume."""
@@ -137,13 +143,36 @@ class JointPlanner:
         return (min(gain, INFINITE), min(loss, INFINITE), other)
 
     # --- moves ---------------------------------------------------------------------------------
+    def signature(self, node: Node) -> tuple:
+        """What distinguishes an entity for the goal and the metric."""
+        if node.id in self.pinned:
+            return (node.id,)
+        values = []
+        for prop, found in node.values.items():
+            if prop not in self.knowledge.properties or (prop == KG.location and not self.location_matters):
+                continue
+            values.append((prop, _hashable(tuple((prop, v) for v in found))))
+        admitted = tuple(node.id in a for a in self.admitted_sets)
+        return (node.types, admitted, frozenset(values))
+
+    def kinds(self, env: Environment) -> dict[tuple, list[Node]]:
+        groups: dict[tuple, list[Node]] = {}
+        for node in env.entities.values():
+            groups.setdefault(self.signature(node), []).append(node)
+        return groups
+
     def moves(self, env: Environment) -> list[list[Step]]:
         """Useful macro moves: each a list of steps (precondition fixes, then the step)."""
         seen: set[tuple] = set()
         found: list[list[Step]] = []
+        groups = list(self.kinds(env).values())
+        first = {id(group[0]) for group in groups}
+        self._representatives = groups
         for i, variation in enumerate(self.variations):
             for iri in self.admitted[i]:
                 node = env.entities[iri]
+                if id(node) not in first:
+                    continue  # an interchangeable twin of an entity already considered
                 for prop in variation.properties:
                     if prop.contains(node, self.knowledge):
                         continue
@@ -220,8 +249,9 @@ class JointPlanner:
             up, down, amount_name, extra = _transfer_effects(skill)
             if up.prop != prop.path[0] or extra:
                 continue
-            for other in env.entities.values():
-                if other is node:
+            for group in self._representatives:
+                other = group[0] if group[0] is not node else (group[1] if len(group) > 1 else None)
+                if other is None:
                     continue
                 source, target = (other, node) if raise_needed else (node, other)
                 if not _has_number(source, KG.contentLevel) or not _has_number(target, KG.contentVolume):
