@@ -4,14 +4,16 @@ A* over environment states. Moves are skill calls generated from what the goal s
 for an entity that could meet a variation but misses a numeric property, the skills whose
 effects raise or lower that property (found through the ontology, not by name), with amounts
 that land exactly on the variation's boundaries (decimal arithmetic, open bounds by one
-millilitre), pour everything or fill up; for a missing fixed value, the skills that assign it.
+millilitre), pour everything or fill up; for a missing fixed value, the skills that assign it;
+for a location outside a zone, the skills that carry an object to a destination inside it.
 A move whose skill precondition fails gets the sub-plan that fixes it prepended (a closed
 carton is opened first), recursively. The goal test is the type-A check, so solving one
 variation can never silently break another (the paper's stated limitation).
 
-The heuristic is admissible, so the first plan found is optimal: for each variation, the fewest
-steps any candidate needs if all other containers served it alone, and since one step changes
-at most `k` entities, at least ceil(sum / k) steps remain.
+The heuristic is admissible, so the first plan found is optimal (see `heuristic`); it is
+evaluated lazily, only for states that reach the front of the queue. Entities that differ
+only where neither the goal nor the metric looks (two cups holding the same) are
+interchangeable, so moves are generated for one of each kind.
 """
 
 from __future__ import annotations
