@@ -74,15 +74,16 @@ def parse_turtle_values(path: str | Path) -> list[tuple]:
     try:
         quads = ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base)
         iris: dict[str, URIRef] = dict(VOCABULARY)
+        blanks: dict[str, BNode] = {}  # one object per node, so lookups hit on identity
         out = []
         named, blank = ox.NamedNode, ox.BlankNode
         for quad in quads:
             s, p, o = quad.subject, quad.predicate, quad.object
-            subject = _iri(iris, s.value) if type(s) is named else BNode(s.value)
+            subject = _iri(iris, s.value) if type(s) is named else _blank(blanks, s.value)
             if type(o) is named:
                 obj = _iri(iris, o.value)
             elif type(o) is blank:
-                obj = BNode(o.value)
+                obj = _blank(blanks, o.value)
             else:
                 obj = literal_value(o.value, o.datatype.value, o.language)
             out.append((subject, _iri(iris, p.value), obj))
@@ -96,6 +97,13 @@ def _iri(cache: dict[str, URIRef], text: str) -> URIRef:
     if iri is None:
         iri = cache[text] = URIRef(text)
     return iri
+
+
+def _blank(cache: dict[str, BNode], label: str) -> BNode:
+    node = cache.get(label)
+    if node is None:
+        node = cache[label] = BNode(label)
+    return node
 
 
 _XSD_BOOLEAN = str(XSD.boolean)
