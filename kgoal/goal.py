@@ -6,7 +6,7 @@ clear error instead of a constraint that silently matches nothing.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from rdflib import RDF, RDFS, Graph, Literal, URIRef
@@ -26,7 +26,7 @@ class GoalDocument:
     """A goal as read from its file, with the shape nodes each part came from.
 
     The shape nodes let a SHACL report result (whose `sh:sourceShape` is a node of this graph)
-    be traced back to the instance variation and property variation it checks.
+    be traced back to the instance variation it checks.
     """
 
     goal: EnvironmentVariation
@@ -34,7 +34,6 @@ class GoalDocument:
     node: Identifier
     source: str | None = None
     instance_nodes: tuple[Identifier, ...] = ()
-    property_nodes: dict[Identifier, tuple[int, int]] = field(default_factory=dict)
 
     def variation_id(self, index: int) -> str:
         """The IRI (or `_:label` of a blank node) that names instance variation `index`."""
@@ -90,30 +89,11 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     collection = CollectionTypeA(v for _, v in found)
     elements = collection.elements
     instance_nodes = [next(n for n, v in found if v is e) for e in elements]
-    property_nodes = {
-        shape: (i, j)
-        for i, inst in enumerate(instance_nodes)
-        for j, shape in enumerate(_property_shapes_in_order(graph, reader, inst, elements[i]))
-    }
     comment = graph.value(node, RDFS.comment)
     goal_variation = EnvironmentVariation(
         node if isinstance(node, URIRef) else None, collection,
         comment=str(comment) if comment is not None else None)
-    return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes), property_nodes)
-
-
-def _property_shapes_in_order(graph, reader: ShapeReader, inst: Identifier,
-                              element: InstanceVariation) -> list[Identifier]:
-    """Property-shape nodes of an instance variation, in the order of `element.properties`."""
-    by_path: dict[tuple, Identifier] = {}
-    for shape in graph.objects(inst, SH.property):
-        path = reader.path(shape)
-        if path in by_path:
-            raise GoalFormatError(f"instance variation {short(inst)} constrains "
-                                  f"{' / '.join(short(p) for p in path)} twice; combine the two "
-                                  "with sh:and", file=reader.source)
-        by_path[path] = shape
-    return [by_path[p.path] for p in element.properties]
+    return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes))
 
 
 def check_goal_terms(graph: Graph, knowledge: Knowledge, source: str | None) -> None:

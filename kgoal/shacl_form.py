@@ -421,6 +421,9 @@ class ShapeReader:
         properties = []
         for shape in g.objects(node, SH.property):
             prop = self.property_variation(shape)
+            if any(p.path == prop.path for p in properties):
+                self.fail(f"instance variation {short(node)} constrains "
+                          f"{' / '.join(short(p) for p in prop.path)} twice; combine the two with sh:and")
             if prop.path == (RDF.type,):
                 concepts = self.items(self.single(shape, SH["in"]), SH["in"])
                 concept = ConceptVariation(concepts, include_subconcepts=False)
