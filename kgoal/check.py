@@ -8,7 +8,7 @@ needed by competing variations.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 from functools import cached_property
 
@@ -198,15 +198,14 @@ def attach_violations(base: Comparison, violations: list[Violation]) -> Comparis
         for i, reason in enumerate(reasons):
             if _same_aspect(reason, violation):
                 if reason.component is None:
-                    reasons[i] = Comparison(**{**reason.__dict__, "component": violation.component,
-                                               "holds": False})
+                    reasons[i] = replace(reason, component=violation.component, holds=False)
                 break
         else:
             reasons.append(Comparison("ShaclResult", False, value=violation.value,
                                       entity=violation.entity, path=violation.path,
                                       component=violation.component,
                                       message=violation.message or str(violation.component)))
-    return Comparison(**{**base.__dict__, "reasons": tuple(reasons), "holds": False})
+    return replace(base, reasons=tuple(reasons), holds=False)
 
 
 def _same_aspect(reason: Comparison, violation: Violation) -> bool:

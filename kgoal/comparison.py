@@ -10,7 +10,7 @@ action lookup needs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from decimal import Decimal
 from typing import Any
 
@@ -324,7 +324,7 @@ def _zone_reasons(value, zone: BoxZone | BallZone) -> tuple[Comparison, ...]:
 
 
 def _with_path(comparison: Comparison, path) -> Comparison:
-    return Comparison(**{**comparison.__dict__, "path": path})
+    return replace(comparison, path=path)
 
 
 # --- instances -------------------------------------------------------------------------------
@@ -368,11 +368,10 @@ def explain_instance(node: Node, variation: InstanceVariation, knowledge: Knowle
                                           f"{short(variation.entity)}"))
     if variation.concept is not None:
         concept = explain(node.types, variation.concept, knowledge)
-        reasons.append(Comparison(**{**concept.__dict__, "kind": "Concept", "entity": node.id,
-                                     "variation": variation_id,
-                                     "message": f"{short(node.id)} is a {show(node.types)[1:-1]}, "
-                                                f"{'' if concept.holds else 'not '}"
-                                                f"{describe(variation.concept)}"}))
+        reasons.append(replace(
+            concept, kind="Concept", entity=node.id, variation=variation_id,
+            message=f"{short(node.id)} is a {show(node.types)[1:-1]}, "
+                    f"{'' if concept.holds else 'not '}{describe(variation.concept)}"))
     reasons += [explain_property(node, p, knowledge, variation_id) for p in variation.properties]
     holds = all(r.holds for r in reasons)
     failing = [r for r in reasons if not r.holds]
