@@ -277,7 +277,8 @@ def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
     (step,) = result.steps
     assert step.skill.iri == KG.PickAndPlace
     assert step.describe() == "move B onto BackTable at (x=0.10, y=0.00, z=0.0)"
-    assert result.cost == Decimal("13.500")  # 6 s + 5 s/m x 1.5 m to the back table
+    # 6 s + 5 s/m x 1.507 m: the back table stands 1.5 m behind and its top 0.15 m higher
+    assert result.cost == Decimal("13.535")
 
 
 def test_skills_may_have_more_effects_than_their_action(knowledge):

@@ -1,0 +1,243 @@
+"""A PyBullet scene built from an environment state, and the state read back from it.
+
+Frames: every entity has one. For furniture it is the centre of its top surface (what things
+stand on); for any other object it is the centre of its bottom; for a robot it is its base. A
+location's pose is the entity's frame expressed in its reference's frame, so a cup at z = 0 on
+a table stands on the table top. An entity without a location has its furniture top at its
+height above the world origin, or stands on the floor.
+
+Shapes follow the concept: furniture is a box from the floor to its top; cups, mugs, glasses,
+jars and pots are cylinders about as tall as wide, bowls are wide and low, cartons are tall
+square boxes, each sized so that its inside holds its contentVolume (kg:width / kg:height win
+when given). The Panda comes from pybullet_data on a fixed base at the robot's location.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.environment import Environment, Node, location
+from kgoal.errors import KGoalError
+from kgoal.knowledge import Knowledge, short
+from kgoal.terms import KG
+from kgoal.variation import location_parts
+
+Vector = tuple[float, float, float]
+Quaternion = tuple[float, float, float, float]
+IDENTITY: Quaternion = (0.0, 0.0, 0.0, 1.0)
+COLOURS = {
+    "white": (0.95, 0.95, 0.95, 1), "blue": (0.2, 0.35, 0.85, 1), "red": (0.85, 0.15, 0.15, 1),
+    "green": (0.2, 0.7, 0.3, 1), "oak": (0.65, 0.5, 0.3, 1), "black": (0.1, 0.1, 0.1, 1),
+    "yellow": (0.95, 0.85, 0.2, 1), "grey": (0.5, 0.5, 0.5, 1),
+}
+DEFAULT_TABLE = (1.2, 0.8, 0.75)  # width, depth, height in metres
+# height / diameter of each kind of container, from most specific concept to most general
+ASPECTS = ((KG.Bowl, 0.45), (KG.Carton, 2.4), (KG.Bottle, 3.0), (KG.Glass, 1.4), (KG.Mug, 1.0),
+           (KG.Cup, 1.1), (KG.Jar, 1.2), (KG.Pot, 0.8), (KG.Container, 1.0))
+
+
+class SimulationError(KGoalError):
+    """The scene cannot be built or a body cannot be read back."""
+
+
+@dataclass(frozen=True)
+class Body:
+    """One entity in the simulation: its body id and where its kgoal frame sits in the body."""
+
+    entity: URIRef
+    body: int
+    offset: Vector  # from the body's centre of mass frame to the entity's frame
+    shape: str
+    size: Vector  # box extents, or (diameter, diameter, height) for cylinders
+
+
+@dataclass
+class Scene:
+    env: Environment
+    client: int
+    bodies: dict[URIRef, Body] = field(default_factory=dict)
+    robots: dict[URIRef, int] = field(default_factory=dict)
+
+    def close(self) -> None:
+        import pybullet as p
+
+        if p.isConnected(self.client):
+            p.disconnect(self.client)
+
+    def __enter__(self) -> Scene:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def settle(self, seconds: float = 1.0) -> None:
+        """Let gravity act: things come to rest on their supports."""
+        import pybullet as p
+
+        for _ in range(int(seconds * 240)):
+            p.stepSimulation(physicsClientId=self.client)
+
+    def world_frame(self, entity: URIRef) -> tuple[Vector, Quaternion]:
+        """The entity's frame in world coordinates, as the simulation has it now."""
+        import pybullet as p
+
+        body = self.bodies[entity]
+        position, orientation = p.getBasePositionAndOrientation(body.body, physicsClientId=self.client)
+        return p.multiplyTransforms(position, orientation, body.offset, IDENTITY)
+
+    def read_back(self) -> Environment:
+        """The environment with every simulated object's location taken from the simulation,
+        expressed relative to the reference it had (references do not change by physics)."""
+        import pybullet as p
+
+        env = self.env
+        for iri in self.bodies:
+            node = env.entities[iri]
+            loc = node.value(KG.location)
+            reference, _ = location_parts(loc)
+            if reference is None or reference not in self.bodies:
+                continue
+            ref_pos, ref_orn = self.world_frame(reference)
+            pos, orn = self.world_frame(iri)
+            inv_pos, inv_orn = p.invertTransform(ref_pos, ref_orn)
+            rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+            env = env.with_value(iri, KG.location, location(reference, *_decimals(rel_pos),
+                                                            *_decimals(_canonical(rel_orn))))
+        return env
+
+
+def _decimals(values, places: int = 4) -> tuple[Decimal, ...]:
+    step = Decimal(1).scaleb(-places)
+    return tuple(Decimal(repr(v)).quantize(step) + 0 for v in values)
+
+
+def _canonical(q: Quaternion) -> Quaternion:
+    """The same rotation with qw >= 0, normalised."""
+    norm = math.sqrt(sum(c * c for c in q)) or 1.0
+    sign = -1.0 if q[3] < 0 else 1.0
+    return tuple(sign * c / norm for c in q)
+
+
+def _number(node: Node, prop: URIRef) -> float | None:
+    value = node.value(prop)
+    return float(value) if isinstance(value, Decimal) else None
+
+
+def _pose(loc: Node) -> tuple[URIRef | None, Vector, Quaternion]:
+    reference, position = location_parts(loc)
+    pose = loc.value(KG.pose)
+    orientation = IDENTITY
+    quaternion = (KG.qx, KG.qy, KG.qz, KG.qw)
+    if isinstance(pose, Node) and all(isinstance(pose.value(a), Decimal) for a in quaternion):
+        orientation = tuple(float(pose.value(a)) for a in quaternion)
+    xyz = tuple(float(position.get(a, Decimal(0))) for a in (KG.x, KG.y, KG.z))
+    return reference, xyz, orientation
+
+
+def container_size(node: Node, knowledge: Knowledge) -> tuple[str, Vector]:
+    """(shape, size) of a container: a cylinder (diameter, diameter, height) or a box."""
+    ancestors = knowledge.ancestors_of_all(node.types)
+    aspect = next((a for concept, a in ASPECTS if concept in ancestors), 1.0)
+    litres = _number(node, KG.contentVolume) or 0.3
+    volume = litres / 1000.0
+    width, height = _number(node, KG.width), _number(node, KG.height)
+    if KG.Carton in ancestors:
+        side = width or (volume / aspect) ** (1 / 3)
+        return "box", (side, side, height or side * aspect)
+    if width is None:
+        # inside volume pi r^2 h with h = aspect * 2r, walls adding about 10 % to each size
+        radius = (volume / (2 * math.pi * aspect)) ** (1 / 3) * 1.1
+        width = 2 * radius
+    return "cylinder", (width, width, height or width * aspect)
+
+
+def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
+                robot_urdf: str = "franka_panda/panda.urdf") -> Scene:
+    """A headless (or GUI) PyBullet world holding the environment's furniture, objects and robots."""
+    import pybullet as p
+    import pybullet_data
+
+    client = p.connect(p.GUI if gui else p.DIRECT)
+    if client < 0:
+        raise SimulationError("PyBullet could not start a physics server")
+    p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    p.loadURDF("plane.urdf", physicsClientId=client)
+    scene = Scene(env, client)
+    try:
+        _populate(scene, env, knowledge, robot_urdf)
+    except BaseException:
+        scene.close()
+        raise
+    return scene
+
+
+def _populate(scene: Scene, env: Environment, knowledge: Knowledge, robot_urdf: str) -> None:
+    import pybullet as p
+
+    client = scene.client
+    placed: dict[URIRef, tuple[Vector, Quaternion]] = {}
+
+    def frame_of(iri: URIRef, trail: tuple = ()) -> tuple[Vector, Quaternion]:
+        if iri in placed:
+            return placed[iri]
+        if iri in trail:
+            raise SimulationError(f"the locations of {short(iri)} refer to each other in a loop")
+        node = env.entities.get(iri)
+        if node is None:
+            raise SimulationError(f"{short(iri)} is a reference but not an entity of the environment")
+        loc = node.value(KG.location)
+        is_furniture = KG.Furniture in knowledge.ancestors_of_all(node.types)
+        if not isinstance(loc, Node):
+            height = _number(node, KG.height) or (DEFAULT_TABLE[2] if is_furniture else 0.0)
+            placed[iri] = ((0.0, 0.0, height if is_furniture else 0.0), IDENTITY)
+        else:
+            reference, xyz, orientation = _pose(loc)
+            base_pos, base_orn = frame_of(reference, (*trail, iri))
+            placed[iri] = p.multiplyTransforms(base_pos, base_orn, xyz, orientation)
+        return placed[iri]
+
+    for iri, node in env.entities.items():
+        ancestors = knowledge.ancestors_of_all(node.types)
+        if KG.Person in ancestors:
+            continue  # people are not simulated
+        position, orientation = frame_of(iri)
+        if KG.Robot in ancestors:
+            scene.robots[iri] = p.loadURDF(robot_urdf, position, orientation, useFixedBase=True,
+                                           physicsClientId=client)
+            continue
+        if KG.Furniture in ancestors:
+            width = _number(node, KG.width) or DEFAULT_TABLE[0]
+            depth = _number(node, KG.depth) or DEFAULT_TABLE[1]
+            height = max(_number(node, KG.height) or DEFAULT_TABLE[2], 0.02)
+            shape, size, mass = "box", (width, depth, height), 0.0  # furniture does not move
+        elif KG.Container in ancestors:
+            shape, size = container_size(node, knowledge)
+            mass = _number(node, KG.mass) or 0.3
+        elif KG.Object in ancestors:
+            shape, size = "box", (_number(node, KG.width) or 0.03, _number(node, KG.depth) or 0.15,
+                                  _number(node, KG.height) or 0.02)
+            mass = _number(node, KG.mass) or 0.05
+        else:
+            continue
+        # furniture frames are at the top surface, other objects' at their bottom
+        offset_z = size[2] / 2 if KG.Furniture in ancestors else -size[2] / 2
+        centre, _ = p.multiplyTransforms(position, orientation, (0, 0, -offset_z), IDENTITY)
+        colour = COLOURS.get(str(node.value(KG.color, "grey")), COLOURS["grey"])
+        if shape == "box":
+            half = [s / 2 for s in size]
+            collision = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
+            visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=colour,
+                                         physicsClientId=client)
+        else:
+            collision = p.createCollisionShape(p.GEOM_CYLINDER, radius=size[0] / 2, height=size[2],
+                                               physicsClientId=client)
+            visual = p.createVisualShape(p.GEOM_CYLINDER, radius=size[0] / 2, length=size[2],
+                                         rgbaColor=colour, physicsClientId=client)
+        body = p.createMultiBody(mass, collision, visual, centre, orientation, physicsClientId=client)
+        p.changeDynamics(body, -1, lateralFriction=0.9, physicsClientId=client)
+        scene.bodies[iri] = Body(iri, body, (0.0, 0.0, offset_z), shape, size)
