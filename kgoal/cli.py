@@ -87,15 +87,10 @@ def _expand(term: str):
 
 def _run_plan(args) -> int:
     from kgoal.environment import read_environment
-    from kgoal.errors import KGoalError
     from kgoal.goal import read_goal
     from kgoal.knowledge import load_knowledge
-    from kgoal.planning.planner import METRICS, STRATEGIES, PlanStatus, plan
+    from kgoal.planning.planner import PlanStatus, plan
 
-    if args.metric not in METRICS:
-        raise KGoalError(f"unknown metric {args.metric!r}; choose one of {', '.join(METRICS)}")
-    if args.strategy not in STRATEGIES:
-        raise KGoalError(f"unknown strategy {args.strategy!r}; choose one of {', '.join(STRATEGIES)}")
     knowledge = load_knowledge(args.ontology)
     env = read_environment(args.environment_file, knowledge, environment=args.environment)
     doc = read_goal(args.goal_file, knowledge, goal=args.goal)
