@@ -104,8 +104,10 @@ def plan_text(result) -> str:
         return "already in the goal: nothing to do"
     if result.status is PlanStatus.UNREACHABLE:
         return f"unreachable: {result.explanation}"
-    unit = "steps" if result.metric == "steps" else "s"
-    lines = [f"plan ({result.strategy}): {len(result.steps)} steps, cost {result.cost} {unit}"]
+    unit = ("step" if result.cost == 1 else "steps") if result.metric == "steps" else "s"
+    count = len(result.steps)
+    lines = [f"plan ({result.strategy}): {count} step{'' if count == 1 else 's'}, "
+             f"cost {result.cost} {unit}"]
     lines += [f"  {i}. {step.describe()}" for i, step in enumerate(result.steps, 1)]
     met = ", ".join(f"{short_id(v)} by {short(e)}" if e else f"{short_id(v)} by nothing"
                     for v, e in result.assignment.items())
