@@ -35,7 +35,8 @@ def show(result, seconds: float) -> str:
     if result.status is PlanStatus.UNREACHABLE:
         return f"unreachable | – | {seconds * 1000:.1f} ms"
     verified = "yes" if result.verified else "**no**"
-    return f"{len(result.steps)} steps | {verified} | {seconds * 1000:.1f} ms"
+    count = len(result.steps)
+    return f"{count} step{'' if count == 1 else 's'} | {verified} | {seconds * 1000:.1f} ms"
 
 
 def main() -> None:
