@@ -44,6 +44,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     knowledge = load_knowledge()
+    warm = upper_table()[0]  # the first plan pays for lazy imports; keep that out of the table
+    plan(kitchen(warm.environment, knowledge), warm.goal(knowledge), knowledge, strategy="paper")
     print("| cell | environment | joint | verified | time | paper | verified | time | joint plan |")
     print("|---|---|---|---|---:|---|---|---:|---|")
     for cell in upper_table() + lower_table():
