@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from decimal import Decimal
 from typing import Any, NamedTuple, Protocol
 
-from rdflib import RDF, Literal, URIRef
+from rdflib import RDF, Graph, Literal, URIRef
 from rdflib.namespace import SH
 from rdflib.term import Identifier
 
@@ -38,7 +38,6 @@ from kgoal.variation import (
     Empty,
     FiniteSet,
     Fixed,
-    InstanceVariation,
     Intersection,
     Interval,
     Negation,
@@ -147,10 +146,9 @@ def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> 
     if isinstance(variation, Negation):
         return [_component("Not")]
     if isinstance(variation, ConceptVariation):
-        return [_component("Class")] if variation.include_subconcepts and \
-            len(variation.concepts) == 1 else [_component("Node")]
+        return [concept_component(variation)]
     if isinstance(variation, BoxZone | BallZone):
-        return [_component("Node")]
+        return [NODE]
     return []
 
 
@@ -170,9 +168,8 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
     return out
 
 
-def concept_component(variation: InstanceVariation) -> URIRef:
+def concept_component(concept: Variation | None) -> URIRef:
     """`sh:class` for one concept with subconcepts, else the `sh:node` the writer uses."""
-    concept = variation.concept
     single = isinstance(concept, ConceptVariation) and concept.include_subconcepts \
         and len(concept.concepts) == 1
     return CLASS if single else NODE
@@ -198,7 +195,7 @@ class NativeEngine:
         nodes = list(env.entities.values())
         for index, variation in enumerate(variations):
             concept, pinned = variation.concept, variation.entity
-            component = concept_component(variation)
+            component = concept_component(concept)
             properties = variation.properties
             admitted: dict[frozenset, bool] = {}
             for node in nodes:
@@ -232,9 +229,8 @@ class PyShaclEngine:
     def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
         import pyshacl  # heavy import: only when this engine runs
 
-        shapes = doc.graph.__class__()
-        for triple in doc.graph:
-            shapes.add(triple)
+        shapes = Graph()
+        shapes += doc.graph
         reader = ShapeReader(doc.graph, doc.source)
         owner: dict[Identifier, tuple[int, str, tuple | None]] = {}
         for index, node in enumerate(doc.instance_nodes):
@@ -265,7 +261,7 @@ class PyShaclEngine:
                 raise KGoalError(f"pyshacl reported a result for a shape kgoal did not write "
                                  f"({source}); the goal uses SHACL kgoal cannot explain")
             index, aspect, path = owner[source]
-            if aspect == CONCEPT and component == _component("HasValue"):
+            if aspect == CONCEPT and component == HAS_VALUE:
                 aspect = IDENTITY
             value = results_graph.value(result, SH.value)
             grouped[(index, focus)].append(Violation(
