@@ -30,7 +30,14 @@ from kgoal.intervals import IntervalSet, interval_set, is_numeric
 from kgoal.knowledge import Knowledge
 from kgoal.matching import maximum_matching
 from kgoal.planning.skills import SkillDefinition
-from kgoal.planning.steps import InfeasibleStep, Step, apply_step, failed_preconditions
+from kgoal.planning.steps import (
+    InfeasibleStep,
+    Step,
+    apply_step,
+    assignment_steps,
+    failed_preconditions,
+    free_room,
+)
 from kgoal.planning.unreachable import admitted, level_set
 from kgoal.terms import KG
 from kgoal.variation import AXES, BallZone, BoxZone, Fixed, InstanceVariation, closed, location_parts
@@ -71,7 +78,7 @@ class JointPlanner:
                 for p in variation.properties:
                     if p.path == (KG.contentLevel,) and is_numeric(p.variation):
                         self.aims.setdefault(iri, []).append(p)
-        self.numeric_skills = [s for s in self.skills if _transfer_effects(s) is not None]
+        self.numeric_skills = [s for s in self.skills if transfer_effects(s) is not None]
         self.width = max((len({e.parameter for e in s.effects if e.parameter}) for s in self.skills),
                          default=1) or 1
         self.min_cost = min((self._unit_cost(s) for s in self.skills), default=Decimal(1))
@@ -109,7 +116,7 @@ class JointPlanner:
         distinct entities is a bound, as is the least total loss, as is the largest single need."""
         levels = sorted((n.value(KG.contentLevel) for n in env.entities.values()
                          if isinstance(n.value(KG.contentLevel), Decimal)), reverse=True)
-        rooms = sorted((_room(n) for n in env.entities.values()
+        rooms = sorted((free_room(n) for n in env.entities.values()
                         if isinstance(n.value(KG.contentLevel), Decimal)), reverse=True)
         needs = [{iri: self._steps_needed(env.entities[iri], v, levels, rooms)
                   for iri in self.admitted[i]} for i, v in enumerate(self.variations)]
@@ -139,7 +146,7 @@ class JointPlanner:
                 if gap > 0:
                     gain += _count_to_cover(levels, gap, level)
                 else:
-                    loss += _count_to_cover(rooms, -gap, _room(node))
+                    loss += _count_to_cover(rooms, -gap, free_room(node))
             else:
                 other += 1
         return (min(gain, INFINITE), min(loss, INFINITE), other)
@@ -192,7 +199,7 @@ class JointPlanner:
         if len(prop.path) == 1 and is_numeric(prop.variation):
             yield from self._transfers(env, node, prop)
         elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
-            yield from self._assignments(node, prop.path[0], prop.variation.value)
+            yield from assignment_steps(self.skills, node.id, prop.path[0], prop.variation.value)
         elif prop.path[0] == KG.location:
             yield from self._relocations(node)
 
@@ -222,7 +229,7 @@ class JointPlanner:
                 wanted_reference, axes = target
                 reference = wanted_reference or reference
                 for axis, members in axes.items():
-                    points = _aim_points(members)
+                    points = aim_points(members)
                     if members.contains(coords.get(axis, Decimal(0))):
                         continue
                     if not points:
@@ -231,13 +238,6 @@ class JointPlanner:
         if reference is None:
             return None
         return location(reference, *(coords.get(a, Decimal(0)) for a in AXES))
-
-    def _assignments(self, node: Node, prop: URIRef, value):
-        for skill in self.skills:
-            for effect in skill.changes(prop):
-                if effect.direction == KG.Assign and effect.value == value and effect.parameter:
-                    if len(skill.parameters) == 1:
-                        yield Step(skill, ((effect.parameter, node.id),))
 
     def _transfers(self, env: Environment, node: Node, prop):
         level = node.value(prop.path[0])
@@ -248,7 +248,7 @@ class JointPlanner:
             return
         raise_needed = _gap(members, level) > 0
         for skill in self.numeric_skills:
-            up, down, amount_name, extra = _transfer_effects(skill)
+            up, down, amount_name, extra = transfer_effects(skill)
             if up.prop != prop.path[0] or extra:
                 continue
             for group in self._representatives:
@@ -265,19 +265,19 @@ class JointPlanner:
 
     def _amounts(self, source: Node, target: Node, focus: Node, members: IntervalSet):
         available = source.value(KG.contentLevel)
-        room = _room(target)
+        room = free_room(target)
         limit = min(available, room)
         if limit <= 0:
             return []
         candidates = {available, room}
-        for point in _aim_points(members):
+        for point in aim_points(members):
             delta = point - focus.value(KG.contentLevel)
             candidates.add(delta if focus is target else -delta)
         for other, sign in ((source, -1), (target, 1)):
             if other is focus:
                 continue
             for p in self.aims.get(other.id, ()):
-                for point in _aim_points(self.level_set(p, other)):
+                for point in aim_points(self.level_set(p, other)):
                     candidates.add((point - other.value(KG.contentLevel)) * sign)
         return sorted(a for a in candidates if 0 < a <= limit)
 
@@ -299,7 +299,7 @@ class JointPlanner:
                     continue
                 if not (len(prop.path) == 1 and isinstance(prop.variation, Fixed)):
                     return None  # only fixed values (open it, clean it) are fixed by sub-plans
-                fixes = list(self._assignments(node, prop.path[0], prop.variation.value))
+                fixes = list(assignment_steps(self.skills, node.id, prop.path[0], prop.variation.value))
                 if not fixes:
                     return None
                 sub = self._with_preconditions(state, fixes[0], depth - 1)
@@ -408,7 +408,7 @@ def _location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | 
     return None
 
 
-def _transfer_effects(skill: SkillDefinition):
+def transfer_effects(skill: SkillDefinition):
     """(increase effect, decrease effect, amount parameter, other effects) of a transfer skill."""
     ups = [e for e in skill.effects if e.direction == KG.Increase and e.by and e.parameter]
     downs = [e for e in skill.effects if e.direction == KG.Decrease and e.by and e.parameter]
@@ -422,19 +422,12 @@ def _has_number(node: Node, prop: URIRef) -> bool:
     return isinstance(node.value(prop), Decimal)
 
 
-def _room(node: Node) -> Decimal:
-    volume, level = node.value(KG.contentVolume), node.value(KG.contentLevel)
-    if isinstance(volume, Decimal) and isinstance(level, Decimal):
-        return volume - level
-    return Decimal(0)
-
-
 def _gap(members: IntervalSet, level: Decimal) -> Decimal:
     distance = members.nearest(level)
     return distance if distance is not None else Decimal(0)
 
 
-def _aim_points(members: IntervalSet) -> list[Decimal]:
+def aim_points(members: IntervalSet) -> list[Decimal]:
     """Levels a plan aims at: each span's bounds, one millilitre inside an open bound."""
     points = []
     for span in members.spans:

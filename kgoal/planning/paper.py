@@ -19,9 +19,17 @@ from kgoal.environment import Environment, Node
 from kgoal.goal import GoalDocument
 from kgoal.intervals import is_numeric
 from kgoal.knowledge import Knowledge
-from kgoal.planning.joint import _aim_points, _room, _transfer_effects
+from kgoal.planning.joint import aim_points, transfer_effects
 from kgoal.planning.skills import load_skills
-from kgoal.planning.steps import InfeasibleStep, Step, apply_plan, apply_step, failed_preconditions
+from kgoal.planning.steps import (
+    InfeasibleStep,
+    Step,
+    apply_plan,
+    apply_step,
+    assignment_steps,
+    failed_preconditions,
+    free_room,
+)
 from kgoal.planning.unreachable import admitted, level_set
 from kgoal.terms import KG
 from kgoal.variation import Fixed, InstanceVariation
@@ -55,16 +63,16 @@ def _pair_plan(env: Environment, node: Node, variation: InstanceVariation, knowl
 def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list[Step] | None:
     members = level_set(prop, node, knowledge)
     level = node.value(KG.contentLevel)
-    points = _aim_points(members)
+    points = aim_points(members)
     if not points:
         return None
     target = min(points, key=lambda p: (abs(p - level), p))
     rising = level <= target
     pour = next((s for s in skills.values() if s.iri == KG.Pouring), None) or next(
-        (s for s in skills.values() if _transfer_effects(s) and not _transfer_effects(s)[3]), None)
+        (s for s in skills.values() if transfer_effects(s) and not transfer_effects(s)[3]), None)
     if pour is None:
         return None
-    up, down, amount_name, _ = _transfer_effects(pour)
+    up, down, amount_name, _ = transfer_effects(pour)
     others = sorted((n for n in env.entities.values()
                      if n.id != node.id and isinstance(n.value(KG.contentLevel), Decimal)),
                     key=lambda n: (n.value(KG.contentLevel), str(n.id)), reverse=not rising)
@@ -77,7 +85,7 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list
             break
         other = state.entities[other.id]
         source, sink = (other, me) if rising else (me, other)
-        amount = min(abs(gap), source.value(KG.contentLevel), _room(sink))
+        amount = min(abs(gap), source.value(KG.contentLevel), free_room(sink))
         if amount <= 0:
             continue
         step = Step(pour, tuple(sorted(((up.parameter, sink.id), (down.parameter, source.id),
@@ -91,13 +99,10 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list
 
 
 def _assign_plan(env, node: Node, prop, knowledge, skills) -> list[Step] | None:
-    for skill in skills.values():
-        for effect in skill.changes(prop.path[0]):
-            if effect.direction == KG.Assign and effect.value == prop.variation.value \
-                    and len(skill.parameters) == 1:
-                step = Step(skill, ((effect.parameter, node.id),))
-                if not failed_preconditions(env, step, knowledge):
-                    return [step]
+    """The first skill that assigns the value and can run now (no precondition solving)."""
+    for step in assignment_steps(skills.values(), node.id, prop.path[0], prop.variation.value):
+        if not failed_preconditions(env, step, knowledge):
+            return [step]
     return None
 
 

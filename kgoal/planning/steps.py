@@ -18,7 +18,7 @@ from kgoal.environment import Environment, Node
 from kgoal.knowledge import Knowledge, short
 from kgoal.planning.skills import SkillDefinition
 from kgoal.terms import KG
-from kgoal.variation import AXES, location_parts
+from kgoal.variation import AXES, location_parts, same_value
 
 
 class InfeasibleStep(Exception):
@@ -108,6 +108,14 @@ def world_position(env: Environment, loc, depth: int = 0) -> tuple[Decimal, ...]
     return own if base is None else tuple(a + b for a, b in zip(own, base, strict=True))
 
 
+def free_room(node: Node) -> Decimal:
+    """Litres a container can still take (0 for anything without a level and a volume)."""
+    volume, level = node.value(KG.contentVolume), node.value(KG.contentLevel)
+    if isinstance(volume, Decimal) and isinstance(level, Decimal):
+        return volume - level
+    return Decimal(0)
+
+
 def apply_step(env: Environment, step: Step) -> Environment:
     """The environment after the step's effects; InfeasibleStep if that state is impossible."""
     args = dict(step.arguments)
@@ -149,6 +157,17 @@ def failed_preconditions(env: Environment, step: Step, knowledge: Knowledge) -> 
         if entity is None or not shape.contains(entity, knowledge):
             failed.append((parameter, args.get(parameter)))
     return failed
+
+
+def assignment_steps(skills, entity: URIRef, prop: URIRef, value):
+    """Calls of one-parameter skills whose effect assigns `value` to the entity's `prop`
+    (opening a container sets isOpen to true)."""
+    for skill in skills:
+        if len(skill.parameters) != 1:
+            continue
+        for effect in skill.changes(prop):
+            if effect.direction == KG.Assign and effect.parameter and same_value(effect.value, value):
+                yield Step(skill, ((effect.parameter, entity),))
 
 
 def apply_plan(env: Environment, steps) -> Environment:

@@ -14,6 +14,7 @@ from kgoal.environment import Environment
 from kgoal.goal import GoalDocument
 from kgoal.intervals import IntervalSet, Span, interval_set, is_numeric
 from kgoal.knowledge import Knowledge, short
+from kgoal.planning.steps import free_room
 from kgoal.terms import KG
 from kgoal.variation import InstanceVariation, PropertyVariation
 
@@ -89,8 +90,7 @@ def _transfer_limit(node, variation: InstanceVariation, env: Environment, knowle
             if held < gap:
                 return f"{short(node.id)} needs {gap} L more, the other containers hold {held} L"
         elif gap < 0:
-            room = sum((n.value(KG.contentVolume) - n.value(KG.contentLevel) for n in others
-                        if isinstance(n.value(KG.contentVolume), Decimal)), Decimal(0))
+            room = sum((free_room(n) for n in others), Decimal(0))
             if room < -gap:
                 return (f"{short(node.id)} must lose {-gap} L, the other containers have room "
                         f"for {room} L")
