@@ -76,10 +76,6 @@ class LearnResult:
     assumed: list[str] = field(default_factory=list)
 
 
-def name_of(iri: URIRef) -> str:
-    return short(iri)
-
-
 class Learner:
     """Runs the questionnaire over a difference; `answers` is a ScriptedAnswers or TerminalAnswers."""
 
@@ -120,24 +116,24 @@ class Learner:
         changed = [c for c in self.diff.entities if c.status != "disappeared"]
         relevant = [c.entity for c in changed
                     if c.status == "appeared" or self._relevant_changes(c)]
-        choices = tuple((name_of(c.entity), f"{name_of(c.entity)}: "
+        choices = tuple((short(c.entity), f"{short(c.entity)}: "
                          + ", ".join(p.describe() for p in c.changes) if c.changes else
-                         f"{name_of(c.entity)}: {c.status}") for c in changed)
-        choices += tuple((name_of(iri), f"{name_of(iri)} (unchanged)") for iri in self.diff.unchanged)
-        skipped = [name_of(c.entity) for c in changed if c.entity not in relevant]
+                         f"{short(c.entity)}: {c.status}") for c in changed)
+        choices += tuple((short(iri), f"{short(iri)} (unchanged)") for iri in self.diff.unchanged)
+        skipped = [short(c.entity) for c in changed if c.entity not in relevant]
         assumption = None
         if len(relevant) == 1:
             why = "; ".join(f"{n} only {self._means(n)}" for n in skipped)
-            assumption = f"only {name_of(relevant[0])} is relevant" + (f" ({why})" if why else "")
+            assumption = f"only {short(relevant[0])} is relevant" + (f" ({why})" if why else "")
         question = Question("entities", "Which entities matter for the goal?", "multi", choices,
-                            default=[name_of(i) for i in relevant],
+                            default=[short(i) for i in relevant],
                             help="The demonstration changed these; the others are listed as unchanged.")
         picked = self.ask_or_assume(question, assumption)
-        by_name = {name_of(i): i for i in [*(c.entity for c in changed), *self.diff.unchanged]}
+        by_name = {short(i): i for i in [*(c.entity for c in changed), *self.diff.unchanged]}
         return [by_name[n] for n in picked]
 
     def _means(self, name: str) -> str:
-        change = next(c for c in self.diff.entities if name_of(c.entity) == name)
+        change = next(c for c in self.diff.entities if short(c.entity) == name)
         return ", ".join(p.describe() for p in change.changes) or change.status
 
     def _relevant_changes(self, change: EntityChange) -> list[PropertyChange]:
@@ -162,7 +158,7 @@ class Learner:
         return out
 
     def _instance_variation(self, iri: URIRef) -> InstanceVariation:
-        name = name_of(iri)
+        name = short(iri)
         change = next((c for c in self.diff.entities if c.entity == iri), None)
         changes = change.changes if change else self._kept(iri)
         default = [_pname(p.prop) for p in (self._relevant_changes(change) if change else [])]
@@ -202,15 +198,15 @@ class Learner:
         ladder = [c for c in self.knowledge.generalisations(own)
                   if self.knowledge.is_subconcept(c, KG.PhysicalEntity)] if own else []
         choices = (("this", f"this very entity, {name}"),) + tuple(
-            (name_of(c)[3:], f"any {self.knowledge.label(c)} ({name_of(c)} or a subconcept)")
+            (_pname(c), f"any {self.knowledge.label(c)} ({short(c)} or a subconcept)")
             for c in ladder)
         question = Question(f"concept.{name}", f"Which entities may play {name}'s part?", "choice",
-                            choices, default=name_of(own)[3:] if own else "this",
+                            choices, default=_pname(own) if own else "this",
                             help="Generalise from this entity to its concept or a broader one.")
         picked = self.ask(question)
         if picked == "this":
             return None, iri
-        return ConceptVariation(next(c for c in ladder if name_of(c)[3:] == picked)), None
+        return ConceptVariation(next(c for c in ladder if _pname(c) == picked)), None
 
     def _property_variation(self, name: str, change: PropertyChange) -> PropertyVariation:
         prop = change.prop
@@ -276,7 +272,7 @@ class Learner:
     def _location_variation(self, name: str, change: PropertyChange) -> Variation:
         reference, position = location_parts(change.after)
         kind = self.ask(Question(f"kind.{name}.location", f"Where may {name} be? (now on "
-                                 f"{name_of(reference) if reference else '?'})", "choice",
+                                 f"{short(reference) if reference else '?'})", "choice",
                                  LOCATION_KINDS, default="box"))
         if kind == "any":
             return WholeDomain()
@@ -292,9 +288,10 @@ class Learner:
         return BoxZone(reference, x=closed(x - size, x + size), y=closed(y - size, y + size))
 
 
-def _pname(prop: URIRef) -> str:
-    """A property's name in question ids: `contentLevel` for kgoal's own terms."""
-    text = short(prop)
+def _pname(term: URIRef) -> str:
+    """A property's or concept's name in question ids and answers: `contentLevel` for kgoal's
+    own terms, the local name for a user's."""
+    text = short(term)
     return text[3:] if text.startswith("kg:") else text
 
 
