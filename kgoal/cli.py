@@ -135,7 +135,7 @@ def _run_learn(args) -> int:
 
 
 def _run_skills(args) -> int:
-    from kgoal.knowledge import load_knowledge, short
+    from kgoal.knowledge import load_knowledge, local, short
     from kgoal.planning.skills import load_skills, skills_for_property
 
     knowledge = load_knowledge(args.ontology)
@@ -146,9 +146,9 @@ def _run_skills(args) -> int:
         params = ", ".join(f"{p.name}: {short(p.type) if p.type else '?'}" for p in skill.parameters)
         print(f"{short(iri)}({params})  implements {short(skill.action) if skill.action else '-'}")
         for effect in skill.effects:
-            how = {"Increase": "+", "Decrease": "-"}.get(short(effect.direction)[3:], ":=")
+            how = {"Increase": "+", "Decrease": "-"}.get(local(effect.direction), ":=")
             amount = effect.by or effect.to or effect.value
-            print(f"    effect: {effect.parameter}.{short(effect.prop)[3:]} {how} {amount}")
+            print(f"    effect: {effect.parameter}.{local(effect.prop)} {how} {amount}")
         for parameter, shape in skill.preconditions:
             print(f"    precondition on {parameter}: {shape.comment or short(shape.iri)}")
     if not chosen:

@@ -18,7 +18,7 @@ from rdflib import URIRef
 
 from kgoal.environment import Environment, Node
 from kgoal.intervals import IntervalSet, Span, interval_set, is_numeric
-from kgoal.knowledge import Knowledge, short
+from kgoal.knowledge import Knowledge, local, short
 from kgoal.terms import KG
 from kgoal.variation import (
     AXES,
@@ -123,7 +123,7 @@ def show(value: Any) -> str:
     if isinstance(value, Node):
         reference, position = location_parts(value)
         if reference is not None or position:
-            coords = ", ".join(f"{short(a)[3:]}={position[a]}" for a in AXES if a in position)
+            coords = ", ".join(f"{local(a)}={position[a]}" for a in AXES if a in position)
             return f"on {short(reference) if reference else '?'} at ({coords})"
         return short(value.id)
     if isinstance(value, frozenset | set | tuple | list):
@@ -165,7 +165,7 @@ def describe(variation: Variation) -> str:
             return "one of " + ", ".join(names) + " (or subconcepts)"
         return f"exactly {names[0]}" if len(names) == 1 else "exactly one of " + ", ".join(names)
     if isinstance(variation, BoxZone):
-        axes = ", ".join(f"{short(a)[3:]} ∈ {describe(v)}" for a, v in variation.axes())
+        axes = ", ".join(f"{local(a)} ∈ {describe(v)}" for a, v in variation.axes())
         where = f"on {short(variation.reference)}" if variation.reference else "anywhere"
         return f"{where} with {axes}" if axes else where
     if isinstance(variation, BallZone):
@@ -190,7 +190,7 @@ def _grouped(variation: Variation) -> str:
 def path_text(path: tuple[URIRef, ...] | None) -> str:
     if not path:
         return ""
-    return "/".join(short(p)[3:] if str(p).startswith(str(KG._NS)) else short(p) for p in path)
+    return "/".join(local(p) for p in path)
 
 
 # --- value vs variation ------------------------------------------------------------------------

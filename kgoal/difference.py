@@ -14,7 +14,7 @@ from rdflib import URIRef
 from kgoal.comparison import Comparison, compare_values
 from kgoal.environment import Environment
 from kgoal.errors import KGoalError
-from kgoal.knowledge import Knowledge, short
+from kgoal.knowledge import Knowledge, local, short
 from kgoal.terms import KG
 from kgoal.variation import AXES, location_parts
 
@@ -32,7 +32,7 @@ class PropertyChange:
     moved: Decimal | None = None  # metres, when the reference stayed
 
     def describe(self) -> str:
-        name = short(self.prop)[3:] if str(self.prop).startswith(str(KG._NS)) else short(self.prop)
+        name = local(self.prop)
         if self.prop == KG.location:
             if self.reference_changed:
                 before, _ = location_parts(self.before)

@@ -156,6 +156,13 @@ class Knowledge:
         return bool(prop.domains & ancestors)
 
 
+def local(term: URIRef | str) -> str:
+    """`contentLevel` for kgoal's own terms, the last IRI segment for others: the name people
+    type in question ids, answers and messages."""
+    text = short(term)
+    return text[3:] if text.startswith("kg:") else text
+
+
 def _canonical_graph(graph: Graph) -> Graph:
     """The same graph with every IRI replaced by its shared vocabulary object (see terms)."""
     out = Graph()

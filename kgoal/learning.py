@@ -22,7 +22,7 @@ from decimal import Decimal
 from rdflib import URIRef
 
 from kgoal.difference import Difference, EntityChange, PropertyChange
-from kgoal.knowledge import Knowledge, short
+from kgoal.knowledge import Knowledge, local, short
 from kgoal.questions import Question
 from kgoal.terms import KG
 from kgoal.variation import (
@@ -161,11 +161,11 @@ class Learner:
         name = short(iri)
         change = next((c for c in self.diff.entities if c.entity == iri), None)
         changes = change.changes if change else self._kept(iri)
-        default = [_pname(p.prop) for p in (self._relevant_changes(change) if change else [])]
-        choices = tuple((_pname(p.prop), p.describe()) for p in changes)
+        default = [local(p.prop) for p in (self._relevant_changes(change) if change else [])]
+        choices = tuple((local(p.prop), p.describe()) for p in changes)
         assumption = None
         if len(default) == 1 and len(changes) >= 1:
-            others = [p.describe() for p in changes if _pname(p.prop) not in default]
+            others = [p.describe() for p in changes if local(p.prop) not in default]
             assumption = f"only {default[0]} matters" + (
                 f" ({'; '.join(others)}: assumed incidental)" if others else "")
         properties: list[PropertyVariation] = []
@@ -174,7 +174,7 @@ class Learner:
                                 choices, default=default or ([k for k, _ in choices] if change else []))
             picked = self.ask_or_assume(question, assumption)
             for p in changes:
-                if _pname(p.prop) in picked:
+                if local(p.prop) in picked:
                     properties.append(self._property_variation(name, p))
         node = self.diff.after.entities[iri]
         concept = self._concept(name, iri, node.types)
@@ -198,19 +198,19 @@ class Learner:
         ladder = [c for c in self.knowledge.generalisations(own)
                   if self.knowledge.is_subconcept(c, KG.PhysicalEntity)] if own else []
         choices = (("this", f"this very entity, {name}"),) + tuple(
-            (_pname(c), f"any {self.knowledge.label(c)} ({short(c)} or a subconcept)")
+            (local(c), f"any {self.knowledge.label(c)} ({short(c)} or a subconcept)")
             for c in ladder)
         question = Question(f"concept.{name}", f"Which entities may play {name}'s part?", "choice",
-                            choices, default=_pname(own) if own else "this",
+                            choices, default=local(own) if own else "this",
                             help="Generalise from this entity to its concept or a broader one.")
         picked = self.ask(question)
         if picked == "this":
             return None, iri
-        return ConceptVariation(next(c for c in ladder if _pname(c) == picked)), None
+        return ConceptVariation(next(c for c in ladder if local(c) == picked)), None
 
     def _property_variation(self, name: str, change: PropertyChange) -> PropertyVariation:
         prop = change.prop
-        pname = _pname(prop)
+        pname = local(prop)
         note = f"{name}'s {pname}: {change.describe()}"
         if prop == KG.location:
             variation = self._location_variation(name, change)
@@ -286,13 +286,6 @@ class Learner:
             return BallZone(reference, tuple(centre), size)
         x, y = centre[0], centre[1]
         return BoxZone(reference, x=closed(x - size, x + size), y=closed(y - size, y + size))
-
-
-def _pname(term: URIRef) -> str:
-    """A property's or concept's name in question ids and answers: `contentLevel` for kgoal's
-    own terms, the local name for a user's."""
-    text = short(term)
-    return text[3:] if text.startswith("kg:") else text
 
 
 def _text(value) -> str:

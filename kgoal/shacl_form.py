@@ -18,7 +18,7 @@ from rdflib.namespace import SH, XSD
 from rdflib.term import Identifier
 
 from kgoal.errors import GoalFormatError
-from kgoal.knowledge import short
+from kgoal.knowledge import local, short
 from kgoal.rdfio import exact_number
 from kgoal.terms import KG
 from kgoal.variation import (
@@ -183,8 +183,8 @@ def _write_zone(graph: Graph, zone: BoxZone | BallZone, node: Identifier) -> Non
 
 
 def _ball_query(zone: BallZone) -> str:
-    coords = "".join(f" ?p <{axis}> ?{short(axis)[3:]} ." for axis in AXES)
-    squares = " + ".join(f"(?{short(a)[3:]} - {c}) * (?{short(a)[3:]} - {c})"
+    coords = "".join(f" ?p <{axis}> ?{local(axis)} ." for axis in AXES)
+    squares = " + ".join(f"(?{local(a)} - {c}) * (?{local(a)} - {c})"
                          for a, c in zip(AXES, zone.center, strict=True))
     return (f"SELECT $this ?value WHERE {{ OPTIONAL {{ $this <{KG.pose}> ?p .{coords} "
             f"BIND ({squares} AS ?value) }} FILTER (!bound(?value) || ?value > {zone.radius ** 2}) }}")

@@ -16,7 +16,7 @@ from rdflib import Literal, URIRef
 
 from kgoal.errors import KGoalError
 from kgoal.goal import GoalFormatError
-from kgoal.knowledge import Knowledge, short
+from kgoal.knowledge import Knowledge, local, short
 from kgoal.queries import run_query
 from kgoal.rdfio import read_graph
 from kgoal.resources import data_dir, ontology_path
@@ -69,7 +69,7 @@ class SkillDefinition:
 
     @property
     def name(self) -> str:
-        return short(self.iri)[3:] if str(self.iri).startswith(str(KG._NS)) else short(self.iri)
+        return local(self.iri)
 
     def parameter(self, name: str) -> Parameter:
         for p in self.parameters:

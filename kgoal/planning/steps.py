@@ -15,7 +15,7 @@ from typing import Any
 from rdflib import URIRef
 
 from kgoal.environment import Environment, Node
-from kgoal.knowledge import Knowledge, short
+from kgoal.knowledge import Knowledge, local, short
 from kgoal.planning.skills import SkillDefinition
 from kgoal.terms import KG
 from kgoal.variation import AXES, location_parts, same_value
@@ -69,7 +69,7 @@ class Step:
             return f"open {short(args['container'])}"
         if self.skill.iri == KG.PickAndPlace:
             reference, position = location_parts(args["destination"])
-            where = ", ".join(f"{short(a)[3:]}={c}" for a, c in position.items())
+            where = ", ".join(f"{local(a)}={c}" for a, c in position.items())
             return f"move {short(args['object'])} onto {short(reference)} at ({where})"
         if self.skill.iri == KG.Scooping:
             return (f"scoop {args['amount']} L with {short(args['utensil'])} from "
@@ -85,7 +85,7 @@ def _json_value(value) -> Any:
         return str(value)
     if isinstance(value, Node):  # a destination: reference and position
         reference, position = location_parts(value)
-        return {"reference": str(reference), **{short(a)[3:]: str(c) for a, c in position.items()}}
+        return {"reference": str(reference), **{local(a): str(c) for a, c in position.items()}}
     return value
 
 
