@@ -337,7 +337,34 @@ class _Validator:
                 self.fail(EnvironmentDataError, f"entity {short(iri)} has contentLevel {level} above "
                           f"its contentVolume {volume}", KG.contentLevel)
             for loc in node.values.get(KG.location, ()):
-                _validate_location(iri, loc, env, self.knowledge)
+                self.location(iri, loc)
+
+    def location(self, iri: URIRef, loc: Value) -> None:
+        """A location is a reference other than the entity itself plus a pose whose orientation,
+        if given, is a whole unit quaternion."""
+        bad = EnvironmentDataError
+        if not isinstance(loc, Node):
+            self.fail(bad, f"{short(iri)} kg:location must be a location node with kg:reference and "
+                      "kg:pose", KG.location)
+        reference = loc.value(KG.reference)
+        if reference is None:
+            self.fail(bad, f"{short(iri)}'s location has no kg:reference", KG.reference)
+        if reference == iri:
+            self.fail(bad, f"{short(iri)}'s location is relative to itself", KG.reference)
+        pose = loc.value(KG.pose)
+        if not isinstance(pose, Node):
+            self.fail(bad, f"{short(iri)}'s location has no kg:pose", KG.pose)
+        quaternion = [pose.value(axis) for axis in (KG.qx, KG.qy, KG.qz, KG.qw)]
+        if all(q is None for q in quaternion):
+            return
+        if any(q is None for q in quaternion):
+            self.fail(bad, f"{short(iri)}'s pose gives only part of its orientation quaternion "
+                      "(qx, qy, qz, qw)", KG.pose)
+        norm = sum((q * q for q in quaternion), Decimal(0)).sqrt()
+        if abs(norm - 1) > QUATERNION_TOLERANCE:
+            shown = ", ".join(str(q) for q in quaternion)
+            self.fail(bad, f"{short(iri)}'s orientation quaternion ({shown}) has norm {norm:.4f}, "
+                      "not 1", KG.pose)
 
     def values(self, node: Node, owner: URIRef) -> None:
         knowledge = self.knowledge
@@ -390,36 +417,6 @@ class _Validator:
                           "is not a concept of the ontology", value)
         elif isinstance(value, Node):
             self.values(value, owner=owner)
-
-
-def _validate_location(iri, loc: Value, env: Environment, knowledge: Knowledge) -> None:
-    if not isinstance(loc, Node):
-        raise EnvironmentDataError(f"{short(iri)} kg:location must be a location node with "
-                                   "kg:reference and kg:pose", file=env.source,
-                                   term=str(KG.location))
-    reference = loc.value(KG.reference)
-    if reference is None:
-        raise EnvironmentDataError(f"{short(iri)}'s location has no kg:reference",
-                                   file=env.source, term=str(KG.reference))
-    if reference == iri:
-        raise EnvironmentDataError(f"{short(iri)}'s location is relative to itself",
-                                   file=env.source, term=str(KG.reference))
-    pose = loc.value(KG.pose)
-    if not isinstance(pose, Node):
-        raise EnvironmentDataError(f"{short(iri)}'s location has no kg:pose", file=env.source,
-                                   term=str(KG.pose))
-    quaternion = [pose.value(axis) for axis in (KG.qx, KG.qy, KG.qz, KG.qw)]
-    if any(q is not None for q in quaternion):
-        if any(q is None for q in quaternion):
-            raise EnvironmentDataError(f"{short(iri)}'s pose gives only part of its orientation "
-                                       "quaternion (qx, qy, qz, qw)", file=env.source,
-                                       term=str(KG.pose))
-        norm_sq = sum((q * q for q in quaternion), Decimal(0))
-        if abs(norm_sq.sqrt() - 1) > QUATERNION_TOLERANCE:
-            shown = ", ".join(str(q) for q in quaternion)
-            raise EnvironmentDataError(f"{short(iri)}'s orientation quaternion ({shown}) has norm "
-                                       f"{norm_sq.sqrt():.4f}, not 1", file=env.source,
-                                       term=str(KG.pose))
 
 
 def _show(value: Value) -> str:
