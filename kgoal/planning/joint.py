@@ -78,7 +78,8 @@ class JointPlanner:
                 for p in variation.properties:
                     if p.path == (KG.contentLevel,) and is_numeric(p.variation):
                         self.aims.setdefault(iri, []).append(p)
-        self.numeric_skills = [s for s in self.skills if transfer_effects(s) is not None]
+        # skills that move a quantity from one parameter's entity to another's, with their effects
+        self.transfers = [(s, transfer_effects(s)) for s in self.skills if transfer_effects(s) is not None]
         self.width = max((len({e.parameter for e in s.effects if e.parameter}) for s in self.skills),
                          default=1) or 1
         self.min_cost = min((self._unit_cost(s) for s in self.skills), default=Decimal(1))
@@ -247,8 +248,7 @@ class JointPlanner:
         if members.is_empty:
             return
         raise_needed = _gap(members, level) > 0
-        for skill in self.numeric_skills:
-            up, down, amount_name, extra = transfer_effects(skill)
+        for skill, (up, down, amount_name, extra) in self.transfers:
             if up.prop != prop.path[0] or extra:
                 continue
             for group in self._representatives:
