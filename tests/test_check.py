@@ -31,6 +31,8 @@ EXAMPLES = {
     "concept_exact": {"MugOrGlass": None},
     "zone": {"CupInFront": "C1"},
     "zone_back_table": {"BowlAtBack": None},
+    "bowl_from_cup": {"BowlForCereal": None},
+    "cup_by_the_bowl": {"CupByTheBowl": None},
     "two_cups": {"LowCup": "C2", "TenthCup": "C1"},
     "competing": {"MilkCup": "C1", "RedTenth": None},
     "empty": {"Impossible": None},

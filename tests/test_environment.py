@@ -75,7 +75,7 @@ def test_location_changes_name_the_sub_data(knowledge, kitchen):
     assert not kinds[(str(KG.location), str(KG.reference))].holds
     pose = kinds[(str(KG.location), str(KG.pose))]
     changed = {str(r.path[-1]): r.distance for r in pose.reasons}
-    assert changed == {str(KG.y): Decimal("-0.05")}
+    assert changed == {str(KG.y): Decimal("0.07")}
 
 
 BAD = [

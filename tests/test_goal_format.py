@@ -76,7 +76,7 @@ def full_goal() -> EnvironmentVariation:
             entity=URIRef(ENV + "C1"),
             properties=(
                 PropertyVariation(KG.isOpen, Fixed(True), required=False),
-                PropertyVariation(KG.location, BallZone(None, ("0.3", "-0.2", "0"), "0.05")),
+                PropertyVariation(KG.location, BallZone(None, ("0.3", "-0.05", "0"), "0.05")),
             )),
     ]), comment="every kind at once")
 
@@ -99,7 +99,7 @@ def test_written_goals_check_the_same_with_both_engines(tmp_path, knowledge, kit
     reference = check(kitchen, doc, knowledge, PyShaclEngine())
     assert native.report.keys() == reference.report.keys()
     assert native.assignment == reference.assignment
-    # C1 is in the ball around (0.3, -0.2, 0): the ball's SPARQL constraint passes on it
+    # C1 is in the ball around (0.3, -0.05, 0): the ball's SPARQL constraint passes on it
     cup = doc.instance_nodes.index(URIRef(EX + "Cup"))
     assert reference.report.violations_of(cup, URIRef(ENV + "C1")) == []
     assert reference.report.violations_of(cup, URIRef(ENV + "C2"))

@@ -276,7 +276,7 @@ def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
                   metric="duration")
     (step,) = result.steps
     assert step.skill.iri == KG.PickAndPlace
-    assert step.describe() == "move B onto BackTable at (x=0.10, y=0.00, z=0.0)"
+    assert step.describe() == "move B onto BackTable at (x=0.10, y=0.12, z=0.0)"
     # 6 s + 5 s/m x 1.507 m: the back table stands 1.5 m behind and its top 0.15 m higher
     assert result.cost == Decimal("13.535")
 

@@ -36,8 +36,8 @@ COLOURS = {
 }
 DEFAULT_TABLE = (1.2, 0.8, 0.75)  # width, depth, height in metres
 # height / diameter of each kind of container, from most specific concept to most general
-ASPECTS = ((KG.Bowl, 0.45), (KG.Carton, 2.4), (KG.Bottle, 3.0), (KG.Glass, 1.4), (KG.Mug, 1.0),
-           (KG.Cup, 1.1), (KG.Jar, 1.2), (KG.Pot, 0.8), (KG.Container, 1.0))
+ASPECTS = ((KG.Bowl, 0.45), (KG.Carton, 3.6), (KG.Bottle, 3.6), (KG.Glass, 1.8), (KG.Mug, 1.4),
+           (KG.Cup, 1.8), (KG.Jar, 1.4), (KG.Pot, 0.8), (KG.Container, 1.0))
 
 
 class SimulationError(KGoalError):
@@ -55,12 +55,39 @@ class Body:
     size: Vector  # box extents, or (diameter, diameter, height) for cylinders
 
 
+@dataclass(frozen=True)
+class Cap:
+    """The lid of a closed container: a body fixed on its top until it is taken off."""
+
+    body: int
+    height: float
+    constraint: int | None
+
+
 @dataclass
 class Scene:
+    """The simulated world. Contents are not simulated as fluid: `contents` holds the litres in
+    each container and changes only when liquid flows (see kgoal.simulation.flow)."""
+
     env: Environment
     client: int
     bodies: dict[URIRef, Body] = field(default_factory=dict)
     robots: dict[URIRef, int] = field(default_factory=dict)
+    caps: dict[URIRef, Cap] = field(default_factory=dict)
+    contents: dict[URIRef, Decimal] = field(default_factory=dict)
+    spilled: Decimal = Decimal(0)
+    time: float = 0.0  # simulated seconds
+    observers: list = field(default_factory=list)  # called as observer(scene) after each step
+    timestep: float = 1.0 / 240.0
+
+    def step(self, count: int = 1) -> None:
+        import pybullet as p
+
+        for _ in range(count):
+            p.stepSimulation(physicsClientId=self.client)
+            self.time += self.timestep
+            for observer in tuple(self.observers):
+                observer(self)
 
     def close(self) -> None:
         import pybullet as p
@@ -76,10 +103,7 @@ class Scene:
 
     def settle(self, seconds: float = 1.0) -> None:
         """Let gravity act: things come to rest on their supports."""
-        import pybullet as p
-
-        for _ in range(int(seconds * 240)):
-            p.stepSimulation(physicsClientId=self.client)
+        self.step(int(seconds / self.timestep))
 
     def world_frame(self, entity: URIRef) -> tuple[Vector, Quaternion]:
         """The entity's frame in world coordinates, as the simulation has it now."""
@@ -88,6 +112,42 @@ class Scene:
         body = self.bodies[entity]
         position, orientation = p.getBasePositionAndOrientation(body.body, physicsClientId=self.client)
         return p.multiplyTransforms(position, orientation, body.offset, IDENTITY)
+
+    def top_centre(self, entity: URIRef) -> Vector:
+        """The middle of the entity's top face (a container's mouth), in world coordinates."""
+        import pybullet as p
+
+        position, orientation = self.world_frame(entity)
+        return p.multiplyTransforms(position, orientation, (0, 0, self.bodies[entity].size[2]),
+                                    IDENTITY)[0]
+
+    def tilt(self, entity: URIRef) -> float:
+        """Radians between the entity's up axis and the world's."""
+        import pybullet as p
+
+        _, orientation = self.world_frame(entity)
+        up = p.getMatrixFromQuaternion(orientation)[8]
+        return math.acos(max(-1.0, min(1.0, up)))
+
+    def is_open(self, entity: URIRef) -> bool:
+        """A container is open when no cap sits on its mouth."""
+        cap = self.caps.get(entity)
+        if cap is None:
+            return True
+        import pybullet as p
+
+        position, _ = p.getBasePositionAndOrientation(cap.body, physicsClientId=self.client)
+        return math.dist(position, self.top_centre(entity)) > cap.height + 0.01
+
+    def remove_cap(self, entity: URIRef) -> int:
+        """Loosen the cap (unscrewed): from now on it moves freely. Returns its body."""
+        import pybullet as p
+
+        cap = self.caps[entity]
+        if cap.constraint is not None:
+            p.removeConstraint(cap.constraint, physicsClientId=self.client)
+            self.caps[entity] = Cap(cap.body, cap.height, None)
+        return cap.body
 
     def read_back(self) -> Environment:
         """The environment with every simulated object's location taken from the simulation,
@@ -107,6 +167,12 @@ class Scene:
             rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
             env = env.with_value(iri, KG.location, location(reference, *_decimals(rel_pos),
                                                             *_decimals(_canonical(rel_orn))))
+        for iri, litres in self.contents.items():
+            if env.entities[iri].value(KG.contentLevel) != litres:
+                env = env.with_value(iri, KG.contentLevel, litres)
+        for iri in self.caps:
+            if self.is_open(iri) != env.entities[iri].value(KG.isOpen):
+                env = env.with_value(iri, KG.isOpen, self.is_open(iri))
         return env
 
 
@@ -241,3 +307,29 @@ def _populate(scene: Scene, env: Environment, knowledge: Knowledge, robot_urdf: 
         body = p.createMultiBody(mass, collision, visual, centre, orientation, physicsClientId=client)
         p.changeDynamics(body, -1, lateralFriction=0.9, physicsClientId=client)
         scene.bodies[iri] = Body(iri, body, (0.0, 0.0, offset_z), shape, size)
+        if KG.Container in ancestors and isinstance(node.value(KG.contentLevel), Decimal):
+            scene.contents[iri] = node.value(KG.contentLevel)
+        if node.value(KG.isOpen) is False:
+            scene.caps[iri] = _cap(scene, iri, size)
+
+
+def _cap(scene: Scene, iri: URIRef, size: Vector) -> Cap:
+    """A red cap fixed on the container's mouth: what opening takes off."""
+    import pybullet as p
+
+    client = scene.client
+    radius, height = min(max(size[0] * 0.3, 0.012), 0.025), 0.02
+    top = scene.top_centre(iri)
+    centre = (top[0], top[1], top[2] + height / 2)
+    collision = p.createCollisionShape(p.GEOM_CYLINDER, radius=radius, height=height, physicsClientId=client)
+    visual = p.createVisualShape(p.GEOM_CYLINDER, radius=radius, length=height,
+                                 rgbaColor=COLOURS["red"], physicsClientId=client)
+    body = p.createMultiBody(0.02, collision, visual, centre, physicsClientId=client)
+    p.changeDynamics(body, -1, lateralFriction=1.0, physicsClientId=client)
+    container = scene.bodies[iri].body
+    base_pos, base_orn = p.getBasePositionAndOrientation(container, physicsClientId=client)
+    inv_pos, inv_orn = p.invertTransform(base_pos, base_orn)
+    rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, centre, IDENTITY)
+    constraint = p.createConstraint(container, -1, body, -1, p.JOINT_FIXED, (0, 0, 0), rel_pos,
+                                    (0, 0, 0), rel_orn, IDENTITY, physicsClientId=client)
+    return Cap(body, height, constraint)

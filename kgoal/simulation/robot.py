@@ -1,0 +1,286 @@
+"""The Panda arm: inverse kinematics within joint limits, Cartesian motions, the gripper, grasps.
+
+Inverse kinematics runs on a shadow copy of the arm in a second, private physics client, so a
+candidate joint configuration can be checked by forward kinematics (is the tool where we asked,
+within a millimetre and a degree?) without disturbing the world. Motions are straight lines in
+Cartesian space, interpolated at the control rate and tracked by the joint position controllers
+under physics: what the arm hits, it pushes.
+
+A grasp closes the fingers with a bounded force; it holds only if both fingers touch the object.
+The object is then fixed to the hand with a constraint, as if by friction that does not slip, so
+transport is not at the mercy of contact tuning; a slip is the constraint going away.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+from kgoal.errors import KGoalError
+from kgoal.simulation.scene import IDENTITY, Quaternion, Scene, Vector
+
+ARM_JOINTS = tuple(range(7))
+FINGER_JOINTS = (9, 10)
+TOOL_LINK = 11  # panda_grasptarget: between the fingertips
+FINGER_TRAVEL = 0.04  # each finger opens 4 cm: 8 cm between the fingers
+READY = (0.0, -0.6, 0.0, -2.3, 0.0, 1.7, 0.785)
+CONTROL_STEPS = 8  # physics steps per control update (240 Hz physics, 30 Hz control)
+LINEAR_SPEED = 0.4  # m/s
+ANGULAR_SPEED = 1.5  # rad/s
+POSITION_TOLERANCE = 0.004  # m, for the inverse kinematics check
+ANGLE_TOLERANCE = math.radians(2.0)
+DOWN: Quaternion = (1.0, 0.0, 0.0, 0.0)  # tool pointing straight down
+
+
+class MotionError(KGoalError):
+    """The arm cannot get where a skill needs it: out of reach or outside its joint limits."""
+
+
+@dataclass(frozen=True)
+class Grasp:
+    body: int
+    constraint: int
+    width: float  # metres between the fingers when closed on the object
+
+
+def yaw_down(yaw: float) -> Quaternion:
+    """Tool pointing down, turned by `yaw` about the vertical (the fingers close across it)."""
+    import pybullet as p
+
+    turn = p.getQuaternionFromEuler((0.0, 0.0, yaw))
+    return p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), DOWN)[1]
+
+
+def angle_between(a: Quaternion, b: Quaternion) -> float:
+    dot = abs(sum(x * y for x, y in zip(a, b, strict=True)))
+    return 2.0 * math.acos(min(1.0, dot))
+
+
+class Panda:
+    """One simulated Panda; every motion steps the scene, so observers see it happen."""
+
+    def __init__(self, scene: Scene, body: int, urdf: str = "franka_panda/panda.urdf"):
+        import pybullet as p
+        import pybullet_data
+
+        self.scene, self.body, self.client = scene, body, scene.client
+        info = [p.getJointInfo(body, j, physicsClientId=self.client) for j in ARM_JOINTS]
+        self.lower = [i[8] for i in info]
+        self.upper = [i[9] for i in info]
+        self.forces = [i[10] for i in info]
+        self.grasp: Grasp | None = None
+        self._shadow = p.connect(p.DIRECT)
+        p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self._shadow)
+        com = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        inertial = p.getDynamicsInfo(body, -1, physicsClientId=self.client)[3:5]
+        base = p.multiplyTransforms(*com, *p.invertTransform(*inertial))  # the URDF frame
+        self._shadow_body = p.loadURDF(urdf, *base, useFixedBase=True, physicsClientId=self._shadow)
+        for joint, angle in zip(ARM_JOINTS, READY, strict=True):
+            p.resetJointState(body, joint, angle, physicsClientId=self.client)
+        for joint in FINGER_JOINTS:
+            p.resetJointState(body, joint, FINGER_TRAVEL, physicsClientId=self.client)
+        self._command(READY, FINGER_TRAVEL)
+
+    def close(self) -> None:
+        import pybullet as p
+
+        if p.isConnected(self._shadow):
+            p.disconnect(self._shadow)
+
+    # --- kinematics -------------------------------------------------------------------------
+
+    def joints(self) -> tuple[float, ...]:
+        import pybullet as p
+
+        states = p.getJointStates(self.body, ARM_JOINTS, physicsClientId=self.client)
+        return tuple(s[0] for s in states)
+
+    def tool_pose(self) -> tuple[Vector, Quaternion]:
+        import pybullet as p
+
+        state = p.getLinkState(self.body, TOOL_LINK, computeForwardKinematics=True,
+                               physicsClientId=self.client)
+        return state[4], state[5]
+
+    def point_pose(self, point: Vector) -> tuple[Vector, Quaternion]:
+        """Where a point fixed to the tool (given in the tool's frame) is in the world."""
+        import pybullet as p
+
+        return p.multiplyTransforms(*self.tool_pose(), point, IDENTITY)
+
+    def solve(self, position: Vector, orientation: Quaternion,
+              seed: tuple[float, ...] | None = None) -> tuple[float, ...] | None:
+        """Joint angles within the limits that put the tool at the pose, or None if none found."""
+        import pybullet as p
+
+        shadow, body = self._shadow, self._shadow_body
+        seed = seed or self.joints()
+        for start in (seed, READY):
+            for joint, angle in zip(ARM_JOINTS, start, strict=True):
+                p.resetJointState(body, joint, angle, physicsClientId=shadow)
+            for _ in range(4):
+                solution = p.calculateInverseKinematics(
+                    body, TOOL_LINK, position, orientation,
+                    lowerLimits=[*self.lower, 0, 0], upperLimits=[*self.upper, 0.04, 0.04],
+                    jointRanges=[u - lo for lo, u in zip(self.lower, self.upper, strict=True)] + [0.04] * 2,
+                    restPoses=[*READY, 0.04, 0.04], maxNumIterations=40, residualThreshold=1e-4,
+                    physicsClientId=shadow)[:7]
+                solution = tuple(min(max(a, lo), u) for a, lo, u in
+                                 zip(solution, self.lower, self.upper, strict=True))
+                for joint, angle in zip(ARM_JOINTS, solution, strict=True):
+                    p.resetJointState(body, joint, angle, physicsClientId=shadow)
+                state = p.getLinkState(body, TOOL_LINK, computeForwardKinematics=True,
+                                       physicsClientId=shadow)
+                error = math.dist(state[4], position)
+                if error < POSITION_TOLERANCE and angle_between(state[5], orientation) < ANGLE_TOLERANCE:
+                    return solution
+        return None
+
+    def can_reach(self, position: Vector, orientation: Quaternion) -> bool:
+        return self.solve(position, orientation) is not None
+
+    # --- motion -----------------------------------------------------------------------------
+
+    def _command(self, arm: tuple[float, ...], fingers: float | None = None) -> None:
+        import pybullet as p
+
+        p.setJointMotorControlArray(self.body, ARM_JOINTS, p.POSITION_CONTROL, targetPositions=arm,
+                                    forces=self.forces, positionGains=[0.3] * 7,
+                                    physicsClientId=self.client)
+        if fingers is not None:
+            p.setJointMotorControlArray(self.body, FINGER_JOINTS, p.POSITION_CONTROL,
+                                        targetPositions=[fingers] * 2, forces=[40.0] * 2,
+                                        physicsClientId=self.client)
+
+    def trajectory(self, position: Vector, orientation: Quaternion, point: Vector = (0.0, 0.0, 0.0),
+                   start: tuple[Vector, Quaternion] | None = None, seed: tuple[float, ...] | None = None,
+                   what: str = "the target", every: int = 1) -> list[tuple[float, ...]]:
+        """Joint targets, one per control update, that move `point` (fixed to the tool, in the
+        tool's frame; by default the tool centre) along a straight line to `position` while
+        the tool turns to `orientation`. Turning about a held container's mouth keeps the
+        mouth on its line. MotionError, before anything moves, if any point is out of reach;
+        `every` > 1 checks only every n-th point (a quick feasibility test)."""
+        import pybullet as p
+
+        start_pos, start_orn = start or self.point_pose(point)
+        turn = angle_between(start_orn, orientation)
+        seconds = max(math.dist(start_pos, position) / LINEAR_SPEED, turn / ANGULAR_SPEED, 0.1)
+        updates = max(1, math.ceil(seconds * 240 / CONTROL_STEPS))
+        back = p.invertTransform(point, IDENTITY)
+        seed = seed or self.joints()
+        solutions = []
+        for i in [*range(every, updates, every), updates]:
+            t = i / updates
+            t = t * t * (3 - 2 * t)  # ease in and out
+            waypoint = tuple(a + (b - a) * t for a, b in zip(start_pos, position, strict=True))
+            orn = p.getQuaternionSlerp(start_orn, orientation, t)
+            solution = self.solve(p.multiplyTransforms(waypoint, orn, *back)[0], orn, seed)
+            if solution is None:
+                raise MotionError(f"the Panda cannot reach {what} at "
+                                  f"({', '.join(f'{c:.2f}' for c in waypoint)}) m within its joint limits")
+            solutions.append(seed := solution)
+        return solutions
+
+    def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0)) -> bool:
+        """Whether the tool can go through `poses` (of `point`) one after another, checked
+        coarsely, starting from the first."""
+        import pybullet as p
+
+        first = self.solve(p.multiplyTransforms(*poses[0], *p.invertTransform(point, IDENTITY))[0],
+                           poses[0][1])
+        if first is None:
+            return False
+        seed = first
+        try:
+            for start, end in itertools.pairwise(poses):
+                seed = self.trajectory(*end, point, start=start, seed=seed, every=6)[-1]
+        except MotionError:
+            return False
+        return True
+
+    def move_to(self, position: Vector, orientation: Quaternion, what: str = "the target",
+                point: Vector = (0.0, 0.0, 0.0)) -> None:
+        """Follow `trajectory` under physics, then let the joints settle."""
+        solutions = self.trajectory(position, orientation, point, what=what)
+        for solution in solutions:
+            self._command(solution)
+            self.scene.step(CONTROL_STEPS)
+        self._settle(solutions[-1])
+
+    def _settle(self, target: tuple[float, ...], seconds: float = 0.5) -> None:
+        for _ in range(int(seconds * 240 / CONTROL_STEPS)):
+            if max(abs(a - b) for a, b in zip(self.joints(), target, strict=True)) < 0.002:
+                return
+            self.scene.step(CONTROL_STEPS)
+
+    def go_ready(self) -> None:
+        self._command(READY)
+        self._settle(READY, 2.0)
+
+    # --- gripper ----------------------------------------------------------------------------
+
+    def finger_width(self) -> float:
+        import pybullet as p
+
+        return sum(s[0] for s in p.getJointStates(self.body, FINGER_JOINTS, physicsClientId=self.client))
+
+    def open_gripper(self) -> None:
+        self._command(self.joints(), FINGER_TRAVEL)
+        self.scene.step(int(0.4 * 240))
+
+    def close_on(self, body: int) -> Grasp | None:
+        """Close the fingers; attach and return the grasp if both fingers touch `body`."""
+        import pybullet as p
+
+        self._command(self.joints(), 0.0)
+        last = self.finger_width()
+        for _ in range(int(0.8 * 240 / CONTROL_STEPS)):
+            self.scene.step(CONTROL_STEPS)
+            width = self.finger_width()
+            if abs(width - last) < 1e-5:
+                break
+            last = width
+        touching = all(p.getContactPoints(self.body, body, linkIndexA=f, physicsClientId=self.client)
+                       for f in FINGER_JOINTS)
+        if not touching:
+            return None
+        tool = p.getLinkState(self.body, TOOL_LINK, computeForwardKinematics=True,
+                              physicsClientId=self.client)
+        held = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        inv_pos, inv_orn = p.invertTransform(tool[0], tool[1])
+        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, held[0], held[1])
+        constraint = p.createConstraint(self.body, TOOL_LINK, body, -1, p.JOINT_FIXED, (0, 0, 0),
+                                        rel_pos, (0, 0, 0), rel_orn, IDENTITY,
+                                        physicsClientId=self.client)
+        p.changeConstraint(constraint, maxForce=300, physicsClientId=self.client)
+        self.grasp = Grasp(body, constraint, self.finger_width())
+        return self.grasp
+
+    def holding(self) -> bool:
+        """The grasped object is still between the fingers (it has not slipped or been taken)."""
+        import pybullet as p
+
+        if self.grasp is None:
+            return False
+        tool_pos, _ = self.tool_pose()
+        held, _ = p.getBasePositionAndOrientation(self.grasp.body, physicsClientId=self.client)
+        attached = any(p.getConstraintUniqueId(i, physicsClientId=self.client) == self.grasp.constraint
+                       for i in range(p.getNumConstraints(physicsClientId=self.client)))
+        return attached and math.dist(tool_pos, held) < 0.5
+
+    def slip(self) -> None:
+        """The grasp lets go, as a slipping object would (used to test recovery)."""
+        import pybullet as p
+
+        if self.grasp is not None:
+            p.removeConstraint(self.grasp.constraint, physicsClientId=self.client)
+            self._command(self.joints(), FINGER_TRAVEL)
+
+    def release(self) -> None:
+        import pybullet as p
+
+        if self.grasp is not None and self.holding():
+            p.removeConstraint(self.grasp.constraint, physicsClientId=self.client)
+        self.grasp = None
+        self.open_gripper()
