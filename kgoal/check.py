@@ -9,6 +9,7 @@ needed by competing variations.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from decimal import Decimal
 from enum import Enum
 from functools import cached_property
 
@@ -39,6 +40,19 @@ class VariationOutcome:
     entity: URIRef | None
     members: tuple[URIRef, ...]
     competitors: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class GoalDistance:
+    """Variations not met, Boolean checks failing on their closest candidates, and the sum of
+    those candidates' signed distances in absolute value (litres and metres)."""
+
+    unmet: int
+    failing: int
+    gap: Decimal
+
+    def to_json(self) -> dict:
+        return {"unmet": self.unmet, "failing": self.failing, "gap": str(self.gap)}
 
 
 @dataclass(frozen=True)
@@ -130,6 +144,21 @@ class CheckResult:
             groups.append(Comparison("Excluded", False, value=tuple(entities), target=types,
                                      variation=outcome.id, message=message))
         return (*candidates, *groups)
+
+    def distance(self) -> GoalDistance:
+        """How far the environment is from the goal: the variations not met and, for each,
+        its closest candidate's failing checks and summed numeric gap."""
+        unmet = [o for o in self.outcomes if o.entity is None]
+        failing, gap = 0, Decimal(0)
+        for outcome in unmet:
+            closest = next((c for c in self._candidate_reasons(outcome) if c.kind != "Excluded"), None)
+            if closest is None:
+                failing += 1
+                continue
+            reasons = closest.failing()
+            failing += len(reasons)
+            gap += sum((abs(r.distance) for r in reasons if r.distance is not None), start=Decimal(0))
+        return GoalDistance(len(unmet), failing, gap)
 
     def _owner(self, entity: URIRef) -> str:
         for o in self.outcomes:

@@ -69,6 +69,28 @@ def _parser() -> argparse.ArgumentParser:
                        help="an extra ontology module (Turtle) with your own concepts")
     learn.set_defaults(run=_run_learn)
 
+    run = commands.add_parser("run", help="plan, execute with a simulated Panda, verify (exit 0 only "
+                                          "when the final state is in the goal)",
+                              description="Plan into the goal, execute the plan with a Franka Panda in "
+                                          "PyBullet, read the state back after every skill, replan on "
+                                          "failure, and verify the final state.")
+    run.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
+    run.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
+    run.add_argument("-o", "--output", metavar="DIR", default="kgoal-run",
+                     help="folder for final.ttl, trace.ttl and trace.json (default: kgoal-run)")
+    run.add_argument("--record", metavar="VIDEO", help="record the run as .mp4 or .gif")
+    run.add_argument("--gui", action="store_true", help="watch in PyBullet's window (needs a screen)")
+    run.add_argument("--realtime", action="store_true", help="run at the speed of the wall clock")
+    run.add_argument("--metric", default="steps", help="steps (default) or duration")
+    run.add_argument("--max-replans", type=int, default=3, metavar="N",
+                     help="plans made again from the state read back after a failure (default 3)")
+    run.add_argument("--json", action="store_true", help="print the result as JSON")
+    run.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
+    run.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
+    run.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                     help="an extra ontology module (Turtle) with your own concepts and skills")
+    run.set_defaults(run=_run_run)
+
     skills = commands.add_parser("skills", help="list the skills, or those that change a property")
     skills.add_argument("--property", metavar="IRI", help="e.g. kg:contentLevel")
     skills.add_argument("--ontology", metavar="FILE", action="append", default=[],
@@ -102,6 +124,53 @@ def _run_plan(args) -> int:
 
         print(plan_text(result))
     return EXIT_NO if result.status is PlanStatus.UNREACHABLE or not result.verified else EXIT_YES
+
+
+def _run_run(args) -> int:
+    from pathlib import Path
+
+    from rdflib import URIRef
+
+    from kgoal.environment import read_environment
+    from kgoal.errors import InputFileError, KGoalError
+    from kgoal.goal import read_goal
+    from kgoal.knowledge import load_knowledge
+    from kgoal.planning.planner import METRICS
+    from kgoal.rdfio import write_text_atomically
+    from kgoal.report import TerminalProgress, run_text
+    from kgoal.simulation.recording import Recorder
+    from kgoal.simulation.run import run
+
+    if args.metric not in METRICS:
+        raise KGoalError(f"unknown metric {args.metric!r}; choose one of {', '.join(METRICS)}")
+    if args.max_replans < 0:
+        raise KGoalError(f"--max-replans must be 0 or more, not {args.max_replans}")
+    output = Path(args.output)
+    if output.exists() and not output.is_dir():
+        raise InputFileError("cannot be used as the output folder: it is a file", file=output)
+    knowledge = load_knowledge(args.ontology)
+    env = read_environment(args.environment_file, knowledge, environment=args.environment)
+    doc = read_goal(args.goal_file, knowledge, goal=args.goal)
+    recorder = Recorder(args.record) if args.record else None
+    progress = TerminalProgress(sys.stderr)
+    result = run(env, doc, knowledge, metric=args.metric, gui=args.gui, realtime=args.realtime,
+                 max_replans=args.max_replans, progress=progress,
+                 observers=(recorder,) if recorder else ())
+    output.mkdir(parents=True, exist_ok=True)
+    result.final.write(output / "final.ttl", knowledge)
+    trace_iri = URIRef(f"{env.iri}/run")
+    write_text_atomically(output / "trace.ttl",
+                          result.trace_graph(trace_iri, doc.goal.iri).serialize(format="turtle"))
+    write_text_atomically(output / "trace.json", json.dumps(result.to_json(), indent=2, ensure_ascii=False))
+    written = [output / "final.ttl", output / "trace.ttl", output / "trace.json"]
+    if recorder is not None:
+        written.append(recorder.write())
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2, ensure_ascii=False))
+    else:
+        print(run_text(result))
+        print("wrote " + ", ".join(str(p) for p in written))
+    return EXIT_YES if result.satisfied else EXIT_NO
 
 
 def _run_learn(args) -> int:

@@ -116,3 +116,47 @@ def plan_text(result) -> str:
     else:
         lines.append(f"NOT verified: {result.explanation}")
     return "\n".join(lines)
+
+
+def run_text(result) -> str:
+    """The verdict of a run and its trace: the distance to the goal after every step."""
+    lines = [("SATISFIED" if result.satisfied else "NOT SATISFIED") + f": {result.message}",
+             "trace (distance to the goal after each step):",
+             "   #  status   unmet  failing  gap     sim s  step"]
+    for entry in result.entries:
+        d = entry.distance
+        lines.append(f"  {entry.index:2d}  {entry.status:7s}  {d.unmet:5d}  {d.failing:7d}  {str(d.gap):6s} "
+                     f"{entry.simulated:6.1f}  {entry.description}"
+                     + (f"\n      failed: {entry.reason}" if entry.reason else "")
+                     + ("\n      -> replanned from the state read back" if entry.replanned else ""))
+    lines.append(f"simulated {result.simulated:.1f} s in {result.wall:.2f} s of wall time "
+                 f"({result.real_time_factor:.0f}x real time), {result.replans} replan"
+                 f"{'' if result.replans == 1 else 's'}")
+    return "\n".join(lines)
+
+
+class TerminalProgress:
+    """Draws the plan and a progress bar of its skills as they run (on stderr)."""
+
+    WIDTH = 20
+
+    def __init__(self, stream) -> None:
+        self.stream = stream
+        self.number = self.total = 0
+
+    def _print(self, text: str) -> None:
+        print(text, file=self.stream, flush=True)
+
+    def planned(self, result, replanned: bool) -> None:
+        self._print(("replanned: " if replanned else "") + plan_text(result).replace("\n", "\n  "))
+
+    def started(self, number: int, total: int, step) -> None:
+        self.number, self.total = number, total
+        filled = self.WIDTH * (number - 1) // total
+        self._print(f"[{'#' * filled}{'.' * (self.WIDTH - filled)}] {number}/{total} {step.describe()} ...")
+
+    def finished(self, entry) -> None:
+        filled = self.WIDTH * self.number // max(self.total, 1)
+        outcome = "done" if entry.reason is None else f"FAILED: {entry.reason}"
+        self._print(f"[{'#' * filled}{'.' * (self.WIDTH - filled)}] {self.number}/{self.total} "
+                    f"{outcome} (at {entry.simulated:.1f} s simulated; goal gap {entry.distance.gap})")

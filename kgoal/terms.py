@@ -156,6 +156,29 @@ class KG(DefinedNamespace):
     toParameter: URIRef
     toValue: URIRef
 
+    # --- execution traces --------------------------------------------------------------------
+    ExecutionTrace: URIRef
+    TraceStep: URIRef
+    StepArgument: URIRef
+    hasTraceStep: URIRef
+    tracedGoal: URIRef
+    tracedEnvironment: URIRef
+    hasArgument: URIRef
+    argumentEntity: URIRef
+    argumentLocation: URIRef
+    executedSkill: URIRef
+    argumentName: URIRef
+    argumentValue: URIRef
+    stepIndex: URIRef
+    stepDescription: URIRef
+    stepStatus: URIRef
+    failureReason: URIRef
+    satisfiesGoal: URIRef
+    unmetVariations: URIRef
+    failingChecks: URIRef
+    goalGap: URIRef
+    simulatedTime: URIRef
+
     # --- object properties ------------------------------------------------------------------
     hasEntity: URIRef
     location: URIRef

@@ -83,6 +83,24 @@ PROPERTIES = {
     "height": ("Object", XSD.decimal, "NonNegativeNumber", "metre"),
     **{axis: ("Pose", XSD.decimal, "Number", "metre") for axis in ("x", "y", "z")},
     **{q: ("Pose", XSD.decimal, "Number", None) for q in ("qx", "qy", "qz", "qw")},
+    # execution traces
+    "hasTraceStep": ("ExecutionTrace", KG.TraceStep, "Collection", None),
+    "tracedGoal": ("ExecutionTrace", KG.Goal, "InstanceValue", None),
+    "tracedEnvironment": ("ExecutionTrace", KG.Environment, "InstanceValue", None),
+    "hasArgument": ("TraceStep", KG.StepArgument, "Collection", None),
+    "argumentEntity": ("StepArgument", KG.PhysicalEntity, "InstanceValue", None),
+    "argumentLocation": ("StepArgument", KG.Location, "Location", None),
+    "argumentName": ("StepArgument", XSD.string, "Text", None),
+    "argumentValue": ("StepArgument", XSD.decimal, "Number", None),
+    "stepIndex": ("TraceStep", XSD.nonNegativeInteger, "Integer", None),
+    "stepDescription": ("TraceStep", XSD.string, "Text", None),
+    "stepStatus": ("TraceStep", XSD.string, "Text", None),
+    "failureReason": ("TraceStep", XSD.string, "Text", None),
+    "satisfiesGoal": ("TraceStep", XSD.boolean, "Boolean", None),
+    "unmetVariations": ("TraceStep", XSD.nonNegativeInteger, "Integer", None),
+    "failingChecks": ("TraceStep", XSD.nonNegativeInteger, "Integer", None),
+    "goalGap": ("TraceStep", XSD.decimal, "NonNegativeNumber", None),
+    "simulatedTime": ("TraceStep", XSD.decimal, "NonNegativeNumber", 'second'),
 }
 
 KITCHEN = """
@@ -235,7 +253,7 @@ def test_property_domain_range_value_domain_and_unit(graph: Graph, name: str) ->
     literal = str(rng).startswith(str(XSD))
     expected_type = OWL.DatatypeProperty if literal else OWL.ObjectProperty
     assert (prop, RDF.type, expected_type) in graph
-    if name != "hasEntity":
+    if value_domain != "Collection":  # a collection holds many: hasEntity, hasTraceStep, hasArgument
         assert (prop, RDF.type, OWL.FunctionalProperty) in graph
 
 

@@ -19,14 +19,16 @@ def pieces(command: str) -> list[list[str]]:
     return [shlex.split(part) for part in command.split("&&")]
 
 
-def test_main_command_sets_up_and_plans_the_kitchen():
+def test_main_command_sets_up_and_runs_the_kitchen(tmp_path):
     setup, install, run = pieces(quick_start("main"))
     assert setup == ["python3", "-m", "venv", ".venv"]
     assert install[:2] == [".venv/bin/pip", "install"] and install[-1] == "." and "-e" in install
-    assert run[0] == ".venv/bin/kgoal" and run[1] == "plan"
-    code, out, err = run_cli(*run[1:2], *(ROOT / p for p in run[2:]))
-    assert code == 0 and err == ""
-    assert "1. open M" in out and "2. pour 0.18 L from M into B" in out and "verified" in out
+    assert run[0] == ".venv/bin/kgoal" and run[1] == "run"
+    code, out, err = run_cli(*run[1:2], *(ROOT / p for p in run[2:]), "-o", tmp_path)
+    assert code == 0, err
+    assert "1. open M" in err and "2. pour 0.18 L from M into B" in err  # the plan, as it starts
+    assert out.startswith("SATISFIED: goal reached after 2 skills")
+    assert (tmp_path / "final.ttl").is_file() and (tmp_path / "trace.json").is_file()
 
 
 def test_test_command_is_what_ci_runs():

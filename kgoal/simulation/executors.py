@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from decimal import Decimal
 from fractions import Fraction
 
@@ -56,7 +56,6 @@ class Execution:
     knowledge: Knowledge
     disturb: Disturbance | None = None
     step_index: int = 0
-    poured: dict[int, Decimal] = field(default_factory=dict)  # step index -> litres that arrived
 
     def moment(self, name: str) -> None:
         if self.disturb is not None:
@@ -236,9 +235,11 @@ def _pick(run: Execution, iri: URIRef, side: bool = False) -> Hold:
     run.moment("approached")
     if panda.close_on(scene.bodies[iri].body) is None:
         raise SkillFailure(f"the gripper closed on nothing: {short(iri)} was not where it was seen")
+    panda.move_to((grip[0], grip[1], grip[2] + 0.03), hold.orientation, short(iri))
+    run.moment("lifted")  # just off its support: where a poor grasp slips
+    _check_holding(run, iri)
     panda.move_to((grip[0], grip[1], _safe_height(scene, hold.grip_height, iri)), hold.orientation,
                   short(iri))
-    run.moment("lifted")
     _check_holding(run, iri)
     return hold
 
@@ -343,7 +344,6 @@ def pour(run: Execution, step: Step) -> None:
         raise SkillFailure(f"{_decimal_text(flow.spilled)} L missed {short(target)} and spilled")
     if flow.arrived != amount:
         raise SkillFailure(f"only {flow.arrived} L of {amount} L arrived in {short(target)}")
-    run.poured[run.step_index] = flow.arrived
 
 
 def _decimal_text(value: Fraction) -> str:

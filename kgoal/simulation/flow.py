@@ -69,3 +69,23 @@ class Flow:
     @property
     def arrived(self) -> Decimal:
         return _decimal(self.into_target)
+
+
+@dataclass
+class Spillage:
+    """An observer that empties open containers lying tipped past the pouring angle (a cup
+    that fell over), except the source of a pour in progress, which its Flow accounts for.
+    They empty fast: 10 mL per physics step (2.4 L/s), which also keeps the decimals exact."""
+
+    per_step: Decimal = Decimal("0.01")
+    spilled: dict = field(default_factory=dict)  # container -> litres lost
+
+    def __call__(self, scene: Scene) -> None:
+        pouring = {o.source for o in scene.observers if isinstance(o, Flow)}
+        for iri, litres in scene.contents.items():
+            if litres <= 0 or iri in pouring or scene.tilt(iri) < POURING_ANGLE or not scene.is_open(iri):
+                continue
+            lost = min(self.per_step, litres)
+            self.spilled[iri] = self.spilled.get(iri, Decimal(0)) + lost
+            scene.contents[iri] = litres - lost
+            scene.spilled += lost

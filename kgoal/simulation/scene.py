@@ -79,6 +79,7 @@ class Scene:
     time: float = 0.0  # simulated seconds
     observers: list = field(default_factory=list)  # called as observer(scene) after each step
     timestep: float = 1.0 / 240.0
+    caption: str = ""  # what is happening now, for recordings
 
     def step(self, count: int = 1) -> None:
         import pybullet as p
@@ -221,10 +222,32 @@ def container_size(node: Node, knowledge: Knowledge) -> tuple[str, Vector]:
     return "cylinder", (width, width, height or width * aspect)
 
 
+def import_pybullet():
+    """pybullet, imported without the build banner its C code prints (noise on the terminal)."""
+    import sys
+
+    if "pybullet" not in sys.modules:
+        import os
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        saved = {fd: os.dup(fd) for fd in (1, 2)}
+        try:
+            with open(os.devnull, "w") as null:
+                for fd in saved:
+                    os.dup2(null.fileno(), fd)
+                import pybullet  # noqa: F401
+        finally:
+            for fd, copy in saved.items():
+                os.dup2(copy, fd)
+                os.close(copy)
+    return sys.modules["pybullet"]
+
+
 def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
                 robot_urdf: str = "franka_panda/panda.urdf") -> Scene:
     """A headless (or GUI) PyBullet world holding the environment's furniture, objects and robots."""
-    import pybullet as p
+    p = import_pybullet()
     import pybullet_data
 
     client = p.connect(p.GUI if gui else p.DIRECT)

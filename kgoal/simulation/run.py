@@ -1,0 +1,190 @@
+"""`kgoal run`: plan, execute in PyBullet, read back and compare after every step, recover.
+
+After each skill the environment is rebuilt from the simulation (poses from PyBullet, contents
+from the liquid that flowed, open or closed from where the caps are) and compared with the goal.
+The run ends when that state is in the goal. When a skill fails, or the plan is used up
+without reaching the goal (the world did something the plan did not expect), kgoal plans again
+from the state read back, up to `max_replans` times. The verdict is always the comparison of
+the final read-back state with the goal, never the plan's promise.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from rdflib import URIRef
+
+from kgoal.check import CheckResult, check
+from kgoal.environment import Environment
+from kgoal.goal import GoalDocument
+from kgoal.knowledge import Knowledge
+from kgoal.planning.planner import PlanResult, PlanStatus, plan
+from kgoal.planning.steps import Step
+from kgoal.simulation.executors import Disturbance, Execution, SkillFailure, execute
+from kgoal.simulation.flow import Spillage
+from kgoal.simulation.robot import Panda
+from kgoal.simulation.scene import Scene, SimulationError, build_scene
+from kgoal.simulation.trace import DONE, FAILED, START, TraceEntry, trace_graph
+
+SETTLE_SECONDS = 0.5
+
+
+@dataclass(frozen=True)
+class RunResult:
+    satisfied: bool
+    initial: Environment
+    final: Environment
+    entries: tuple[TraceEntry, ...]
+    plans: tuple[PlanResult, ...]
+    simulated: float  # seconds of simulated time
+    wall: float  # seconds of wall time spent in the simulation
+    message: str
+
+    @property
+    def replans(self) -> int:
+        return max(0, len(self.plans) - 1)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.simulated / self.wall if self.wall > 0 else 0.0
+
+    def to_json(self) -> dict:
+        return {"satisfied": self.satisfied, "message": self.message,
+                "environment": str(self.initial.iri), "final_environment": str(self.final.iri),
+                "plans": [p.to_json() for p in self.plans], "replans": self.replans,
+                "trace": [e.to_json() for e in self.entries],
+                "simulated_seconds": round(self.simulated, 3), "wall_seconds": round(self.wall, 3),
+                "real_time_factor": round(self.real_time_factor, 1)}
+
+    def trace_graph(self, iri: URIRef, goal: URIRef | None):
+        return trace_graph(iri, list(self.entries), self.initial.iri, goal)
+
+
+class Progress:
+    """Told what happens, as it happens (the command line draws a progress bar)."""
+
+    def planned(self, result: PlanResult, replanned: bool) -> None: ...
+
+    def started(self, number: int, total: int, step: Step) -> None: ...
+
+    def finished(self, entry: TraceEntry) -> None: ...
+
+
+@dataclass
+class _Run:
+    env: Environment
+    doc: GoalDocument
+    knowledge: Knowledge
+    metric: str
+    progress: Progress
+    entries: list[TraceEntry] = field(default_factory=list)
+    plans: list[PlanResult] = field(default_factory=list)
+
+    def record(self, status: str, step: Step | None, state: Environment, simulated: float,
+               reason: str | None = None) -> CheckResult:
+        verdict = check(state, self.doc, self.knowledge)
+        entry = TraceEntry(len(self.entries), status, step, verdict.satisfied, verdict.distance(),
+                           simulated, reason)
+        self.entries.append(entry)
+        if step is not None:
+            self.progress.finished(entry)
+        return verdict
+
+    def plan_from(self, state: Environment) -> PlanResult:
+        result = plan(state, self.doc, self.knowledge, metric=self.metric)
+        self.progress.planned(result, replanned=bool(self.plans))
+        self.plans.append(result)
+        return result
+
+
+def run(env: Environment, doc: GoalDocument, knowledge: Knowledge, *, metric: str = "steps",
+        gui: bool = False, realtime: bool = False, max_replans: int = 3,
+        disturb: Disturbance | None = None, progress: Progress | None = None,
+        observers: tuple[Callable[[Scene], None], ...] = ()) -> RunResult:
+    """Plan, execute and verify in a fresh simulation of `env`."""
+    state = _Run(env, doc, knowledge, metric, progress or Progress())
+    first = state.plan_from(env)
+    with build_scene(env, knowledge, gui=gui) as scene:
+        if not scene.robots:
+            raise SimulationError("the environment has no kg:Robot to carry out the plan")
+        panda = Panda(scene, next(iter(scene.robots.values())))
+        try:
+            scene.observers.append(Spillage())
+            scene.observers.extend(observers)
+            if realtime or gui:
+                scene.observers.append(_RealTime())
+            started = time.perf_counter()
+            scene.settle(SETTLE_SECONDS)
+            current = scene.read_back()
+            verdict = state.record(START, None, current, scene.time)
+            message = _execute(state, scene, panda, first, verdict, max_replans, disturb)
+            final = scene.read_back()
+            wall = time.perf_counter() - started
+        finally:
+            panda.close()
+    satisfied = state.entries[-1].satisfied
+    return RunResult(satisfied, env, final, tuple(state.entries), tuple(state.plans), scene.time, wall,
+                     message)
+
+
+def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdict: CheckResult,
+             max_replans: int, disturb: Disturbance | None) -> str:
+    execution = Execution(scene, panda, state.knowledge, disturb)
+    if verdict.satisfied:
+        return "the environment is already in the goal"
+    steps = list(result.steps)
+    while True:
+        if result.status is PlanStatus.UNREACHABLE:
+            return f"the goal is unreachable: {result.explanation}"
+        for number, step in enumerate(steps, start=1):
+            state.progress.started(number, len(steps), step)
+            scene.caption = f"{number}/{len(steps)} {step.describe()}"
+            execution.step_index = len(state.entries)
+            try:
+                execute(execution, step)
+                status, reason = DONE, None
+            except SkillFailure as failure:
+                status, reason = FAILED, failure.detail
+            verdict = state.record(status, step, scene.read_back(), scene.time, reason)
+            scene.caption = "goal reached" if verdict.satisfied else (f"failed: {reason}" if reason else "")
+            if verdict.satisfied:
+                return _summary(state)
+            if status == FAILED:
+                break
+        if len(state.plans) > max_replans:
+            return (f"gave up after {max_replans} replan{'s' if max_replans != 1 else ''}: the "
+                    "goal is still not met")
+        last = state.entries[-1]
+        state.entries[-1] = TraceEntry(last.index, last.status, last.step, last.satisfied,
+                                       last.distance, last.simulated, last.reason, replanned=True)
+        result = state.plan_from(scene.read_back())
+        if result.status is PlanStatus.SATISFIED:  # the read-back state met it after all
+            return _summary(state)
+        steps = list(result.steps)
+
+
+def _summary(state: _Run) -> str:
+    failures = [e for e in state.entries if e.status == FAILED]
+    done = sum(1 for e in state.entries if e.status == DONE)
+    text = f"goal reached after {done} skill{'s' if done != 1 else ''}"
+    if failures:
+        text += (f", recovering from {len(failures)} failure{'s' if len(failures) != 1 else ''} "
+                 f"({'; '.join(e.reason or '' for e in failures)})")
+    return text
+
+
+class _RealTime:
+    """Slows the simulation to the wall clock (for watching it)."""
+
+    def __init__(self) -> None:
+        self.start = None
+
+    def __call__(self, scene: Scene) -> None:
+        now = time.perf_counter()
+        if self.start is None:
+            self.start = now - scene.time
+        ahead = scene.time - (now - self.start)
+        if ahead > 0.002:
+            time.sleep(ahead)
