@@ -81,6 +81,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--record", metavar="VIDEO", help="record the run as .mp4 or .gif")
     run.add_argument("--gui", action="store_true", help="watch in PyBullet's window (needs a screen)")
     run.add_argument("--realtime", action="store_true", help="run at the speed of the wall clock")
+    run.add_argument("--particles", action="store_true",
+                     help="simulate liquid as spheres (5 mL each) and count what arrives (slower)")
     run.add_argument("--metric", default="steps", help="steps (default) or duration")
     run.add_argument("--max-replans", type=int, default=3, metavar="N",
                      help="plans made again from the state read back after a failure (default 3)")
@@ -154,7 +156,7 @@ def _run_run(args) -> int:
     recorder = Recorder(args.record) if args.record else None
     progress = TerminalProgress(sys.stderr)
     result = run(env, doc, knowledge, metric=args.metric, gui=args.gui, realtime=args.realtime,
-                 max_replans=args.max_replans, progress=progress,
+                 particles=args.particles, max_replans=args.max_replans, progress=progress,
                  observers=(recorder,) if recorder else ())
     output.mkdir(parents=True, exist_ok=True)
     result.final.write(output / "final.ttl", knowledge)

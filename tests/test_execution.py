@@ -187,3 +187,20 @@ def _knowledge():
     from kgoal.knowledge import load_knowledge
 
     return load_knowledge(())
+
+
+def test_with_particles_the_amount_is_measured_and_the_loop_closes_on_it(knowledge, kitchen):
+    """Liquid as spheres: what arrives is counted, not assumed; the run replans on the counts."""
+    result = run(kitchen, _goal("bowl_from_cup", knowledge), knowledge, particles=True)
+    assert result.satisfied
+    pours = [e for e in result.entries if e.step is not None and e.step.skill.iri == KG.Pouring]
+    assert pours and all(e.measured is not None and e.measured > 0 for e in pours)
+    # every amount read back is a count of 10 mL spheres
+    for node in result.final.entities.values():
+        level = node.value(KG.contentLevel)
+        if level is not None:
+            assert level % Decimal("0.01") == 0
+    # spheres are conserved: what is not in a container lies on the table
+    before = sum(n.value(KG.contentLevel) or 0 for n in kitchen.entities.values())
+    after = sum(n.value(KG.contentLevel) or 0 for n in result.final.entities.values())
+    assert after <= before

@@ -47,3 +47,15 @@ def test_a_reference_outside_the_environment_is_an_error(knowledge, kitchen):
     lost = kitchen.with_value(ENV_NS + "B", KG.location, location("urn:nowhere:Shelf", x=0))
     with pytest.raises(SimulationError, match="Shelf is a reference but not an entity"):
         build_scene(lost, knowledge)
+
+
+def test_with_particles_containers_are_hollow_and_hold_their_contents_as_spheres(knowledge, kitchen):
+    from kgoal.simulation.particles import PARTICLE_LITRES
+
+    with build_scene(kitchen, knowledge, particles=True) as scene:
+        expected = sum(n.value(KG.contentLevel) or 0 for n in kitchen.entities.values())
+        assert len(scene.particles) * PARTICLE_LITRES == expected  # 0.8 L: 80 spheres
+        scene.settle(0.5)
+        back = scene.read_back()
+    for iri, node in kitchen.entities.items():
+        assert back.entities[iri].value(KG.contentLevel) == node.value(KG.contentLevel), iri

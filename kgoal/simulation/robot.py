@@ -23,6 +23,7 @@ from kgoal.simulation.scene import IDENTITY, Quaternion, Scene, Vector
 ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)
 TOOL_LINK = 11  # panda_grasptarget: between the fingertips
+HAND_LINKS = (7, 8, 9, 10)  # flange, hand, fingers
 FINGER_TRAVEL = 0.04  # each finger opens 4 cm: 8 cm between the fingers
 READY = (0.0, -0.6, 0.0, -2.3, 0.0, 1.7, 0.785)
 CONTROL_STEPS = 8  # physics steps per control update (240 Hz physics, 30 Hz control)
@@ -136,6 +137,17 @@ class Panda:
                 if error < POSITION_TOLERANCE and angle_between(state[5], orientation) < ANGLE_TOLERANCE:
                     return solution
         return None
+
+    def hand_box(self, position: Vector, orientation: Quaternion) -> tuple[Vector, Vector] | None:
+        """The axis-aligned box around the hand and fingers with the tool at the pose (None if
+        out of reach): what a motion there could hit."""
+        import pybullet as p
+
+        if self.solve(position, orientation) is None:
+            return None  # solve leaves the shadow arm in the solution's configuration
+        boxes = [p.getAABB(self._shadow_body, link, physicsClientId=self._shadow) for link in HAND_LINKS]
+        return (tuple(min(b[0][i] for b in boxes) for i in range(3)),
+                tuple(max(b[1][i] for b in boxes) for i in range(3)))
 
     def can_reach(self, position: Vector, orientation: Quaternion) -> bool:
         return self.solve(position, orientation) is not None

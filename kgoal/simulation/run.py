@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from rdflib import URIRef
 
@@ -83,10 +83,10 @@ class _Run:
     plans: list[PlanResult] = field(default_factory=list)
 
     def record(self, status: str, step: Step | None, state: Environment, simulated: float,
-               reason: str | None = None) -> CheckResult:
+               reason: str | None = None, measured=None) -> CheckResult:
         verdict = check(state, self.doc, self.knowledge)
         entry = TraceEntry(len(self.entries), status, step, verdict.satisfied, verdict.distance(),
-                           simulated, reason)
+                           simulated, reason, measured=measured)
         self.entries.append(entry)
         if step is not None:
             self.progress.finished(entry)
@@ -100,18 +100,20 @@ class _Run:
 
 
 def run(env: Environment, doc: GoalDocument, knowledge: Knowledge, *, metric: str = "steps",
-        gui: bool = False, realtime: bool = False, max_replans: int = 3,
+        gui: bool = False, realtime: bool = False, particles: bool = False, max_replans: int = 3,
         disturb: Disturbance | None = None, progress: Progress | None = None,
         observers: tuple[Callable[[Scene], None], ...] = ()) -> RunResult:
-    """Plan, execute and verify in a fresh simulation of `env`."""
+    """Plan, execute and verify in a fresh simulation of `env`; with `particles`, liquid is
+    spheres and every amount read back is counted."""
     state = _Run(env, doc, knowledge, metric, progress or Progress())
     first = state.plan_from(env)
-    with build_scene(env, knowledge, gui=gui) as scene:
+    with build_scene(env, knowledge, gui=gui, particles=particles) as scene:
         if not scene.robots:
             raise SimulationError("the environment has no kg:Robot to carry out the plan")
         panda = Panda(scene, next(iter(scene.robots.values())))
         try:
-            scene.observers.append(Spillage())
+            if not particles:
+                scene.observers.append(Spillage())
             scene.observers.extend(observers)
             if realtime or gui:
                 scene.observers.append(_RealTime())
@@ -147,7 +149,8 @@ def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdic
                 status, reason = DONE, None
             except SkillFailure as failure:
                 status, reason = FAILED, failure.detail
-            verdict = state.record(status, step, scene.read_back(), scene.time, reason)
+            verdict = state.record(status, step, scene.read_back(), scene.time, reason,
+                                   execution.measured.get(execution.step_index))
             scene.caption = "goal reached" if verdict.satisfied else (f"failed: {reason}" if reason else "")
             if verdict.satisfied:
                 return _summary(state)
@@ -157,8 +160,7 @@ def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdic
             return (f"gave up after {max_replans} replan{'s' if max_replans != 1 else ''}: the "
                     "goal is still not met")
         last = state.entries[-1]
-        state.entries[-1] = TraceEntry(last.index, last.status, last.step, last.satisfied,
-                                       last.distance, last.simulated, last.reason, replanned=True)
+        state.entries[-1] = replace(last, replanned=True)
         result = state.plan_from(scene.read_back())
         if result.status is PlanStatus.SATISFIED:  # the read-back state met it after all
             return _summary(state)

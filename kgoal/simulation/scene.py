@@ -80,6 +80,7 @@ class Scene:
     observers: list = field(default_factory=list)  # called as observer(scene) after each step
     timestep: float = 1.0 / 240.0
     caption: str = ""  # what is happening now, for recordings
+    particles: list[int] | None = None  # sphere bodies standing for liquid, if simulated so
 
     def step(self, count: int = 1) -> None:
         import pybullet as p
@@ -168,6 +169,10 @@ class Scene:
             rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
             env = env.with_value(iri, KG.location, location(reference, *_decimals(rel_pos),
                                                             *_decimals(_canonical(rel_orn))))
+        if self.particles is not None:
+            from kgoal.simulation.particles import measured_contents
+
+            self.contents = measured_contents(self)
         for iri, litres in self.contents.items():
             if env.entities[iri].value(KG.contentLevel) != litres:
                 env = env.with_value(iri, KG.contentLevel, litres)
@@ -245,8 +250,9 @@ def import_pybullet():
 
 
 def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
-                robot_urdf: str = "franka_panda/panda.urdf") -> Scene:
-    """A headless (or GUI) PyBullet world holding the environment's furniture, objects and robots."""
+                robot_urdf: str = "franka_panda/panda.urdf", particles: bool = False) -> Scene:
+    """A headless (or GUI) PyBullet world holding the environment's furniture, objects and
+    robots; with `particles`, containers are hollow and hold spheres for their contents."""
     p = import_pybullet()
     import pybullet_data
 
@@ -256,9 +262,14 @@ def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
     p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
     p.setGravity(0, 0, -9.81, physicsClientId=client)
     p.loadURDF("plane.urdf", physicsClientId=client)
-    scene = Scene(env, client)
+    scene = Scene(env, client, particles=[] if particles else None)
     try:
         _populate(scene, env, knowledge, robot_urdf)
+        if particles:
+            from kgoal.simulation.particles import fill
+
+            for iri, litres in scene.contents.items():
+                fill(scene, iri, litres)
     except BaseException:
         scene.close()
         raise
@@ -317,7 +328,11 @@ def _populate(scene: Scene, env: Environment, knowledge: Knowledge, robot_urdf: 
         offset_z = size[2] / 2 if KG.Furniture in ancestors else -size[2] / 2
         centre, _ = p.multiplyTransforms(position, orientation, (0, 0, -offset_z), IDENTITY)
         colour = COLOURS.get(str(node.value(KG.color, "grey")), COLOURS["grey"])
-        if shape == "box":
+        if scene.particles is not None and KG.Container in ancestors:
+            from kgoal.simulation.particles import hollow_shapes
+
+            collision, visual = hollow_shapes(client, shape, size)
+        elif shape == "box":
             half = [s / 2 for s in size]
             collision = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
             visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=colour,
@@ -329,6 +344,7 @@ def _populate(scene: Scene, env: Environment, knowledge: Knowledge, robot_urdf: 
                                          rgbaColor=colour, physicsClientId=client)
         body = p.createMultiBody(mass, collision, visual, centre, orientation, physicsClientId=client)
         p.changeDynamics(body, -1, lateralFriction=0.9, physicsClientId=client)
+        p.changeVisualShape(body, -1, rgbaColor=colour, physicsClientId=client)
         scene.bodies[iri] = Body(iri, body, (0.0, 0.0, offset_z), shape, size)
         if KG.Container in ancestors and isinstance(node.value(KG.contentLevel), Decimal):
             scene.contents[iri] = node.value(KG.contentLevel)

@@ -32,6 +32,7 @@ class TraceEntry:
     simulated: float  # seconds since the run started
     reason: str | None = None
     replanned: bool = False  # a new plan was made after this entry
+    measured: Decimal | None = None  # litres that arrived, for a pour
 
     @property
     def description(self) -> str:
@@ -45,6 +46,8 @@ class TraceEntry:
             out.update(self.step.to_json())
         if self.reason is not None:
             out["reason"] = self.reason
+        if self.measured is not None:
+            out["measured_litres"] = str(self.measured)
         return out
 
 

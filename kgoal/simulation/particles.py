@@ -1,0 +1,140 @@
+"""Liquid as particles: hollow containers filled with small spheres, contents measured by counting.
+
+With `--particles`, every container is built hollow (a bottom and walls) and holds one sphere
+per 10 mL of its contentLevel. A pour then moves real bodies: what arrives is counted in the
+target, not assumed from the plan, and read-back contents are the counts everywhere. The
+spheres are 16 mm across and weigh 10 g (water), so a litre is 100 of them.
+"""
+
+from __future__ import annotations
+
+import math
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.simulation.scene import IDENTITY, Scene, Vector
+
+PARTICLE_LITRES = Decimal("0.01")
+RADIUS = 0.008
+MASS = 0.01
+WALL = 0.004
+SEGMENTS = 16
+
+
+def hollow_shapes(client: int, shape: str, size: Vector) -> tuple[int, int]:
+    """(collision, visual) shape ids of an open-topped box or cylinder of the given size,
+    centred like the solid shape it replaces."""
+    import pybullet as p
+
+    width, depth, height = size
+    # (kind, half extents or (radius, length, 0), where, turn)
+    parts: list[tuple[int, tuple[float, float, float], Vector, tuple]] = []
+    bottom = (0, 0, -height / 2 + WALL / 2)
+    if shape == "box":
+        parts.append((p.GEOM_BOX, (width / 2, depth / 2, WALL / 2), bottom, IDENTITY))
+    else:
+        parts.append((p.GEOM_CYLINDER, (width / 2, WALL, 0), bottom, IDENTITY))
+    if shape == "box":
+        for sign in (-1, 1):
+            parts.append((p.GEOM_BOX, (width / 2, WALL / 2, height / 2),
+                          (0, sign * (depth / 2 - WALL / 2), 0), IDENTITY))
+            parts.append((p.GEOM_BOX, (WALL / 2, depth / 2, height / 2),
+                          (sign * (width / 2 - WALL / 2), 0, 0), IDENTITY))
+    else:
+        radius = width / 2 - WALL / 2
+        chord = 2 * (width / 2) * math.tan(math.pi / SEGMENTS)
+        for k in range(SEGMENTS):
+            angle = 2 * math.pi * k / SEGMENTS
+            parts.append((p.GEOM_BOX, (WALL / 2, chord / 2, height / 2),
+                          (radius * math.cos(angle), radius * math.sin(angle), 0),
+                          p.getQuaternionFromEuler((0, 0, angle))))
+    # pybullet wants lists here (tuples crash it)
+    kinds = [part[0] for part in parts]
+    halves = [list(part[1]) for part in parts]
+    radii = [part[1][0] if part[0] == p.GEOM_CYLINDER else 0.0 for part in parts]
+    lengths = [part[1][1] if part[0] == p.GEOM_CYLINDER else 0.0 for part in parts]
+    positions = [list(part[2]) for part in parts]
+    turns = [list(part[3]) for part in parts]
+    collision = p.createCollisionShapeArray(kinds, radii=radii, halfExtents=halves, lengths=lengths,
+                                            collisionFramePositions=positions,
+                                            collisionFrameOrientations=turns, physicsClientId=client)
+    visual = p.createVisualShapeArray(kinds, radii=radii, halfExtents=halves, lengths=lengths,
+                                      visualFramePositions=positions, visualFrameOrientations=turns,
+                                      physicsClientId=client)
+    return collision, visual
+
+
+def fill(scene: Scene, iri: URIRef, litres: Decimal) -> None:
+    """Spheres for `litres`, stacked in a grid inside the container, resting on its bottom."""
+    import pybullet as p
+
+    count = int((litres / PARTICLE_LITRES).to_integral_value())
+    if count == 0:
+        return
+    body = scene.bodies[iri]
+    spacing = 2.05 * RADIUS
+    inner_x, inner_y = _inner(scene, iri)
+    across = [(x, y) for x in _steps(inner_x - RADIUS, spacing) for y in _steps(inner_y - RADIUS, spacing)
+              if body.shape == "box" or math.hypot(x, y) <= inner_x - RADIUS]
+    if not across:
+        return
+    client = scene.client
+    collision = p.createCollisionShape(p.GEOM_SPHERE, radius=RADIUS, physicsClientId=client)
+    visual = p.createVisualShape(p.GEOM_SPHERE, radius=RADIUS, rgbaColor=(0.97, 0.97, 1.0, 1),
+                                 physicsClientId=client)
+    frame = scene.world_frame(iri)
+    for n in range(count):
+        x, y = across[n % len(across)]
+        z = WALL + RADIUS * 1.05 + spacing * (n // len(across))
+        where = p.multiplyTransforms(*frame, (x, y, z), IDENTITY)[0]
+        sphere = p.createMultiBody(MASS, collision, visual, where, physicsClientId=client)
+        p.changeDynamics(sphere, -1, lateralFriction=0.05, rollingFriction=0.0, restitution=0.0,
+                         activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
+        scene.particles.append(sphere)
+
+
+def _steps(half: float, spacing: float) -> list[float]:
+    count = max(1, int(2 * half / spacing) + 1)
+    start = -(count - 1) * spacing / 2
+    return [start + i * spacing for i in range(count)]
+
+
+def _inner(scene: Scene, iri: URIRef) -> tuple[float, float]:
+    size = scene.bodies[iri].size
+    return size[0] / 2 - WALL, size[1] / 2 - WALL
+
+
+def count_inside(scene: Scene, iri: URIRef) -> int:
+    """Spheres inside the container (within its walls, below its rim)."""
+    return sum(1 for sphere in scene.particles if _inside(scene, iri, _where(scene, sphere)))
+
+
+def count_left(scene: Scene, iri: URIRef, below: float) -> int:
+    """Spheres outside the container and lower than `below`: poured out, not just at the lip."""
+    return sum(1 for sphere in scene.particles
+               if (where := _where(scene, sphere))[2] < below and not _inside(scene, iri, where))
+
+
+def _where(scene: Scene, sphere: int) -> Vector:
+    import pybullet as p
+
+    return p.getBasePositionAndOrientation(sphere, physicsClientId=scene.client)[0]
+
+
+def _inside(scene: Scene, iri: URIRef, world: Vector) -> bool:
+    import pybullet as p
+
+    frame = scene.world_frame(iri)
+    x, y, z = p.multiplyTransforms(*p.invertTransform(*frame), world, IDENTITY)[0]
+    if not 0.0 <= z <= scene.bodies[iri].size[2] + RADIUS:
+        return False
+    inner_x, inner_y = _inner(scene, iri)
+    if scene.bodies[iri].shape == "box":
+        return abs(x) <= inner_x and abs(y) <= inner_y
+    return math.hypot(x, y) <= inner_x
+
+
+def measured_contents(scene: Scene) -> dict[URIRef, Decimal]:
+    """Litres in every container, counted."""
+    return {iri: count_inside(scene, iri) * PARTICLE_LITRES for iri in scene.contents}
