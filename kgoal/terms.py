@@ -151,6 +151,7 @@ class KG(DefinedNamespace):
     parameterName: URIRef
     parameterOrder: URIRef
     parameterType: URIRef
+    withinReach: URIRef
     precondition: URIRef
     recognitionCheck: URIRef
     toParameter: URIRef
@@ -194,6 +195,7 @@ class KG(DefinedNamespace):
     mass: URIRef
     color: URIRef
     markerId: URIRef
+    reach: URIRef
     width: URIRef
     depth: URIRef
     height: URIRef

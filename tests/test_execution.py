@@ -100,12 +100,33 @@ def test_a_slipping_grasp_is_reported_and_recovered(knowledge, kitchen):
     assert result.entries[1].reason == "C1 slipped out of the gripper"
 
 
-def test_replanning_stops_at_the_limit_and_the_run_fails(knowledge, kitchen):
-    # the bowl is 12 cm wide: the gripper cannot carry it to the back table, however often it tries
-    result = run(kitchen, _goal("zone_back_table", knowledge), knowledge, max_replans=2)
+BOWL_LEFT = """
+@prefix sh: <http://www.w3.org/ns/shacl#> . @prefix kg: <https://w3id.org/kgoal#> .
+@prefix env: <https://w3id.org/kgoal/examples/kitchen#> . @prefix ex: <https://example.org/goal#> .
+ex:Goal a sh:NodeShape, kg:Goal ; sh:targetClass kg:Environment ;
+    sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:BowlLeft ; sh:qualifiedMinCount 1 ] .
+ex:BowlLeft a sh:NodeShape, kg:InstanceVariation ; sh:hasValue env:B ;
+    sh:property [ sh:path ( kg:location kg:pose kg:x ) ; sh:minCount 1 ; sh:maxInclusive -0.05 ] .
+"""
+
+
+def test_replanning_stops_at_the_limit_and_the_run_fails(knowledge, kitchen, tmp_path):
+    # the bowl is 12 cm wide: the gripper cannot carry it, however often it tries
+    goal = tmp_path / "bowl_left.ttl"
+    goal.write_text(BOWL_LEFT)
+    result = run(kitchen, read_goal(goal, knowledge), knowledge, max_replans=2)
     assert not result.satisfied and result.replans == 2
+    assert len(result.entries) == 4
     assert all("too wide for the gripper" in e.reason for e in result.entries[1:])
     assert result.message == "gave up after 2 replans: the goal is still not met"
+
+
+def test_a_container_out_of_reach_for_pouring_is_carried_closer_first(knowledge):
+    far = read_environment(KITCHEN_ENV.parent / "kitchen_far_carton.ttl", knowledge)
+    result = run(far, _goal("interval", knowledge), knowledge)
+    assert result.satisfied and result.replans == 0
+    assert [e.description.split(" onto")[0] for e in result.entries[1:]] == [
+        "move M", "open M", "pour 0.18 L from M into B"]
 
 
 def test_a_skill_without_an_executor_fails_with_a_reason(knowledge, kitchen):
@@ -155,13 +176,13 @@ def test_kgoal_run_writes_final_state_and_trace_and_exits_0(tmp_path):
     assert [(int(i), bool(s)) for i, s in rows] == [(0, False), (1, True)]
 
 
-def test_kgoal_run_json_and_exit_1_when_the_goal_is_not_reached(tmp_path):
-    code, stdout, _ = run_cli("run", KITCHEN_ENV, GOALS / "zone_back_table.ttl", "-o", tmp_path,
-                              "--json", "--max-replans", "0")
+def test_kgoal_run_json_and_exit_1_when_the_goal_is_out_of_reach(tmp_path):
+    code, stdout, _ = run_cli("run", KITCHEN_ENV, GOALS / "zone_back_table.ttl", "-o", tmp_path, "--json")
     assert code == 1
     result = json.loads(stdout)
     assert result["satisfied"] is False and result["replans"] == 0
-    assert "too wide for the gripper" in result["trace"][1]["reason"]
+    assert [e["status"] for e in result["trace"]] == ["start"]  # nothing was tried
+    assert "the destination is 1.99 m from Panda, further than the 0.855 m" in result["message"]
 
 
 @pytest.mark.parametrize("extra, words", [

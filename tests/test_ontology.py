@@ -78,6 +78,7 @@ PROPERTIES = {
     "mass": ("Object", XSD.decimal, "NonNegativeNumber", "kilogram"),
     "color": ("PhysicalEntity", XSD.string, "Text", None),
     "markerId": ("PhysicalEntity", XSD.nonNegativeInteger, "Integer", None),
+    "reach": ("Robot", XSD.decimal, "NonNegativeNumber", "metre"),
     "width": ("Object", XSD.decimal, "NonNegativeNumber", "metre"),
     "depth": ("Object", XSD.decimal, "NonNegativeNumber", "metre"),
     "height": ("Object", XSD.decimal, "NonNegativeNumber", "metre"),

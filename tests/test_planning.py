@@ -16,7 +16,7 @@ from kgoal.environment import build_environment, entity, location
 from kgoal.experiment import kitchen, lower_table, upper_table
 from kgoal.goal import goal_from_graph, goal_to_graph
 from kgoal.planning.planner import PlanStatus, plan
-from kgoal.planning.steps import apply_plan
+from kgoal.planning.steps import apply_plan, reach_failures
 from kgoal.terms import KG
 from kgoal.variation import (
     CollectionTypeA,
@@ -251,7 +251,8 @@ KITCHEN_PLANS = {
     "intersection": ("satisfied", 0), "concept_generalised": ("satisfied", 0),
     "zone": ("satisfied", 0),
     "interval": ("planned", 2), "union": ("planned", 2), "negation": ("planned", 2),
-    "open_carton": ("planned", 1), "zone_back_table": ("planned", 1),
+    "open_carton": ("planned", 1), "bowl_from_cup": ("planned", 1), "cup_by_the_bowl": ("planned", 1),
+    "zone_back_table": ("unreachable", 0),  # the back table is beyond the Panda's reach
     "empty": ("unreachable", 0), "competing": ("unreachable", 0), "concept_exact": ("unreachable", 0),
 }
 
@@ -272,13 +273,34 @@ def test_every_kitchen_goal_plans(name, knowledge, kitchen):
 def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
     from kgoal.goal import read_goal
 
-    result = plan(kitchen, read_goal(GOALS / "zone_back_table.ttl", knowledge), knowledge,
+    # a robot that declares no reach constrains nothing: the back table can be served
+    unbounded = kitchen.with_value(URIRef(ENV_NS + "Panda"), KG.reach, None)
+    result = plan(unbounded, read_goal(GOALS / "zone_back_table.ttl", knowledge), knowledge,
                   metric="duration")
     (step,) = result.steps
     assert step.skill.iri == KG.PickAndPlace
     assert step.describe() == "move B onto BackTable at (x=0.10, y=0.12, z=0.0)"
     # 6 s + 5 s/m x 1.507 m: the back table stands 1.5 m behind and its top 0.15 m higher
     assert result.cost == Decimal("13.535")
+
+
+def test_out_of_reach_a_container_is_carried_closer_and_a_far_place_is_refused(knowledge, kitchen):
+    from kgoal.environment import read_environment
+    from kgoal.goal import read_goal
+
+    far = read_environment(KITCHEN_ENV.parent / "kitchen_far_carton.ttl", knowledge)
+    result = plan(far, read_goal(GOALS / "interval.ttl", knowledge), knowledge)
+    first, *rest = result.steps
+    assert first.skill.iri == KG.PickAndPlace and first.argument("object") == URIRef(ENV_NS + "M")
+    assert [s.describe() for s in rest] == ["open M", "pour 0.18 L from M into B"]
+    # the carton ends within the 0.8 x 0.855 m that pouring allows, on the front table
+    moved = apply_plan(far, (first,))
+    assert reach_failures(moved, rest[-1]) == []
+    assert reach_failures(far, rest[-1])[0].describe() == (
+        "M is 0.77 m from Panda, further than the 0.684 m Pouring allows for its source")
+    refused = plan(kitchen, read_goal(GOALS / "zone_back_table.ttl", knowledge), knowledge)
+    assert refused.status is PlanStatus.UNREACHABLE
+    assert "out of reach: the destination is 1.99 m from Panda" in refused.explanation
 
 
 def test_skills_may_have_more_effects_than_their_action(knowledge):

@@ -32,11 +32,15 @@ from kgoal.matching import maximum_matching
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import (
     InfeasibleStep,
+    ReachFailure,
     Step,
     apply_step,
     assignment_steps,
     failed_preconditions,
     free_room,
+    reach_failures,
+    robot_base,
+    world_position,
 )
 from kgoal.planning.unreachable import admitted, level_set
 from kgoal.terms import KG
@@ -68,8 +72,9 @@ class JointPlanner:
         self.admitted_sets = [frozenset(a) for a in self.admitted]
         # Entities that differ only where neither the goal nor the metric looks are
         # interchangeable: moves are generated for one of each kind (symmetry pruning).
-        self.location_matters = metric == "duration" or any(
+        self.location_matters = metric == "duration" or robot_base(env) is not None or any(
             p.path[0] == KG.location for v in variations for p in v.properties)
+        self.blocked: set[str] = set()  # why moves were dropped: what lay out of a robot's reach
         self.pinned = {v.entity for v in variations if v.entity is not None}
         # for each entity, the level sets of the variations it could meet (amounts aim at them)
         self.aims: dict[URIRef, list] = {}
@@ -283,12 +288,28 @@ class JointPlanner:
 
     def _with_preconditions(self, env: Environment, step: Step, depth: int) -> list[Step] | None:
         failures = failed_preconditions(env, step, self.knowledge)
-        if not failures:
+        too_far = reach_failures(env, step)
+        if not failures and not too_far:
             return [step]
         if depth == 0:
             return None
         prefix: list[Step] = []
         state = env
+        for failure in too_far:  # bring the entity within reach first (carry the carton closer)
+            fix = self._closer(state, failure)
+            if fix is None:
+                self.blocked.add(failure.describe())
+                return None
+            sub = self._with_preconditions(state, fix, depth - 1)
+            if sub is None:
+                self.blocked.add(failure.describe())
+                return None
+            try:
+                for s in sub:
+                    state = apply_step(state, s)
+            except InfeasibleStep:
+                return None
+            prefix.extend(sub)
         for parameter, iri in failures:
             shape = dict(step.skill.preconditions)[parameter]
             node = state.entities.get(iri)
@@ -314,9 +335,44 @@ class JointPlanner:
                 node = state.entities[iri]
             if shape.concept is not None and not shape.concept.contains(node.types, self.knowledge):
                 return None
-        if failed_preconditions(state, step, self.knowledge):
+        if failed_preconditions(state, step, self.knowledge) or reach_failures(state, step):
             return None
         return prefix + [step]
+
+    def _closer(self, env: Environment, failure: ReachFailure) -> Step | None:
+        """A pick-and-place that brings the failing entity within reach: along the line to the
+        robot's base, on the support it stands on, 5 cm inside the limit; None if that place
+        is off its support or the entity is not something carried."""
+        if not isinstance(failure.value, URIRef):
+            return None  # a destination out of reach cannot be moved
+        node = env.entities[failure.value]
+        reference, position = location_parts(node.value(KG.location))
+        where = world_position(env, node.value(KG.location))
+        robot = robot_base(env)
+        if reference is None or where is None or robot is None:
+            return None
+        _, base, _ = robot
+        horizontal = ((where[0] - base[0]) ** 2 + (where[1] - base[1]) ** 2).sqrt()
+        wanted = failure.limit - Decimal("0.05")
+        if horizontal <= 0 or wanted <= 0:
+            return None
+        share = min(Decimal(1), wanted / horizontal)
+        shift = [(base[i] - where[i]) * (1 - share) for i in (0, 1)]
+        local = {axis: position.get(axis, Decimal(0)) for axis in AXES}
+        local[KG.x] += shift[0]
+        local[KG.y] += shift[1]
+        support = env.entities.get(reference)
+        for axis, extent in ((KG.x, KG.width), (KG.y, KG.depth)):
+            size = support.value(extent) if support is not None else None
+            if isinstance(size, Decimal) and abs(local[axis]) > size / 2 - Decimal("0.05"):
+                return None
+        destination = location(reference, *(local[a].quantize(RESOLUTION) for a in AXES))
+        for skill in self.skills:
+            for effect in skill.changes(KG.location):
+                if effect.direction == KG.Assign and effect.to and effect.parameter \
+                        and len(skill.parameters) == 2:
+                    return Step(skill, tuple(sorted(((effect.parameter, node.id), (effect.to, destination)))))
+        return None
 
     def state_key(self, env: Environment) -> tuple:
         """What tells two states apart: the properties skills change.

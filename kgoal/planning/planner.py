@@ -78,6 +78,8 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
     if outcome.steps is None:
         why = ("no sequence of skills reaches the goal" if outcome.exhausted else
                f"no plan found within {max_expansions} expanded states")
+        if planner.blocked:
+            why += "; out of reach: " + "; ".join(sorted(planner.blocked)[:3])
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=why,
                           expanded=outcome.expanded)
     final = check(apply_plan(env, outcome.steps), doc, knowledge)

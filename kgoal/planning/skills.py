@@ -35,6 +35,7 @@ class Parameter:
     name: str
     type: URIRef | None
     order: int
+    reach: Decimal | None = None  # the bound entity or place must lie within this share of a robot's reach
 
     @property
     def is_amount(self) -> bool:
@@ -126,7 +127,8 @@ def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef,
         iri = row["skill"]
         parameters = tuple(
             Parameter(r["parameter"], str(r["name"]), r["type"],
-                      int(r["order"]) if r["order"] is not None else 0)
+                      int(r["order"]) if r["order"] is not None else 0,
+                      _number(r["reach"]) if r["reach"] is not None else None)
             for r in run_query(knowledge.graph, "skill_parameters", skill=iri))
         by_iri = {p.iri: p.name for p in parameters}
         effects = tuple(

@@ -159,6 +159,62 @@ def failed_preconditions(env: Environment, step: Step, knowledge: Knowledge) -> 
     return failed
 
 
+@dataclass(frozen=True)
+class ReachFailure:
+    """A parameter's entity or place lies further from the robot than the skill allows."""
+
+    skill: URIRef
+    parameter: str
+    value: Any  # an entity IRI or a location node
+    distance: Decimal
+    limit: Decimal
+    robot: URIRef
+
+    def describe(self) -> str:
+        what = short(self.value) if isinstance(self.value, URIRef) else f"the {self.parameter}"
+        return (f"{what} is {self.distance} m from {short(self.robot)}, further than the {self.limit} m "
+                f"{local(self.skill)} allows for its {self.parameter}")
+
+
+def robot_base(env: Environment) -> tuple[URIRef, tuple[Decimal, ...], Decimal] | None:
+    """(robot, base position, reach) of the first robot that declares a kg:reach, or None."""
+    for iri, node in env.entities.items():
+        reach = node.value(KG.reach)
+        if isinstance(reach, Decimal):
+            base = world_position(env, node.value(KG.location))
+            if base is not None:
+                return iri, base, reach
+    return None
+
+
+def reach_failures(env: Environment, step: Step) -> list[ReachFailure]:
+    """The parameters of the step (kg:withinReach) whose entity or place the robot cannot reach.
+    Without a robot that declares its reach, nothing is out of reach."""
+    robot = robot_base(env)
+    if robot is None:
+        return []
+    iri, base, reach = robot
+    failures = []
+    for parameter in step.skill.parameters:
+        if parameter.reach is None:
+            continue
+        value = step.argument(parameter.name)
+        if isinstance(value, Node):
+            where = world_position(env, value)
+        elif value in env.entities:
+            where = world_position(env, env.entities[value].value(KG.location))
+        else:
+            where = None
+        if where is None:
+            continue
+        distance = sum(((a - b) ** 2 for a, b in zip(where, base, strict=True)), Decimal(0)).sqrt()
+        limit = reach * parameter.reach
+        if distance > limit:
+            failures.append(ReachFailure(step.skill.iri, parameter.name, value,
+                                         distance.quantize(Decimal("0.01")), limit.normalize(), iri))
+    return failures
+
+
 def assignment_steps(skills, entity: URIRef, prop: URIRef, value):
     """Calls of one-parameter skills whose effect assigns `value` to the entity's `prop`
     (opening a container sets isOpen to true)."""

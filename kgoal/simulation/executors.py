@@ -39,6 +39,8 @@ PARTICLE_START_TILT = 50.0  # degrees: tipped this far, nothing runs out yet
 PARTICLE_TILT_STEP = math.radians(3.0)
 PARTICLE_MAX_TILT = math.radians(150.0)
 MOVED = 0.01  # metres: an object displaced further than this was knocked
+# degrees from the line out of the robot's base: a Panda reaches across better than straight out
+PREFERRED_HEADINGS = (60, -60, 90, -90, 30, -30, 0, 120, -120)
 TIPPED = math.radians(8.0)
 
 
@@ -163,24 +165,42 @@ class Hold:
         return tuple(c - distance * a for c, a in zip(point, self.approach(), strict=True))
 
 
-def _grasp(scene: Scene, panda: Panda, iri: URIRef, side: bool) -> tuple[Vector, Hold]:
-    """Where and how the tool closes on an object: from above just below its top, or from the
-    side (tool horizontal, fingers closing horizontally) at about two thirds of its height,
-    from whichever direction the arm reaches (a Panda reaches across better than straight out)."""
-    bottom, orientation = scene.world_frame(iri)
+@dataclass(frozen=True)
+class Approach:
+    """A reachable way to take an object: over it, onto it, closed on it, lifted off."""
+
+    route: Vector  # where the tool comes down from, clear of everything
+    before: Vector
+    grip: Vector
+    lifted: Vector
+    hold: Hold
+
+
+def _approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approach:
+    """The first reachable grasp: from above just below the object's top (unless `side_only`),
+    else from the side (tool horizontal, fingers closing horizontally) at about two thirds of
+    its height, from whichever direction the arm reaches (a Panda reaches across better than
+    straight out). The whole way in and out is checked before the arm moves."""
+    bottom, _ = scene.world_frame(iri)
     height = scene.bodies[iri].size[2]
-    if not side:
-        grip_height = height - min(GRIP_DEPTH, height / 2)
-        return (bottom[0], bottom[1], bottom[2] + grip_height), Hold(yaw_down(_grip_yaw(scene, panda, iri)),
-                                                                    grip_height)
-    grip_height = height * 0.62
-    grip = (bottom[0], bottom[1], bottom[2] + grip_height)
-    faces = _face_yaws(scene, iri)
-    for tool in _side_orientations(_heading(scene, panda, bottom), faces):
-        hold = Hold(tool, grip_height)
-        if panda.can_reach(grip, tool) and panda.can_reach(hold.back_off(grip), tool):
-            return grip, hold
-    raise SkillFailure(f"the Panda cannot reach round {short(iri)} to grasp it from the side")
+    candidates = []
+    if not side_only:
+        top = height - min(GRIP_DEPTH, height / 2)
+        candidates.append(Hold(yaw_down(_grip_yaw(scene, panda, iri)), top))
+    side = height * 0.62
+    candidates += [Hold(tool, side) for tool in
+                   _side_orientations(_heading(scene, panda, bottom), _face_yaws(scene, iri))]
+    for hold in candidates:
+        grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height)
+        before = hold.back_off(grip)
+        route = (before[0], before[1], max(_safe_height(scene, 0.0, iri), before[2]))
+        lifted = (grip[0], grip[1], _safe_height(scene, hold.grip_height, iri))
+        poses = [(route, hold.orientation), (before, hold.orientation), (grip, hold.orientation),
+                 (lifted, hold.orientation)]
+        if _clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses):
+            return Approach(route, before, grip, lifted, hold)
+    raise SkillFailure(f"the Panda cannot reach {short(iri)} to grasp it"
+                       + (" from the side" if side_only else ""))
 
 
 def _side(yaw: float, roll: float = 0.0):
@@ -213,7 +233,7 @@ def _face_yaws(scene: Scene, iri: URIRef) -> tuple[float, ...] | None:
 def _side_orientations(radial: float, faces: tuple[float, ...] | None):
     """Horizontal tool orientations, most reachable first: across the line from the robot's
     base rather than along it, fingers closing horizontally."""
-    preferred = [radial + math.radians(d) for d in (60, -60, 90, -90, 30, -30, 0, 120, -120)]
+    preferred = [radial + math.radians(d) for d in PREFERRED_HEADINGS]
     if faces is not None:
         def off(yaw: float, target: float) -> float:
             return abs((yaw - target + math.pi) % (2 * math.pi) - math.pi)
@@ -224,7 +244,7 @@ def _side_orientations(radial: float, faces: tuple[float, ...] | None):
 
 
 def _pick(run: Execution, iri: URIRef, side: bool = False) -> Hold:
-    """Grasp an object and lift it above everything else."""
+    """Grasp an object (from the side only, if `side`) and lift it above everything else."""
     scene, panda = run.scene, run.panda
     width = _width_across(scene, iri)
     if width > 2 * FINGER_TRAVEL - 0.008:
@@ -232,22 +252,21 @@ def _pick(run: Execution, iri: URIRef, side: bool = False) -> Hold:
                            f"({2 * FINGER_TRAVEL * 100:.0f} cm)")
     if scene.tilt(iri) > TIPPED:
         raise SkillFailure(f"{short(iri)} is lying tipped over and cannot be grasped")
-    grip, hold = _grasp(scene, panda, iri, side)
-    before = hold.back_off(grip)
+    way = _approach(scene, panda, iri, side_only=side)
+    orientation = way.hold.orientation
     panda.open_gripper()
-    panda.move_to((before[0], before[1], _safe_height(scene) + 0.02), hold.orientation, short(iri))
-    panda.move_to(before, hold.orientation, short(iri))
-    panda.move_to(grip, hold.orientation, short(iri))
+    panda.move_to(way.route, orientation, short(iri))
+    panda.move_to(way.before, orientation, short(iri))
+    panda.move_to(way.grip, orientation, short(iri))
     run.moment("approached")
     if panda.close_on(scene.bodies[iri].body) is None:
         raise SkillFailure(f"the gripper closed on nothing: {short(iri)} was not where it was seen")
-    panda.move_to((grip[0], grip[1], grip[2] + 0.03), hold.orientation, short(iri))
+    panda.move_to((way.grip[0], way.grip[1], way.grip[2] + 0.03), orientation, short(iri))
     run.moment("lifted")  # just off its support: where a poor grasp slips
     _check_holding(run, iri)
-    panda.move_to((grip[0], grip[1], _safe_height(scene, hold.grip_height, iri)), hold.orientation,
-                  short(iri))
+    panda.move_to(way.lifted, orientation, short(iri))
     _check_holding(run, iri)
-    return hold
+    return way.hold
 
 
 def _check_holding(run: Execution, iri: URIRef) -> None:
@@ -398,11 +417,14 @@ def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Ve
     panda.move_to(above, _tipped(over, sign, angle), what, point=mouth)
     panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
     run.moment("tipped")
-    while count_left(scene, source, above[2] - 0.05) - left_before < wanted and angle < PARTICLE_MAX_TILT:
-        angle = min(angle + PARTICLE_TILT_STEP, PARTICLE_MAX_TILT)
+    left = 0
+    while left < wanted and angle < PARTICLE_MAX_TILT:
+        # coarse steps until the first sphere runs out, then fine ones: they come in a rush
+        angle = min(angle + (PARTICLE_TILT_STEP if left == 0 else PARTICLE_TILT_STEP / 3), PARTICLE_MAX_TILT)
         panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
-        scene.step(12)
+        scene.step(12 if left == 0 else 48)
         _check_holding(run, source)
+        left = count_left(scene, source, above[2] - 0.05) - left_before
     start = math.radians(PARTICLE_START_TILT)
     panda.move_to(lip_at(start), _tipped(over, sign, start), what, point=lip)
     panda.move_to(above, over.orientation, what, point=mouth)
@@ -411,6 +433,19 @@ def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Ve
     run.measured[run.step_index] = arrived
     if arrived <= 0:
         raise SkillFailure(f"nothing arrived in {short(target)}: {short(source)} would not pour")
+
+
+def _clear(scene: Scene, panda: Panda, iri: URIRef, poses) -> bool:
+    """Whether the hand at each tool pose keeps clear of every object but `iri`."""
+    import pybullet as p
+
+    others = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
+              for o in scene.bodies if o != iri and _movable(scene, o)]
+    for position, orientation in poses:
+        hand = panda.hand_box(position, orientation)
+        if hand is None or any(_overlap(hand, box, 0.005) for box in others):
+            return False
+    return True
 
 
 def _overlap(a, b, margin: float) -> bool:
@@ -454,9 +489,16 @@ def _pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, ho
     """How to hold the container upright over the target, and which way to roll the wrist
     (+1 or -1) to tip it by POUR_TILT with its mouth over the target's opening, from
     whichever side the arm reaches."""
+    import pybullet as p
+
     low = _pouring_mouth(scene, target)
-    faces = None if scene.bodies[source].shape != "box" else ()
-    for upright in _side_orientations(_heading(scene, panda, low), faces or None):
+    pointing = hold.approach()
+    now = math.atan2(pointing[1], pointing[0])
+    radial = _heading(scene, panda, low)
+    for delta in PREFERRED_HEADINGS:
+        # turned about the vertical only: the container stays upright in the same grasp
+        turn = p.getQuaternionFromEuler((0.0, 0.0, radial + math.radians(delta) - now))
+        upright = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), hold.orientation)[1]
         over = Hold(upright, hold.grip_height)
         for sign in (1, -1):
             tipped = _tipped(over, sign, POUR_TILT)
