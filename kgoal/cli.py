@@ -93,6 +93,33 @@ def _parser() -> argparse.ArgumentParser:
                      help="an extra ontology module (Turtle) with your own concepts and skills")
     run.set_defaults(run=_run_run)
 
+    observe = commands.add_parser("observe", help="observe a recorded demonstration: the states before "
+                                                  "and after, and the skills seen",
+                                  description="Detect AprilTags in a recording, track the tagged "
+                                              "entities, recognise skills and write the states.")
+    observe.add_argument("recording", metavar="RECORDING",
+                         help="a folder of frames (frames.csv with times, optional depth) or a video")
+    observe.add_argument("--camera", metavar="CAM", required=True, help="camera file (YAML or JSON)")
+    observe.add_argument("--markers", metavar="MAP", required=True,
+                         help="marker map: the environment before, its entities' tags (Turtle)")
+    observe.add_argument("-o", "--output", metavar=("BEFORE", "AFTER"), nargs=2, required=True,
+                         help="environment files to write")
+    observe.add_argument("--skills", metavar="FILE", help="write the recognised skills as JSON")
+    observe.add_argument("--fps", type=float, default=10.0,
+                         help="frame rate of a folder without frames.csv (default 10)")
+    observe.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                         help="an extra ontology module (Turtle) with your own concepts")
+    observe.set_defaults(run=_run_observe)
+
+    demo = commands.add_parser("demo", help="the whole loop: render a demonstration, observe it, learn "
+                                            "a goal, run it on another kitchen",
+                               description="Render a demonstration, observe it, learn a goal with "
+                                           "scripted answers and execute it on a different kitchen.")
+    demo.add_argument("-o", "--output", metavar="DIR", default="kgoal-demo",
+                      help="folder for every stage's files (default: kgoal-demo)")
+    demo.add_argument("--no-video", action="store_true", help="do not record the run")
+    demo.set_defaults(run=_run_demo)
+
     skills = commands.add_parser("skills", help="list the skills, or those that change a property")
     skills.add_argument("--property", metavar="IRI", help="e.g. kg:contentLevel")
     skills.add_argument("--ontology", metavar="FILE", action="append", default=[],
@@ -172,6 +199,54 @@ def _run_run(args) -> int:
     else:
         print(run_text(result))
         print("wrote " + ", ".join(str(p) for p in written))
+    return EXIT_YES if result.satisfied else EXIT_NO
+
+
+def _run_observe(args) -> int:
+    from pathlib import Path
+
+    from kgoal.environment import read_environment
+    from kgoal.errors import InputFileError
+    from kgoal.knowledge import load_knowledge, short
+    from kgoal.perception.camera import read_camera
+    from kgoal.perception.observe import observe
+    from kgoal.rdfio import write_text_atomically
+
+    outputs = [Path(p) for p in (*args.output, *([args.skills] if args.skills else []))]
+    for path in outputs:
+        if not path.parent.is_dir():
+            raise InputFileError(f"cannot be written: folder {path.parent} does not exist", file=path)
+    if args.fps <= 0:
+        raise InputFileError(f"--fps must be positive, not {args.fps}", file=args.recording)
+    knowledge = load_knowledge(args.ontology)
+    camera = read_camera(args.camera)
+    env = read_environment(args.markers, knowledge)
+    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps)
+    result.before.write(outputs[0], knowledge)
+    result.after.write(outputs[1], knowledge)
+    if args.skills:
+        write_text_atomically(outputs[2], json.dumps(result.to_json(), indent=2))
+    print(f"observed {result.frames} frames; tags seen in "
+          + ", ".join(f"{rate:.0%} (id {i})" for i, rate in
+                      ((i, n / result.frames) for i, n in sorted(result.seen.items()))))
+    for skill in result.skills:
+        shown = ", ".join(f"{k}={short(v) if not hasattr(v, 'values') else 'a place'}"
+                          for k, v in skill.parameters)
+        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {short(skill.skill)}({shown})"
+              + ("  [inferred]" if skill.inferred else "") + f"\n      {skill.evidence}")
+    for entity in result.unseen:
+        print(f"  never seen: {short(entity)} (kept where the marker map puts it)")
+    print("wrote " + ", ".join(str(p) for p in outputs))
+    return EXIT_YES
+
+
+def _run_demo(args) -> int:
+    from kgoal.demo import demo
+    from kgoal.knowledge import load_knowledge
+
+    result = demo(args.output, load_knowledge(), video=not args.no_video)
+    print(("SATISFIED" if result.satisfied else "NOT SATISFIED") + f": the demonstrated goal, run on "
+          f"another kitchen; everything is in {result.folder}")
     return EXIT_YES if result.satisfied else EXIT_NO
 
 

@@ -152,6 +152,7 @@ class KG(DefinedNamespace):
     parameterOrder: URIRef
     parameterType: URIRef
     withinReach: URIRef
+    recognitionTilt: URIRef
     precondition: URIRef
     recognitionCheck: URIRef
     toParameter: URIRef
@@ -195,6 +196,8 @@ class KG(DefinedNamespace):
     mass: URIRef
     color: URIRef
     markerId: URIRef
+    markerSize: URIRef
+    markerPose: URIRef
     reach: URIRef
     width: URIRef
     depth: URIRef

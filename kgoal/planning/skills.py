@@ -67,6 +67,7 @@ class SkillDefinition:
     duration_per_litre: Decimal = Decimal(0)
     duration_per_metre: Decimal = Decimal(0)
     recognition: str | None = None
+    recognition_tilt: Decimal | None = None  # degrees past which an observed container pours
 
     @property
     def name(self) -> str:
@@ -156,7 +157,8 @@ def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef,
         skills[iri] = SkillDefinition(
             iri, row["action"], parameters, effects, tuple(preconditions),
             _number(row["base"]), _number(row["perLitre"]), _number(row["perMetre"]),
-            str(row["recognition"]) if row["recognition"] is not None else None)
+            str(row["recognition"]) if row["recognition"] is not None else None,
+            _number(row["tilt"]) if row["tilt"] is not None else None)
     return skills
 
 

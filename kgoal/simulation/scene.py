@@ -250,9 +250,11 @@ def import_pybullet():
 
 
 def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
-                robot_urdf: str = "franka_panda/panda.urdf", particles: bool = False) -> Scene:
+                robot_urdf: str | None = "franka_panda/panda.urdf", particles: bool = False,
+                robots: bool = True) -> Scene:
     """A headless (or GUI) PyBullet world holding the environment's furniture, objects and
-    robots; with `particles`, containers are hollow and hold spheres for their contents."""
+    robots (unless `robots` is false); with `particles`, containers are hollow and hold
+    spheres for their contents."""
     p = import_pybullet()
     import pybullet_data
 
@@ -264,7 +266,7 @@ def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
     p.loadURDF("plane.urdf", physicsClientId=client)
     scene = Scene(env, client, particles=[] if particles else None)
     try:
-        _populate(scene, env, knowledge, robot_urdf)
+        _populate(scene, env, knowledge, robot_urdf if robots else None)
         if particles:
             from kgoal.simulation.particles import fill
 
@@ -276,7 +278,7 @@ def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
     return scene
 
 
-def _populate(scene: Scene, env: Environment, knowledge: Knowledge, robot_urdf: str) -> None:
+def _populate(scene: Scene, env: Environment, knowledge: Knowledge, robot_urdf: str | None) -> None:
     import pybullet as p
 
     client = scene.client
@@ -307,6 +309,8 @@ def _populate(scene: Scene, env: Environment, knowledge: Knowledge, robot_urdf: 
             continue  # people are not simulated
         position, orientation = frame_of(iri)
         if KG.Robot in ancestors:
+            if robot_urdf is None:
+                continue
             scene.robots[iri] = p.loadURDF(robot_urdf, position, orientation, useFixedBase=True,
                                            physicsClientId=client)
             continue

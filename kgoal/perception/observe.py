@@ -1,0 +1,104 @@
+"""`kgoal observe`: a recorded demonstration -> tracks -> skills -> the states before and after.
+
+The marker map is the kitchen as it was before the demonstration (concepts, volumes, contents,
+open or closed) with each entity's AprilTag. Where things stood before and after comes from the
+camera (each entity's first and last rest, relative to the furniture under it); contents and
+open or closed after come from the recognised skills' effects, as the ontology declares them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from rdflib import URIRef
+
+from kgoal.environment import Environment
+from kgoal.errors import InputFileError, KGoalError
+from kgoal.knowledge import Knowledge, short
+from kgoal.perception.camera import Camera
+from kgoal.perception.markers import Detector, entity_pose, marker_map
+from kgoal.perception.recognition import Geometry, RecognisedSkill, recognise, rest_location
+from kgoal.perception.recording import frames
+from kgoal.perception.tracks import Rest, Sample, Track
+from kgoal.planning.skills import load_skills
+from kgoal.planning.steps import InfeasibleStep, Step, apply_step
+from kgoal.simulation.scene import build_scene
+from kgoal.terms import KG
+
+
+@dataclass(frozen=True)
+class Observation:
+    before: Environment
+    after: Environment
+    skills: tuple[RecognisedSkill, ...]
+    tracks: dict[URIRef, Track]
+    frames: int
+    seen: dict[int, int]  # marker id -> frames it was detected in
+    unseen: tuple[URIRef, ...]  # tagged entities the camera never saw (kept where the map has them)
+
+    def to_json(self) -> dict:
+        return {"frames": self.frames, "skills": [s.to_json() for s in self.skills],
+                "detection_rate": {str(k): round(v / self.frames, 3) for k, v in sorted(self.seen.items())},
+                "unseen": [str(u) for u in self.unseen]}
+
+
+def observe(recording: str | Path, camera: Camera, env: Environment, knowledge: Knowledge,
+            map_file: str | Path, fps: float = 10.0) -> Observation:
+    markers = marker_map(env, map_file)
+    detector = Detector(camera, {m.id: m.size for m in markers.values()})
+    raw: dict[URIRef, Track] = {}
+    seen = {m: 0 for m in markers}
+    count = 0
+    for frame in frames(recording, fps):
+        count += 1
+        if frame.image.shape[:2] != (camera.height, camera.width):
+            raise InputFileError(f"frame is {frame.image.shape[1]}x{frame.image.shape[0]} pixels but the "
+                                 f"camera file says {camera.width}x{camera.height}", file=frame.source)
+        for detection in detector.detect(frame.image, frame.depth):
+            marker = markers.get(detection.id)
+            if marker is None:
+                raise InputFileError(f"marker id {detection.id} is seen but the marker map ({map_file}) "
+                                     "has no entity with that kg:markerId", file=frame.source)
+            seen[detection.id] += 1
+            position, orientation = entity_pose(detection, marker)
+            raw.setdefault(marker.entity, Track(marker.entity)).samples.append(
+                Sample(frame.time, position, orientation))
+    if not raw:
+        raise InputFileError("no marker of the map is ever seen in the recording", file=recording)
+    tracks = {iri: track.smoothed() for iri, track in raw.items()}
+    skills = load_skills(knowledge)
+    with build_scene(env, knowledge, robots=False) as scene:
+        geometry = Geometry(scene)
+        recognised = recognise(tracks, geometry, env, knowledge, skills)
+        before, after = env, env
+        for iri, track in tracks.items():
+            rests = track.rests() or [_as_rest(track.samples[0]), _as_rest(track.samples[-1])]
+            first = rest_location(rests[0], geometry, knowledge, env)
+            last = rest_location(rests[-1], geometry, knowledge, env)
+            if first is not None:
+                before = before.with_value(iri, KG.location, first)
+            if last is not None:
+                after = after.with_value(iri, KG.location, last)
+    after = _with_effects(after, recognised, skills)
+    unseen = tuple(m.entity for m in markers.values() if m.entity not in tracks)
+    return Observation(before, after, tuple(recognised), tracks, count, seen, unseen)
+
+
+def _as_rest(sample: Sample) -> Rest:
+    return Rest(sample.time, sample.time, sample.position, sample.orientation)
+
+
+def _with_effects(env: Environment, recognised, skills) -> Environment:
+    """The contents and open or closed after the recognised skills, by their declared effects
+    (locations come from the camera, so moves are not applied twice)."""
+    for skill in recognised:
+        definition = skills[skill.skill]
+        if any(e.prop == KG.location for e in definition.effects):
+            continue
+        try:
+            env = apply_step(env, Step(definition, skill.parameters))
+        except InfeasibleStep as exc:
+            raise KGoalError(f"the recognised {short(skill.skill)} at {skill.start:.1f} s is impossible "
+                             f"for the marker map's state: {exc}") from None
+    return env
