@@ -92,13 +92,13 @@ def tag_image(marker_id: int, pixels: int = 400) -> np.ndarray:
 class Detector:
     """Finds tags in images and gives each one's pose in the world."""
 
-    def __init__(self, camera: Camera, sizes: dict[int, float]):
+    def __init__(self, camera: Camera, markers: dict[int, Marker]):
         import cv2
 
         parameters = cv2.aruco.DetectorParameters()
         parameters.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
         self._detector = cv2.aruco.ArucoDetector(_dictionary(), parameters)
-        self.camera, self.sizes = camera, sizes
+        self.camera, self.markers = camera, markers
         self._last: dict[int, np.ndarray] = {}  # each tag's last rotation, to settle ambiguity
 
     def detect(self, image: np.ndarray, depth: np.ndarray | None = None) -> list[Detection]:
@@ -110,21 +110,23 @@ class Detector:
         corners, ids, _ = self._detector.detectMarkers(grey)
         found = []
         for quad, marker_id in zip(corners, ids.ravel() if ids is not None else (), strict=False):
-            size = self.sizes.get(int(marker_id))
-            if size is None:
+            marker = self.markers.get(int(marker_id))
+            if marker is None:
                 found.append(Detection(int(marker_id), quad[0], (0, 0, 0), (0, 0, 0, 1), float("inf")))
                 continue
-            found.append(self._pose(int(marker_id), quad[0].astype(np.float64), size, depth))
+            found.append(self._pose(marker, quad[0].astype(np.float64), depth))
         return found
 
-    def _pose(self, marker_id: int, corners: np.ndarray, size: float, depth) -> Detection:
+    def _pose(self, marker: Marker, corners: np.ndarray, depth) -> Detection:
         """IPPE gives two poses for a small square (a tilt one way or the other looks alike):
-        with depth the one whose face matches the measured surface is kept, without it the one
-        nearer the tag's last pose, at first the one that reprojects better."""
+        with depth the one whose face matches the measured surface is kept; without it the one
+        nearer the tag's last pose or, the first time, the one that stands its entity upright
+        (things are first seen standing on something)."""
         import cv2
         import pybullet as p
 
-        half = size / 2
+        marker_id = marker.id
+        half = marker.size / 2
         points = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]])
         distortion = np.array(self.camera.distortion, dtype=np.float64)
         _, rvecs, tvecs, errors = cv2.solvePnPGeneric(points, corners, self.camera.matrix, distortion,
@@ -136,6 +138,8 @@ class Detector:
             choice = int(np.argmax([float(np.dot(r[:, 2], normal)) for r in rotations]))
         elif marker_id in self._last and len(rvecs) > 1:  # no depth: the one nearer the last pose
             choice = int(np.argmax([np.trace(self._last[marker_id].T @ r) for r in rotations]))
+        elif len(rvecs) > 1:
+            choice = int(np.argmax([self._uprightness(marker, r) for r in rotations]))
         self._last[marker_id] = rotations[choice]
         rvec, tvec = rvecs[choice], tvecs[choice]
         error = float(np.ravel(errors)[choice])
@@ -149,6 +153,16 @@ class Detector:
         position, orientation = p.multiplyTransforms(self.camera.position, self.camera.orientation,
                                                      tuple(np.ravel(tvec)), _quaternion_of(rotation))
         return Detection(marker_id, corners, position, orientation, error)
+
+    def _uprightness(self, marker: Marker, rotation: np.ndarray) -> float:
+        """How vertical the entity's up axis is if the tag has this rotation in the camera."""
+        import pybullet as p
+
+        in_world = p.multiplyTransforms((0, 0, 0), self.camera.orientation, (0, 0, 0),
+                                        _quaternion_of(rotation))[1]
+        tag_to_entity = p.invertTransform((0, 0, 0), marker.orientation)
+        entity = p.multiplyTransforms((0, 0, 0), in_world, *tag_to_entity)[1]
+        return p.getMatrixFromQuaternion(entity)[8]
 
     def _surface_normal(self, corners: np.ndarray, depth: np.ndarray) -> np.ndarray | None:
         """The unit normal (towards the camera) of the surface under the tag, fitted to the depth

@@ -46,7 +46,7 @@ class Observation:
 def observe(recording: str | Path, camera: Camera, env: Environment, knowledge: Knowledge,
             map_file: str | Path, fps: float = 10.0) -> Observation:
     markers = marker_map(env, map_file)
-    detector = Detector(camera, {m.id: m.size for m in markers.values()})
+    detector = Detector(camera, markers)
     raw: dict[URIRef, Track] = {}
     seen = {m: 0 for m in markers}
     count = 0
