@@ -120,6 +120,19 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("--no-video", action="store_true", help="do not record the run")
     demo.set_defaults(run=_run_demo)
 
+    query = commands.add_parser("query", help="SPARQL over the ontology, the skills and your data",
+                                description="Run a SPARQL 1.1 query (a file, or a shipped query's "
+                                            "name) over the ontology, the skill shapes and DATA.")
+    query.add_argument("query", metavar="QUERY", nargs="?", help="QUERY.rq, or a shipped query's name")
+    query.add_argument("data", metavar="DATA", nargs="*", help="Turtle files: environments, goals, traces")
+    query.add_argument("--format", default="table", help="table (default), csv or json")
+    query.add_argument("--bind", metavar="NAME=VALUE", action="append", default=[],
+                       help="give ?NAME a value: kg:term, <IRI>, a number, true/false or text")
+    query.add_argument("--list", action="store_true", help="list the shipped queries")
+    query.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                       help="an extra ontology module (Turtle)")
+    query.set_defaults(run=_run_query)
+
     skills = commands.add_parser("skills", help="list the skills, or those that change a property")
     skills.add_argument("--property", metavar="IRI", help="e.g. kg:contentLevel")
     skills.add_argument("--ontology", metavar="FILE", action="append", default=[],
@@ -200,6 +213,24 @@ def _run_run(args) -> int:
         print(run_text(result))
         print("wrote " + ", ".join(str(p) for p in written))
     return EXIT_YES if result.satisfied else EXIT_NO
+
+
+def _run_query(args) -> int:
+    from kgoal import sparql
+    from kgoal.errors import KGoalError
+    from kgoal.knowledge import load_knowledge
+
+    if args.list or args.query is None:
+        for name, says in sparql.shipped().items():
+            print(f"{name:24s} {says}")
+        return EXIT_YES
+    if args.format not in sparql.FORMATS:
+        raise KGoalError(f"unknown format {args.format!r}; choose one of {', '.join(sparql.FORMATS)}")
+    text = sparql.query_text(args.query)
+    store = sparql.load(load_knowledge(args.ontology), args.data)
+    result = sparql.run(text, store, args.bind)
+    print(sparql.render(result, args.format))
+    return EXIT_NO if sparql.is_false(result) else EXIT_YES
 
 
 def _run_observe(args) -> int:
@@ -330,6 +361,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_ERROR if exc.code not in (0, None) else EXIT_YES
     try:
         return args.run(args)
+    except BrokenPipeError:  # the reader went away (| head): nothing more to say
+        sys.stderr.close()
+        return EXIT_YES
     except Exception as exc:
         from kgoal.errors import KGoalError
 
