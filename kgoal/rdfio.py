@@ -49,16 +49,26 @@ def read_bytes(path: str | Path) -> bytes:
         raise InputFileError(f"cannot be read ({exc.strerror})", file=path) from None
 
 
-def parse_turtle(path: str | Path, data: bytes | None = None) -> Iterator[Triple]:
+RDF_FORMATS = {".owl": ox.RdfFormat.RDF_XML, ".rdf": ox.RdfFormat.RDF_XML, ".xml": ox.RdfFormat.RDF_XML,
+               ".nt": ox.RdfFormat.N_TRIPLES}
+
+
+def rdf_format(path: str | Path):
+    """Turtle, unless the suffix says RDF/XML (.owl, .rdf, .xml: what Protégé and owlready2
+    save) or N-Triples (.nt)."""
+    return RDF_FORMATS.get(Path(path).suffix.lower(), ox.RdfFormat.TURTLE)
+
+
+def parse_turtle(path: str | Path, data: bytes | None = None, format=ox.RdfFormat.TURTLE) -> Iterator[Triple]:
     """The file's triples as rdflib terms; a syntax error names the line."""
     data = read_bytes(path) if data is None else data
     base = Path(path).resolve().as_uri()
     try:
-        quads = list(ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base))
+        quads = list(ox.parse(input=data, format=format, base_iri=base))
     except SyntaxError as exc:
-        raise _syntax_error(exc, path) from None
+        raise _syntax_error(exc, path, _kind(format)) from None
     except ValueError as exc:
-        raise TurtleSyntaxError(f"malformed Turtle: {exc}", file=path) from None
+        raise TurtleSyntaxError(f"malformed {_kind(format)}: {exc}", file=path) from None
     for quad in quads:
         yield _term(quad.subject), _term(quad.predicate), _term(quad.object)
 
@@ -135,19 +145,23 @@ def python_value(term):
     return term
 
 
-def _syntax_error(exc: SyntaxError, path) -> TurtleSyntaxError:
+def _kind(format) -> str:
+    return {ox.RdfFormat.RDF_XML: "RDF/XML", ox.RdfFormat.N_TRIPLES: "N-Triples"}.get(format, "Turtle")
+
+
+def _syntax_error(exc: SyntaxError, path, kind: str = "Turtle") -> TurtleSyntaxError:
     line, column = exc.lineno, exc.offset
     message = re.sub(r"^Parser error (at|between) .*?: ", "", exc.msg or str(exc))
     message = re.sub(r" \(line \d+\)$", "", message)
     where = f" at line {line}, column {column}" if line else ""
-    return TurtleSyntaxError(f"malformed Turtle{where}: {message}", file=path, line=line)
+    return TurtleSyntaxError(f"malformed {kind}{where}: {message}", file=path, line=line)
 
 
 def read_graph(*paths: str | Path) -> Graph:
-    """An rdflib Graph of one or more Turtle files (prefixes of the first file are kept)."""
+    """An rdflib Graph of one or more RDF files, each in the format its suffix names."""
     graph = Graph()
     for path in paths:
-        graph.addN((s, p, o, graph) for s, p, o in parse_turtle(path))
+        graph.addN((s, p, o, graph) for s, p, o in parse_turtle(path, format=rdf_format(path)))
     return graph
 
 

@@ -21,7 +21,7 @@ import pyoxigraph as ox
 from kgoal.errors import InputFileError, KGoalError
 from kgoal.knowledge import Knowledge, short
 from kgoal.queries import _FOLDER as SHIPPED
-from kgoal.rdfio import _syntax_error, read_bytes
+from kgoal.rdfio import _kind, _syntax_error, rdf_format, read_bytes
 from kgoal.resources import data_dir
 
 PREFIXES = {
@@ -68,9 +68,9 @@ def load(knowledge: Knowledge, data: list[str | Path]) -> ox.Store:
     for path in (*knowledge.sources, data_dir("shapes") / "skills.ttl", *data):
         content = read_bytes(path)
         try:
-            store.load(content, format=ox.RdfFormat.TURTLE, base_iri=Path(path).resolve().as_uri())
+            store.load(content, format=rdf_format(path), base_iri=Path(path).resolve().as_uri())
         except SyntaxError as exc:
-            raise _syntax_error(exc, path) from None
+            raise _syntax_error(exc, path, _kind(rdf_format(path))) from None
     return store
 
 
