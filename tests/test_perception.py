@@ -190,3 +190,19 @@ def test_a_marker_map_with_a_tag_of_no_size(tmp_path):
     code, _, err = run_cli("observe", tmp_path, "--camera", CAMERA, "--markers", broken,
                            "-o", tmp_path / "b.ttl", tmp_path / "a.ttl")
     assert code == 2 and "B has kg:markerId 1 but no positive kg:markerSize" in err
+
+
+def test_a_video_file_is_observed_too(setting, poured, tmp_path):
+    """The same demonstration as an MP4 (no depth): the pour is still recognised."""
+    import imageio.v2 as imageio
+
+    knowledge, kitchen, _ = setting
+    video = tmp_path / "pour.mp4"
+    with imageio.get_writer(video, fps=10, codec="libx264", quality=9, macro_block_size=8,
+                            ffmpeg_log_level="error") as writer:
+        for frame in sorted(poured.glob("frame_*.png")):
+            writer.append_data(np.asarray(Image.open(frame)))
+    observation = observe(video, read_camera(CAMERA), kitchen, knowledge, MAP)
+    pours = [dict(s.parameters) for s in observation.skills if s.skill == KG.Pouring]
+    assert len(pours) == 1 and pours[0]["source"] == M and pours[0]["target"] == B
+    assert abs(pours[0]["amount"] - Decimal("0.20")) <= Decimal("0.02")
