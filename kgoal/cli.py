@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 EXIT_YES, EXIT_NO, EXIT_ERROR = 0, 1, 2
+STORE_HELP = "ENV is a named graph of this store (a SPARQL store's URL, or a folder)"
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -31,6 +32,7 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("--engine", choices=("native", "pyshacl"), default="native",
                        help="native (fast, default) or pyshacl (the reference engine)")
     check.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
+    check.add_argument("--store", metavar="STORE", help=STORE_HELP)
     check.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
     check.add_argument("--ontology", metavar="FILE", action="append", default=[],
                        help="an extra ontology module (Turtle) with your own concepts")
@@ -48,6 +50,7 @@ def _parser() -> argparse.ArgumentParser:
                       help="joint (default, plans all variations together) or paper (the "
                            "paper's per-difference procedure)")
     plan.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
+    plan.add_argument("--store", metavar="STORE", help=STORE_HELP)
     plan.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
     plan.add_argument("--ontology", metavar="FILE", action="append", default=[],
                       help="an extra ontology module (Turtle) with your own concepts and skills")
@@ -88,6 +91,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="plans made again from the state read back after a failure (default 3)")
     run.add_argument("--json", action="store_true", help="print the result as JSON")
     run.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
+    run.add_argument("--store", metavar="STORE",
+                     help=STORE_HELP + "; the final state and the trace go back into it")
     run.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
     run.add_argument("--ontology", metavar="FILE", action="append", default=[],
                      help="an extra ontology module (Turtle) with your own concepts and skills")
@@ -129,9 +134,21 @@ def _parser() -> argparse.ArgumentParser:
     query.add_argument("--bind", metavar="NAME=VALUE", action="append", default=[],
                        help="give ?NAME a value: kg:term, <IRI>, a number, true/false or text")
     query.add_argument("--list", action="store_true", help="list the shipped queries")
+    query.add_argument("--store", metavar="STORE",
+                       help="query the union of this store's named graphs instead of DATA")
     query.add_argument("--ontology", metavar="FILE", action="append", default=[],
                        help="an extra ontology module (Turtle)")
     query.set_defaults(run=_run_query)
+
+    store = commands.add_parser("store", help="named graphs in a shared store: put, get, list, drop",
+                                description="Keep environments, goals and traces as named graphs of "
+                                            "an embedded (a folder) or remote SPARQL 1.1 store.")
+    store.add_argument("action", choices=("put", "get", "list", "drop"))
+    store.add_argument("store", metavar="STORE", help="a SPARQL store's URL, or a folder")
+    store.add_argument("graph", metavar="GRAPH", nargs="?", help="the named graph's IRI")
+    store.add_argument("file", metavar="FILE", nargs="?", help="put: the Turtle file; get: where to write")
+    store.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for the store")
+    store.set_defaults(run=_run_store)
 
     skills = commands.add_parser("skills", help="list the skills, or those that change a property")
     skills.add_argument("--property", metavar="IRI", help="e.g. kg:contentLevel")
@@ -139,6 +156,21 @@ def _parser() -> argparse.ArgumentParser:
                         help="an extra ontology module (Turtle) with your own skills")
     skills.set_defaults(run=_run_skills)
     return parser
+
+
+def _environment(args, knowledge):
+    """ENV from its file, or from a named graph of --store."""
+    from kgoal.environment import read_environment
+    from kgoal.errors import InputFileError
+    from kgoal.store import open_store
+
+    if not getattr(args, "store", None):
+        return read_environment(args.environment_file, knowledge, environment=args.environment)
+    data = open_store(args.store).get(args.environment_file)
+    if not data.strip():
+        raise InputFileError(f"store {args.store} has no graph {args.environment_file}",
+                             file=args.environment_file)
+    return read_environment(args.environment_file, knowledge, environment=args.environment, data=data)
 
 
 def _expand(term: str):
@@ -150,13 +182,12 @@ def _expand(term: str):
 
 
 def _run_plan(args) -> int:
-    from kgoal.environment import read_environment
     from kgoal.goal import read_goal
     from kgoal.knowledge import load_knowledge
     from kgoal.planning.planner import PlanStatus, plan
 
     knowledge = load_knowledge(args.ontology)
-    env = read_environment(args.environment_file, knowledge, environment=args.environment)
+    env = _environment(args, knowledge)
     doc = read_goal(args.goal_file, knowledge, goal=args.goal)
     result = plan(env, doc, knowledge, metric=args.metric, strategy=args.strategy)
     if args.json:
@@ -173,7 +204,6 @@ def _run_run(args) -> int:
 
     from rdflib import URIRef
 
-    from kgoal.environment import read_environment
     from kgoal.errors import InputFileError, KGoalError
     from kgoal.goal import read_goal
     from kgoal.knowledge import load_knowledge
@@ -191,7 +221,7 @@ def _run_run(args) -> int:
     if output.exists() and not output.is_dir():
         raise InputFileError("cannot be used as the output folder: it is a file", file=output)
     knowledge = load_knowledge(args.ontology)
-    env = read_environment(args.environment_file, knowledge, environment=args.environment)
+    env = _environment(args, knowledge)
     doc = read_goal(args.goal_file, knowledge, goal=args.goal)
     recorder = Recorder(args.record) if args.record else None
     progress = TerminalProgress(sys.stderr)
@@ -200,11 +230,19 @@ def _run_run(args) -> int:
                  observers=(recorder,) if recorder else ())
     output.mkdir(parents=True, exist_ok=True)
     result.final.write(output / "final.ttl", knowledge)
-    trace_iri = URIRef(f"{env.iri}/run")
+    # in a shared store the environment's graph names the run (every kitchen may be env:Kitchen)
+    trace_iri = URIRef(f"{args.environment_file}/trace" if args.store else f"{env.iri}/run")
     write_text_atomically(output / "trace.ttl",
                           result.trace_graph(trace_iri, doc.goal.iri).serialize(format="turtle"))
     write_text_atomically(output / "trace.json", json.dumps(result.to_json(), indent=2, ensure_ascii=False))
     written = [output / "final.ttl", output / "trace.ttl", output / "trace.json"]
+    if args.store:
+        from kgoal.store import open_store
+
+        store = open_store(args.store)
+        store.put(f"{args.environment_file}/final", (output / "final.ttl").read_bytes())
+        store.put(f"{args.environment_file}/trace", (output / "trace.ttl").read_bytes())
+        written += [f"{args.store} graphs {args.environment_file}/final and /trace"]
     if recorder is not None:
         written.append(recorder.write())
     if args.json:
@@ -227,10 +265,47 @@ def _run_query(args) -> int:
     if args.format not in sparql.FORMATS:
         raise KGoalError(f"unknown format {args.format!r}; choose one of {', '.join(sparql.FORMATS)}")
     text = sparql.query_text(args.query)
+    if args.store:
+        from kgoal.store import open_store
+
+        bound = {variable.value: term for variable, term in map(sparql.binding, args.bind)}
+        results = open_store(args.store).select(text.text, bound)
+        print(sparql.render_results(results, args.format))
+        return EXIT_NO if results.get("boolean") is False else EXIT_YES
     store = sparql.load(load_knowledge(args.ontology), args.data)
     result = sparql.run(text, store, args.bind)
     print(sparql.render(result, args.format))
     return EXIT_NO if sparql.is_false(result) else EXIT_YES
+
+
+def _run_store(args) -> int:
+    from pathlib import Path
+
+    from kgoal.errors import KGoalError
+    from kgoal.rdfio import read_bytes, write_text_atomically
+    from kgoal.store import open_store
+
+    store = open_store(args.store, timeout=args.timeout)
+    if args.action == "list":
+        for graph in store.graphs():
+            print(graph)
+        return EXIT_YES
+    if args.graph is None:
+        raise KGoalError(f"kgoal store {args.action} needs the GRAPH to act on")
+    if args.action == "put":
+        if args.file is None:
+            raise KGoalError("kgoal store put needs the FILE to store")
+        store.put(args.graph, read_bytes(args.file))
+        print(f"stored {args.file} as {args.graph}")
+    elif args.action == "get":
+        text = store.get(args.graph).decode("utf-8")
+        if args.file:
+            write_text_atomically(Path(args.file), text)
+        else:
+            print(text, end="")
+    else:
+        store.drop(args.graph)
+    return EXIT_YES
 
 
 def _run_observe(args) -> int:
@@ -336,12 +411,11 @@ def _run_skills(args) -> int:
 def _run_check(args) -> int:
     from kgoal.check import check
     from kgoal.engines import engine_named
-    from kgoal.environment import read_environment
     from kgoal.goal import read_goal
     from kgoal.knowledge import load_knowledge
 
     knowledge = load_knowledge(args.ontology)
-    env = read_environment(args.environment_file, knowledge, environment=args.environment)
+    env = _environment(args, knowledge)
     doc = read_goal(args.goal_file, knowledge, goal=args.goal)
     result = check(env, doc, knowledge, engine_named(args.engine))
     if args.json:

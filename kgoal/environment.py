@@ -185,15 +185,17 @@ def _python_value(v: Any) -> Value:
 # --- reading ----------------------------------------------------------------------------------
 
 
-def read_environment(path: str | Path, knowledge: Knowledge, environment: str | None = None
-                     ) -> Environment:
-    """Read and check an environment Turtle file.
+def read_environment(path: str | Path, knowledge: Knowledge, environment: str | None = None,
+                     data: bytes | None = None) -> Environment:
+    """Read and check an environment Turtle file (or `data`, Turtle from elsewhere such as a
+    store's named graph, with `path` naming where it came from).
 
     The file must hold exactly one kg:Environment, or `environment` names the one to use.
     """
-    triples = parse_turtle_values(path)
+    triples = parse_turtle_values(path, data)
+    lines = (data.decode("utf-8", "replace") if data is not None else _text(path)).splitlines()
     return environment_from_triples(triples, knowledge, source=str(path), environment=environment,
-                                    prefixes=_declared_prefixes(path))
+                                    prefixes=_declared_prefixes(lines))
 
 
 def environment_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = None,
@@ -274,20 +276,24 @@ class _NodeReader:
         return obj
 
 
-def _declared_prefixes(path) -> dict[str, str]:
-    prefixes = {}
+def _text(path) -> str:
     try:
-        with open(path, encoding="utf-8") as handle:
-            for line in handle:
-                stripped = line.strip()
-                if stripped.lower().startswith(("@prefix", "prefix")):
-                    parts = stripped.split()
-                    if len(parts) >= 3 and parts[1].endswith(":"):
-                        prefixes[parts[1][:-1]] = parts[2].strip("<>")
-                elif stripped and not stripped.startswith("#"):
-                    break
+        return Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
-        pass
+        return ""
+
+
+def _declared_prefixes(lines: list[str]) -> dict[str, str]:
+    """The prefixes a Turtle document declares before its first statement."""
+    prefixes = {}
+    for line in lines:
+        stripped = line.strip()
+        if stripped.lower().startswith(("@prefix", "prefix")):
+            parts = stripped.split()
+            if len(parts) >= 3 and parts[1].endswith(":"):
+                prefixes[parts[1][:-1]] = parts[2].strip("<>")
+        elif stripped and not stripped.startswith("#"):
+            break
     return prefixes
 
 

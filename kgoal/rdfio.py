@@ -73,14 +73,17 @@ def parse_turtle(path: str | Path, data: bytes | None = None, format=ox.RdfForma
         yield _term(quad.subject), _term(quad.predicate), _term(quad.object)
 
 
-def parse_turtle_values(path: str | Path) -> list[tuple]:
-    """The file's triples with literals already turned into exact Python values.
+def parse_turtle_values(path: str | Path, data: bytes | None = None) -> list[tuple]:
+    """The file's (or `data`'s) triples with literals already turned into exact Python values.
 
     This is the fast path for environment states (10 000 entities are ~170 000 triples): no
     rdflib Literal is built, and each IRI object is made once.
     """
-    data = read_bytes(path)
-    base = Path(path).resolve().as_uri()
+    if data is None:
+        data = read_bytes(path)
+        base = Path(path).resolve().as_uri()
+    else:
+        base = str(path) if "://" in str(path) else Path(path).resolve().as_uri()
     try:
         quads = ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base)
         iris: dict[str, URIRef] = dict(VOCABULARY)

@@ -125,7 +125,7 @@ def render(result, form: str) -> str:
     rows = [[row[n] for n in names] for row in result]
     if form == "json":
         return json.dumps({"head": {"vars": names},
-                           "results": {"bindings": [{n: _json_term(t) for n, t in zip(names, row, strict=True)
+                           "results": {"bindings": [{n: json_term(t) for n, t in zip(names, row, strict=True)
                                                      if t is not None} for row in rows]}}, indent=2)
     if form == "csv":
         out = io.StringIO()
@@ -133,12 +133,30 @@ def render(result, form: str) -> str:
         writer.writerow(names)
         writer.writerows([["" if t is None else t.value for t in row] for row in rows])
         return out.getvalue().rstrip()
-    shown = [[_short(t) for t in row] for row in rows]
+    return _table(names, [[_short(t) for t in row] for row in rows])
+
+
+def render_results(results: dict, form: str) -> str:
+    """SPARQL 1.1 JSON results (from a store) as a table, CSV or JSON."""
+    if "boolean" in results:
+        return "true" if results["boolean"] else "false"
+    if form == "json":
+        return json.dumps(results, indent=2)
+    names = results["head"]["vars"]
+    rows = [[b.get(n, {}).get("value", "") for n in names] for b in results["results"]["bindings"]]
+    if form == "csv":
+        out = io.StringIO()
+        csv.writer(out).writerows([names, *rows])
+        return out.getvalue().rstrip()
+    return _table(names, [[short(c) if "://" in c else c for c in r] for r in rows])
+
+
+def _table(names: list[str], shown: list[list[str]]) -> str:
     widths = [max([len(n), *(len(r[i]) for r in shown)]) for i, n in enumerate(names)]
     lines = ["  ".join(n.ljust(w) for n, w in zip(names, widths, strict=True)).rstrip(),
              "  ".join("-" * w for w in widths)]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in shown]
-    lines.append(f"({len(rows)} row{'s' if len(rows) != 1 else ''})")
+    lines.append(f"({len(shown)} row{'s' if len(shown) != 1 else ''})")
     return "\n".join(lines)
 
 
@@ -152,7 +170,8 @@ def _short(term) -> str:
     return term.value
 
 
-def _json_term(term) -> dict:
+def json_term(term) -> dict:
+    """A term in the SPARQL 1.1 JSON results format."""
     if isinstance(term, ox.NamedNode):
         return {"type": "uri", "value": term.value}
     if isinstance(term, ox.BlankNode):

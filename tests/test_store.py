@@ -1,0 +1,156 @@
+"""Named graphs in a shared store: a real Oxigraph server on loopback, and the embedded store."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from helpers import GOALS, KITCHEN_ENV, run_cli
+
+from kgoal.store import EmbeddedStore, RemoteStore, StoreError
+
+HOMES = "https://example.org/homes/"
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    """`oxigraph serve` on a free loopback port, with its data in a temporary folder."""
+    binary = shutil.which("oxigraph") or str(Path(sys.executable).parent / "oxigraph")
+    if not Path(binary).exists():
+        pytest.fail("the oxigraph server is not installed (pip install oxigraph)")
+    port = _free_port()
+    process = subprocess.Popen([binary, "serve", "--location", str(tmp_path_factory.mktemp("oxigraph")),
+                                "--bind", f"127.0.0.1:{port}"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        try:
+            RemoteStore(url, timeout=1).graphs()
+            break
+        except StoreError:
+            time.sleep(0.1)
+    else:
+        process.kill()
+        pytest.fail("the oxigraph server did not start")
+    yield url
+    process.terminate()
+    process.wait(timeout=10)
+
+
+def test_graphs_are_put_read_listed_and_dropped(server):
+    store = RemoteStore(server)
+    graph = HOMES + "bob/kitchen"
+    store.put(graph, KITCHEN_ENV.read_bytes())
+    assert graph in store.graphs()
+    assert b"kgoal/examples/kitchen#B" in store.get(graph)
+    store.drop(graph)
+    assert graph not in store.graphs() and store.get(graph).strip() == b""
+
+
+def test_a_failed_or_interrupted_write_leaves_the_graph_as_it_was(server):
+    store = RemoteStore(server)
+    graph = HOMES + "carol/kitchen"
+    store.put(graph, KITCHEN_ENV.read_bytes())
+    before = store.get(graph)
+    with pytest.raises(StoreError, match="refused PUT"):
+        store.put(graph, b"@prefix kg: <https://w3id.org/kgoal#> . kg:a kg:b")  # malformed
+    # a client that dies half-way through its upload
+    body = KITCHEN_ENV.read_bytes().replace(b"0.10", b"0.99")
+    host, port = server.removeprefix("http://").split(":")
+    with socket.create_connection((host, int(port))) as raw:
+        raw.sendall(f"PUT /store?graph={graph} HTTP/1.1\r\nHost: {host}\r\nContent-Type: text/turtle\r\n"
+                    f"Content-Length: {len(body)}\r\n\r\n".encode() + body[: len(body) // 2])
+    time.sleep(0.5)
+    assert store.get(graph) == before
+
+
+def test_a_store_that_is_down_or_slow_is_named_after_a_bounded_wait():
+    down = RemoteStore(f"http://127.0.0.1:{_free_port()}", timeout=1)
+    with pytest.raises(StoreError, match=r"did not answer within 1 s"):
+        down.graphs()
+    silent = socket.socket()  # accepts, never answers
+    silent.bind(("127.0.0.1", 0))
+    silent.listen()
+    try:
+        slow = RemoteStore(f"http://127.0.0.1:{silent.getsockname()[1]}", timeout=1)
+        started = time.monotonic()
+        with pytest.raises(StoreError, match=r"http://127.0.0.1:\d+ did not answer within 1 s"):
+            slow.get(HOMES + "x")
+        assert time.monotonic() - started < 5
+    finally:
+        silent.close()
+    code, _, err = run_cli("check", "--store", down.base, HOMES + "x", GOALS / "interval.ttl")
+    assert code == 2 and f"the SPARQL store at {down.base} did not answer" in err
+
+
+def test_two_robots_write_check_run_and_query_their_own_graphs_at_once(server, tmp_path):
+    homes = [HOMES + "dana/kitchen", HOMES + "erik/kitchen"]
+    for graph in homes:
+        assert run_cli("store", "put", server, graph, KITCHEN_ENV)[0] == 0
+    code, out, _ = run_cli("check", "--store", server, homes[0], GOALS / "interval.ttl")
+    assert code == 1 and "NOT SATISFIED" in out
+    clients = [subprocess.Popen([sys.executable, "-m", "kgoal.cli", "run", "--store", server, graph,
+                                 str(GOALS / "interval.ttl"), "-o", str(tmp_path / str(i))],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+               for i, graph in enumerate(homes)]
+    for client in clients:
+        out, err = client.communicate(timeout=300)
+        assert client.returncode == 0, err.decode()
+    graphs = RemoteStore(server).graphs()
+    for graph in homes:
+        assert f"{graph}/final" in graphs and f"{graph}/trace" in graphs
+        code, out, _ = run_cli("query", "--store", server, "trace_distance", "--format", "json",
+                               "--bind", f"trace=<{graph}/trace>")
+        rows = json.loads(out)["results"]["bindings"]
+        assert [r["status"]["value"] for r in rows] == ["start", "done", "done"]
+        assert rows[-1]["satisfied"]["value"] == "true"
+
+
+def test_a_hostile_value_stays_a_literal_in_a_remote_query(server):
+    store = RemoteStore(server)
+    store.put(HOMES + "fay/kitchen", KITCHEN_ENV.read_bytes())
+    hostile = '" } } DROP ALL ; SELECT * { ?s ?p "'
+    code, out, err = run_cli("query", "--store", server, "trace_distance", "--format", "json",
+                             "--bind", f"step={hostile}")
+    assert code == 0, err
+    assert json.loads(out)["results"]["bindings"] == []
+    assert HOMES + "fay/kitchen" in store.graphs()
+
+
+def test_clients_in_threads_share_one_embedded_store_on_disk(tmp_path):
+    store = EmbeddedStore(tmp_path / "db")
+    errors = []
+
+    def client(name: str) -> None:
+        try:
+            store.put(HOMES + name, KITCHEN_ENV.read_bytes())
+        except Exception as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=client, args=(f"home{i}",)) for i in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not errors
+    assert store.graphs() == [HOMES + f"home{i}" for i in range(4)]
+    rows = store.select("SELECT (COUNT(DISTINCT ?g) AS ?n) "
+                        "WHERE { GRAPH ?g { ?e a <https://w3id.org/kgoal#Bowl> } }")
+    assert rows["results"]["bindings"][0]["n"]["value"] == "4"
+    with pytest.raises(StoreError, match="malformed Turtle"):
+        store.put(HOMES + "home0", b"not turtle at all")
+    assert b"#B" in store.get(HOMES + "home0")  # unchanged
