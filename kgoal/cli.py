@@ -140,6 +140,20 @@ def _parser() -> argparse.ArgumentParser:
                        help="an extra ontology module (Turtle)")
     query.set_defaults(run=_run_query)
 
+    serve = commands.add_parser("serve", help="a SPARQL 1.1 endpoint over the ontology and DATA",
+                                description="Serve the ontology, the skill shapes and DATA as a SPARQL "
+                                            "1.1 endpoint: /query, and /update with the token.")
+    serve.add_argument("data", metavar="DATA", nargs="*", help="Turtle files to serve with the ontology")
+    serve.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    serve.add_argument("--port", type=int, default=7879, help="port (default 7879)")
+    serve.add_argument("--update-token", metavar="TOKEN",
+                       help="allow updates from clients sending this token (default: read-only; "
+                            "also taken from $KGOAL_UPDATE_TOKEN)")
+    serve.add_argument("--timeout", type=float, default=5.0, help="seconds a query may run (default 5)")
+    serve.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                       help="an extra ontology module")
+    serve.set_defaults(run=_run_serve)
+
     store = commands.add_parser("store", help="named graphs in a shared store: put, get, list, drop",
                                 description="Keep environments, goals and traces as named graphs of "
                                             "an embedded (a folder) or remote SPARQL 1.1 store.")
@@ -276,6 +290,33 @@ def _run_query(args) -> int:
     result = sparql.run(text, store, args.bind)
     print(sparql.render(result, args.format))
     return EXIT_NO if sparql.is_false(result) else EXIT_YES
+
+
+def _run_serve(args) -> int:
+    import os
+
+    from kgoal.errors import KGoalError
+    from kgoal.knowledge import load_knowledge
+    from kgoal.serve import Endpoint, serve
+
+    if args.timeout <= 0:
+        raise KGoalError(f"--timeout must be positive, not {args.timeout}")
+    token = args.update_token or os.environ.get("KGOAL_UPDATE_TOKEN")
+    endpoint = Endpoint(load_knowledge(args.ontology), args.data, token=token, time_limit=args.timeout)
+
+    def ready(server):
+        host, port = server.server_address[:2]
+        mode = "updates with the token at /update" if token else "read-only"
+        print(f"serving SPARQL at http://{host}:{port}/query ({mode}; queries stop after "
+              f"{args.timeout:g} s); Ctrl-C stops", flush=True)
+
+    try:
+        serve(endpoint, args.host, args.port, ready)
+    except OSError as exc:
+        raise KGoalError(f"cannot serve on {args.host}:{args.port}: {exc.strerror}") from None
+    except KeyboardInterrupt:
+        pass
+    return EXIT_YES
 
 
 def _run_store(args) -> int:
