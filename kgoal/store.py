@@ -17,6 +17,7 @@ import json
 import urllib.error
 import urllib.parse
 import urllib.request
+import uuid
 from abc import ABC, abstractmethod
 from pathlib import Path
 
@@ -71,29 +72,26 @@ class EmbeddedStore(GraphStore):
             raise StoreError(f"the store in {folder} cannot be opened: {exc}") from None
 
     def put(self, graph: str, turtle: bytes) -> None:
-        name = ox.NamedNode(graph)
-        try:
-            quads = [ox.Quad(q.subject, q.predicate, q.object, name)
-                     for q in ox.parse(turtle, format=ox.RdfFormat.TURTLE)]
+        """Loaded into a staging graph first (all or nothing), then swapped in by one update,
+        which Oxigraph applies as one transaction: the graph is the old one or the new one."""
+        name = _graph(graph)
+        staging = ox.NamedNode(f"urn:kgoal:staging:{uuid.uuid4()}")
+        try:  # the staging graph is private: a bulk load (fast, not transactional) is safe there
+            self._store.bulk_load(turtle, format=ox.RdfFormat.TURTLE, to_graph=staging)
         except SyntaxError as exc:
+            self._store.update(f"DROP SILENT GRAPH {staging}")
             raise StoreError(f"graph {graph}: malformed Turtle: {exc}") from None
-        # parsed in full before anything changes, so bad input leaves the graph as it was
-        self.drop(graph)
-        self._store.extend(quads)
+        # both IRIs are written by the RDF library, which refuses anything that is not an IRI
+        self._store.update(f"DROP SILENT GRAPH {name} ; MOVE SILENT {staging} TO {name}")
 
     def get(self, graph: str) -> bytes:
-        name = ox.NamedNode(graph)
-        triples = [ox.Triple(q.subject, q.predicate, q.object)
-                   for q in self._store.quads_for_pattern(None, None, None, name)]
-        return ox.serialize(triples, format=ox.RdfFormat.TURTLE)
+        return self._store.dump(format=ox.RdfFormat.TURTLE, from_graph=_graph(graph))
 
     def graphs(self) -> list[str]:
         return sorted(g.value for g in self._store.named_graphs() if isinstance(g, ox.NamedNode))
 
     def drop(self, graph: str) -> None:
-        name = ox.NamedNode(graph)
-        if name in set(self._store.named_graphs()):
-            self._store.remove_graph(name)
+        self._store.update(f"DROP SILENT GRAPH {_graph(graph)}")
 
     def select(self, query: str, bindings=None) -> dict:
         substitutions = {ox.Variable(k): v for k, v in (bindings or {}).items()}
@@ -166,6 +164,13 @@ class RemoteStore(GraphStore):
         except json.JSONDecodeError:
             raise StoreError(f"the SPARQL store at {self.base} answered with something that is not "
                              "SPARQL JSON results") from None
+
+
+def _graph(name: str) -> ox.NamedNode:
+    try:
+        return ox.NamedNode(name)
+    except ValueError as exc:
+        raise StoreError(f"{name!r} is not an IRI a graph can be named by ({exc})") from None
 
 
 def _sparql_term(term) -> str:
