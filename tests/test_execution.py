@@ -15,7 +15,7 @@ from kgoal.environment import read_environment
 from kgoal.goal import read_goal
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import Step
-from kgoal.simulation.executors import Execution, SkillFailure, execute
+from kgoal.simulation.execution import Execution, SkillFailure, execute
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.run import run
 from kgoal.simulation.scene import build_scene

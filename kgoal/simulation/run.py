@@ -22,7 +22,7 @@ from kgoal.goal import GoalDocument
 from kgoal.knowledge import Knowledge
 from kgoal.planning.planner import PlanResult, PlanStatus, plan
 from kgoal.planning.steps import Step
-from kgoal.simulation.executors import Disturbance, Execution, SkillFailure, execute
+from kgoal.simulation.execution import Disturbance, Execution, SkillFailure, execute
 from kgoal.simulation.flow import Spillage
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import Scene, SimulationError, build_scene

@@ -1,0 +1,230 @@
+"""Grasping, carrying and setting down with the Panda: how to take an object (from above or
+from the side, from whichever direction the arm reaches with its hand clear of everything
+else), lifting it above everything, and putting it down where it belongs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.environment import Node
+from kgoal.knowledge import short
+from kgoal.simulation.execution import TIPPED, Execution, SkillFailure, movable
+from kgoal.simulation.robot import FINGER_TRAVEL, Panda, yaw_down
+from kgoal.simulation.scene import IDENTITY, Scene, Vector
+from kgoal.terms import KG
+from kgoal.variation import location_parts
+
+GRIP_DEPTH = 0.025  # the fingertips close this far below an object's top
+APPROACH = 0.10  # metres travelled along the tool's axis onto and off an object
+CLEARANCE = 0.06  # above everything while carrying
+# degrees from the line out of the robot's base: a Panda reaches across better than straight out
+PREFERRED_HEADINGS = (60, -60, 90, -90, 30, -30, 0, 120, -120)
+
+
+def grip_yaw(scene: Scene, panda: Panda, iri: URIRef) -> float:
+    """The hand points radially from the robot's base, turned to the nearest face for boxes,
+    so the fingers close across the object."""
+    import pybullet as p
+
+    position, orientation = scene.world_frame(iri)
+    radial = heading(scene, panda, position)
+    if scene.bodies[iri].shape != "box":
+        return radial
+    own = p.getEulerFromQuaternion(orientation)[2]
+    quarter = math.pi / 2
+    return own + round((radial - own) / quarter) * quarter
+
+
+def width_across(scene: Scene, iri: URIRef) -> float:
+    size = scene.bodies[iri].size
+    return min(size[0], size[1])
+
+
+def safe_height(scene: Scene, carried: float = 0.0, held: URIRef | None = None) -> float:
+    """A height above every object (but the one held) plus what hangs below the fingers."""
+    tops = [scene.top_centre(iri)[2] for iri in scene.bodies if iri != held and movable(scene, iri)]
+    return max(tops, default=1.0) + carried + CLEARANCE
+
+
+@dataclass(frozen=True)
+class Hold:
+    """How an object is held: the tool's orientation, and the grip's height above its bottom."""
+
+    orientation: tuple
+    grip_height: float
+
+    def approach(self) -> Vector:
+        """The tool's pointing direction (its z axis) in the world."""
+        import pybullet as p
+
+        matrix = p.getMatrixFromQuaternion(self.orientation)
+        return (matrix[2], matrix[5], matrix[8])
+
+    def back_off(self, point: Vector, distance: float = APPROACH) -> Vector:
+        return tuple(c - distance * a for c, a in zip(point, self.approach(), strict=True))
+
+
+@dataclass(frozen=True)
+class Approach:
+    """A reachable way to take an object: over it, onto it, closed on it, lifted off."""
+
+    route: Vector  # where the tool comes down from, clear of everything
+    before: Vector
+    grip: Vector
+    lifted: Vector
+    hold: Hold
+
+
+def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approach:
+    """The first reachable grasp: from above just below the object's top (unless `side_only`),
+    else from the side (tool horizontal, fingers closing horizontally) at about two thirds of
+    its height, from whichever direction the arm reaches (a Panda reaches across better than
+    straight out). The whole way in and out is checked before the arm moves."""
+    bottom, _ = scene.world_frame(iri)
+    height = scene.bodies[iri].size[2]
+    candidates = []
+    if not side_only:
+        top = height - min(GRIP_DEPTH, height / 2)
+        candidates.append(Hold(yaw_down(grip_yaw(scene, panda, iri)), top))
+    side = height * 0.62
+    candidates += [Hold(tool, side) for tool in
+                   side_orientations(heading(scene, panda, bottom), face_yaws(scene, iri))]
+    for hold in candidates:
+        grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height)
+        before = hold.back_off(grip)
+        route = (before[0], before[1], max(safe_height(scene, 0.0, iri), before[2]))
+        lifted = (grip[0], grip[1], safe_height(scene, hold.grip_height, iri))
+        poses = [(route, hold.orientation), (before, hold.orientation), (grip, hold.orientation),
+                 (lifted, hold.orientation)]
+        if clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses):
+            return Approach(route, before, grip, lifted, hold)
+    raise SkillFailure(f"the Panda cannot reach {short(iri)} to grasp it"
+                       + (" from the side" if side_only else ""))
+
+
+def side(yaw: float, roll: float = 0.0):
+    """Tool horizontal, pointing along `yaw`, fingers closing horizontally (rolled by 0 or pi)."""
+    import pybullet as p
+
+    pointing = p.getQuaternionFromEuler((0.0, math.pi / 2, 0.0))
+    turned = p.multiplyTransforms((0, 0, 0), p.getQuaternionFromEuler((0, 0, yaw)), (0, 0, 0), pointing)[1]
+    return p.multiplyTransforms((0, 0, 0), turned, (0, 0, 0), p.getQuaternionFromEuler((0, 0, roll)))[1]
+
+
+def heading(scene: Scene, panda: Panda, point: Vector) -> float:
+    """The direction of a point seen from the robot's base, about the vertical."""
+    import pybullet as p
+
+    base, _ = p.getBasePositionAndOrientation(panda.body, physicsClientId=scene.client)
+    return math.atan2(point[1] - base[1], point[0] - base[0])
+
+
+def face_yaws(scene: Scene, iri: URIRef) -> tuple[float, ...] | None:
+    """The directions from which fingers close across a box's faces (None: any, a cylinder)."""
+    import pybullet as p
+
+    if scene.bodies[iri].shape != "box":
+        return None
+    own = p.getEulerFromQuaternion(scene.world_frame(iri)[1])[2]
+    return tuple(own + k * math.pi / 2 for k in range(4))
+
+
+def side_orientations(radial: float, faces: tuple[float, ...] | None):
+    """Horizontal tool orientations, most reachable first: across the line from the robot's
+    base rather than along it, fingers closing horizontally."""
+    preferred = [radial + math.radians(d) for d in PREFERRED_HEADINGS]
+    if faces is not None:
+        def off(yaw: float, target: float) -> float:
+            return abs((yaw - target + math.pi) % (2 * math.pi) - math.pi)
+        preferred = sorted(faces, key=lambda y: min(off(y, t) for t in preferred[:4]))
+    for yaw in preferred:
+        for roll in (0.0, math.pi):
+            yield side(yaw, roll)
+
+
+def pick(run: Execution, iri: URIRef, side: bool = False) -> Hold:
+    """Grasp an object (from the side only, if `side`) and lift it above everything else."""
+    scene, panda = run.scene, run.panda
+    width = width_across(scene, iri)
+    if width > 2 * FINGER_TRAVEL - 0.008:
+        raise SkillFailure(f"{short(iri)} is {width * 100:.1f} cm wide, too wide for the gripper "
+                           f"({2 * FINGER_TRAVEL * 100:.0f} cm)")
+    if scene.tilt(iri) > TIPPED:
+        raise SkillFailure(f"{short(iri)} is lying tipped over and cannot be grasped")
+    way = approach(scene, panda, iri, side_only=side)
+    orientation = way.hold.orientation
+    panda.open_gripper()
+    panda.move_to(way.route, orientation, short(iri))
+    panda.move_to(way.before, orientation, short(iri))
+    panda.move_to(way.grip, orientation, short(iri))
+    run.moment("approached")
+    if panda.close_on(scene.bodies[iri].body) is None:
+        raise SkillFailure(f"the gripper closed on nothing: {short(iri)} was not where it was seen")
+    panda.move_to((way.grip[0], way.grip[1], way.grip[2] + 0.03), orientation, short(iri))
+    run.moment("lifted")  # just off its support: where a poor grasp slips
+    check_holding(run, iri)
+    panda.move_to(way.lifted, orientation, short(iri))
+    check_holding(run, iri)
+    return way.hold
+
+
+def check_holding(run: Execution, iri: URIRef) -> None:
+    if not run.panda.holding():
+        raise SkillFailure(f"{short(iri)} slipped out of the gripper")
+
+
+def place(run: Execution, iri: URIRef, bottom: Vector, hold: Hold) -> None:
+    """Carry the held object above `bottom`, set it down there, let go and back off."""
+    panda = run.panda
+    carry = safe_height(run.scene, hold.grip_height, iri)
+    what = f"the place for {short(iri)}"
+    panda.move_to((bottom[0], bottom[1], carry), hold.orientation, what)
+    check_holding(run, iri)
+    grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height + 0.002)
+    panda.move_to(grip, hold.orientation, what)
+    check_holding(run, iri)
+    panda.release()
+    run.scene.step(60)
+    away = hold.back_off(grip)
+    panda.move_to(away, hold.orientation, "the retreat")
+    panda.move_to((away[0], away[1], carry), hold.orientation, "the retreat")
+
+
+def clear(scene: Scene, panda: Panda, iri: URIRef, poses) -> bool:
+    """Whether the hand at each tool pose keeps clear of every object but `iri`."""
+    import pybullet as p
+
+    others = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
+              for o in scene.bodies if o != iri and movable(scene, o)]
+    for position, orientation in poses:
+        hand = panda.hand_box(position, orientation)
+        if hand is None or any(overlap(hand, box, 0.005) for box in others):
+            return False
+    return True
+
+
+def overlap(a, b, margin: float) -> bool:
+    return all(a[0][i] - margin < b[1][i] and b[0][i] - margin < a[1][i] for i in range(3))
+
+
+def world_point(scene: Scene, destination: Node) -> Vector:
+    import pybullet as p
+
+    reference, position = location_parts(destination)
+    if reference not in scene.bodies:
+        raise SkillFailure(f"the destination's reference {short(reference)} is not in the simulation")
+    frame = scene.world_frame(reference)
+    local = tuple(float(position.get(a, Decimal(0))) for a in (KG.x, KG.y, KG.z))
+    return p.multiplyTransforms(*frame, local, IDENTITY)[0]
+
+
+def arrived(scene: Scene, iri: URIRef, bottom: Vector, what: str) -> None:
+    now, _ = scene.world_frame(iri)
+    error = math.dist(now, bottom)
+    if error > 0.015 or scene.tilt(iri) > TIPPED:
+        raise SkillFailure(f"{short(iri)} did not arrive at {what}: it is {error * 100:.1f} cm away")
