@@ -4,8 +4,9 @@ For each assignment of variations to distinct entities, each choice of one inter
 variation, and each sequence of k pours (ordered pairs of containers, at least one of them an
 assigned entity), scipy's linprog decides whether amounts exist that keep every container
 between empty and full after every pour and end each assigned entity inside its interval.
-The least feasible k is the optimum in steps. No pour amounts are guessed, so this checks the
-planner's amount candidates too.
+The least feasible k is the optimum in steps; minimising the litres poured over every feasible
+sequence gives the optimum in duration (a pour costs base + per litre x amount). No pour
+amounts are guessed, so this checks the planner's amount candidates too.
 """
 
 from __future__ import annotations
@@ -25,6 +26,24 @@ EPSILON = 1e-4  # strictness of open bounds
 
 
 def optimum_steps(env: Environment, variations, knowledge, max_steps: int = 3) -> int | None:
+    """The fewest pours that reach the goal, or None within `max_steps`."""
+    for k, _ in _feasible_plans(env, variations, knowledge, max_steps, per_litre=None):
+        return k
+    return None
+
+
+def optimum_duration(env: Environment, variations, knowledge, base: float, per_litre: float,
+                     max_steps: int = 3) -> float | None:
+    """The least total duration (base + per_litre x amount per pour) over every pour sequence
+    up to `max_steps` long, the amounts chosen by linear programming; None if none reaches."""
+    costs = [k * base + per_litre * litres
+             for k, litres in _feasible_plans(env, variations, knowledge, max_steps, per_litre)]
+    return min(costs) if costs else None
+
+
+def _feasible_plans(env: Environment, variations, knowledge, max_steps: int, per_litre):
+    """(pours, litres poured in all) of each feasible sequence, fewest pours first; the litres
+    are the least possible when `per_litre` is given (else any feasible amounts)."""
     containers = [n for n in env.entities.values() if isinstance(n.value(KG.contentLevel), Decimal)]
     names = [n.id for n in containers]
     index = {iri: i for i, iri in enumerate(names)}
@@ -41,13 +60,15 @@ def optimum_steps(env: Environment, variations, knowledge, max_steps: int = 3) -
                      if s != t and (s in goal_ids or t in goal_ids)]
             for chosen in itertools.product(*spans):
                 for sequence in itertools.product(pairs, repeat=k):
-                    if _feasible(sequence, levels, volumes,
-                                 [(index[e], span) for e, span in zip(assignment, chosen, strict=True)]):
-                        return k
-    return None
+                    litres = _feasible(sequence, levels, volumes,
+                                       [(index[e], span) for e, span in zip(assignment, chosen, strict=True)],
+                                       minimise=per_litre is not None)
+                    if litres is not None:
+                        yield k, litres
 
 
-def _feasible(sequence, levels, volumes, targets) -> bool:
+def _feasible(sequence, levels, volumes, targets, minimise: bool = False) -> float | None:
+    """None if no amounts make the sequence work, else the litres poured (least, if asked)."""
     k = len(sequence)
     rows, bounds = [], []
     # level of container c after pour j: levels[c] + sum_{i<=j} (a_i if t_i == c) - (a_i if s_i == c)
@@ -75,7 +96,8 @@ def _feasible(sequence, levels, volumes, targets) -> bool:
             rows.append(-row)
             bounds.append(levels[c] - float(span.lower) - (0 if span.lower_closed else EPSILON))
     if k == 0:
-        return all(b >= -1e-12 for b in bounds)
-    result = linprog(np.zeros(k), A_ub=np.array(rows), b_ub=np.array(bounds),
+        return 0.0 if all(b >= -1e-12 for b in bounds) else None
+    objective = np.ones(k) if minimise else np.zeros(k)
+    result = linprog(objective, A_ub=np.array(rows), b_ub=np.array(bounds),
                      bounds=[(1e-9, None)] * k, method="highs")
-    return result.status == 0
+    return float(np.sum(result.x)) if result.status == 0 else None

@@ -7,7 +7,7 @@ import json
 from decimal import Decimal
 
 import pytest
-from brute_force import optimum_steps
+from brute_force import optimum_duration, optimum_steps
 from helpers import ENV_NS, GOALS, KITCHEN_ENV, run_cli
 from rdflib import URIRef
 
@@ -62,6 +62,19 @@ def test_joint_plans_are_optimal(cell, knowledge):
         assert len(result.steps) == best
     else:
         assert best is None
+
+
+@pytest.mark.parametrize("cell", [c for c in CELLS if c.joint[0] == "planned"], ids=lambda c: c.name)
+def test_joint_plans_are_optimal_in_duration(cell, knowledge):
+    from kgoal.planning.skills import load_skills
+
+    pouring = load_skills(knowledge)[KG.Pouring]
+    env, doc = kitchen(cell.environment, knowledge), cell.goal(knowledge)
+    result = plan(env, doc, knowledge, metric="duration")
+    best = optimum_duration(env, doc.goal.instance_variations, knowledge, float(pouring.duration_base),
+                            float(pouring.duration_per_litre), max_steps=len(result.steps) + 1)
+    # open bounds: the planner stays 1 mL inside, the linear program 0.1 mL (10 s/L: 0.009 s)
+    assert best is not None and float(result.cost) == pytest.approx(best, abs=0.011)
 
 
 def test_the_papers_three_pour_plan(knowledge):
