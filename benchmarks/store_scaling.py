@@ -83,11 +83,15 @@ ex:Bowlish a sh:NodeShape, kg:InstanceVariation ; sh:class kg:LiquidContainer ;
 """
 
 
-def measure(mode: str, env: Path, goal: Path, location: str, repeat: int) -> dict:
+def measure(mode: str, env: Path, goal: Path, location: str, repeat: int,
+            timeout: float = 1800) -> dict:
     runs = []
     for _ in range(repeat):
-        out = subprocess.run([sys.executable, "-c", WORKER, str(ROOT), mode, str(env), str(goal), location, GRAPH],
-                             check=True, capture_output=True, text=True).stdout
+        try:
+            out = subprocess.run([sys.executable, "-c", WORKER, str(ROOT), mode, str(env), str(goal), location,
+                                  GRAPH], check=True, capture_output=True, text=True, timeout=timeout).stdout
+        except subprocess.TimeoutExpired:
+            return {"seconds": float("inf"), "peak_mb": float("nan"), "outcome": f"over {timeout:g} s"}
         runs.append(json.loads(out.strip().splitlines()[-1]))
     return {"seconds": statistics.median(r["seconds"] for r in runs),
             "peak_mb": max(r["peak_mb"] for r in runs), "outcome": runs[0]["outcome"]}
@@ -108,6 +112,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10000, 100000])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--plan-timeout", type=float, default=120, help="seconds before a plan is given up")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
@@ -127,7 +132,7 @@ def main() -> None:
                 memory = measure("memory", env, goal, "", args.repeat)
                 embedded = measure("store", env, goal, str(work / f"embedded{n}"), args.repeat)
                 remote = measure("store", env, goal, url, args.repeat)
-                planned = measure("plan", env, interval, "", args.repeat)
+                planned = measure("plan", env, interval, "", args.repeat, timeout=args.plan_timeout)
                 print(f"| {n} | ~{triples} | {file['seconds']:.2f} | {file['peak_mb']:.0f} | "
                       f"{memory['seconds']:.2f} | {memory['peak_mb']:.0f} | {embedded['seconds']:.2f} | {embedded['peak_mb']:.0f} | {remote['seconds']:.2f} | "
                       f"{remote['peak_mb']:.0f} | {planned['seconds']:.2f} | {planned['peak_mb']:.0f} | "
