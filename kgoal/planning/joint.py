@@ -72,7 +72,8 @@ class JointPlanner:
         self.admitted_sets = [frozenset(a) for a in self.admitted]
         # Entities that differ only where neither the goal nor the metric looks are
         # interchangeable: moves are generated for one of each kind (symmetry pruning).
-        self.location_matters = metric == "duration" or robot_base(env) is not None or any(
+        self.robot = robot_base(env)  # no skill moves a robot, so its base stays where it is
+        self.location_matters = metric == "duration" or self.robot is not None or any(
             p.path[0] == KG.location for v in variations for p in v.properties)
         self.blocked: set[str] = set()  # why moves were dropped: what lay out of a robot's reach
         self.pinned = {v.entity for v in variations if v.entity is not None}
@@ -288,7 +289,7 @@ class JointPlanner:
 
     def _with_preconditions(self, env: Environment, step: Step, depth: int) -> list[Step] | None:
         failures = failed_preconditions(env, step, self.knowledge)
-        too_far = reach_failures(env, step)
+        too_far = reach_failures(env, step, self.robot)
         if not failures and not too_far:
             return [step]
         if depth == 0:
@@ -335,7 +336,7 @@ class JointPlanner:
                 node = state.entities[iri]
             if shape.concept is not None and not shape.concept.contains(node.types, self.knowledge):
                 return None
-        if failed_preconditions(state, step, self.knowledge) or reach_failures(state, step):
+        if failed_preconditions(state, step, self.knowledge) or reach_failures(state, step, self.robot):
             return None
         return prefix + [step]
 
@@ -348,10 +349,9 @@ class JointPlanner:
         node = env.entities[failure.value]
         reference, position = location_parts(node.value(KG.location))
         where = world_position(env, node.value(KG.location))
-        robot = robot_base(env)
-        if reference is None or where is None or robot is None:
+        if reference is None or where is None or self.robot is None:
             return None
-        _, base, _ = robot
+        _, base, _ = self.robot
         horizontal = ((where[0] - base[0]) ** 2 + (where[1] - base[1]) ** 2).sqrt()
         wanted = failure.limit - Decimal("0.05")
         if horizontal <= 0 or wanted <= 0:
@@ -374,21 +374,31 @@ class JointPlanner:
                     return Step(skill, tuple(sorted(((effect.parameter, node.id), (effect.to, destination)))))
         return None
 
-    def state_key(self, env: Environment) -> tuple:
-        """What tells two states apart: the properties skills change.
+    def _part(self, iri: URIRef, node: Node) -> tuple:
+        """What tells an entity's states apart: the properties skills change. Entity nodes are
+        immutable and shared between states until a step replaces them, so each node's part is
+        computed once (the cache holds the node, which keeps its id unique)."""
+        cached = self._key_parts.get(id(node))
+        if cached is None or cached[0] is not node:
+            at = node.value(KG.location)
+            cached = self._key_parts[id(node)] = (node, (
+                node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
+                _hashable((("at", at),)) if at is not None else None))
+        return cached[1]
 
-        Entity nodes are immutable and shared between states until a step replaces them, so each
-        node's part is computed once (the cache holds the node, which keeps its id unique)."""
-        parts = []
-        for iri, node in env.entities.items():
-            cached = self._key_parts.get(id(node))
-            if cached is None or cached[0] is not node:
-                at = node.value(KG.location)
-                cached = self._key_parts[id(node)] = (node, (
-                    iri, node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
-                    _hashable((("at", at),)) if at is not None else None))
-            parts.append(cached[1])
-        return tuple(parts)
+    def _delta(self, parent: dict, env: Environment, macro) -> dict:
+        """A state as its difference from the start: only the entities a step names can change,
+        so a child's difference is its parent's, updated for those (not a scan of every entity)."""
+        delta = dict(parent)
+        for step in macro:
+            for _, value in step.arguments:
+                if isinstance(value, URIRef) and value in env.entities:
+                    part = self._part(value, env.entities[value])
+                    if part == self._start_parts[value]:
+                        delta.pop(value, None)
+                    else:
+                        delta[value] = part
+        return delta
 
     # --- search --------------------------------------------------------------------------------
     def search(self, env: Environment) -> SearchOutcome:
@@ -396,18 +406,19 @@ class JointPlanner:
         parent and gets its own (costlier) heuristic only when it reaches the front; if that is
         larger it goes back in line. Most children are never evaluated."""
         counter = itertools.count()
-        frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False)]
-        best_cost: dict[tuple, Decimal] = {self.state_key(env): Decimal(0)}
+        self._start_parts = {iri: self._part(iri, node) for iri, node in env.entities.items()}
+        frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False, {})]
+        best_cost: dict[frozenset, Decimal] = {frozenset(): Decimal(0)}
         expanded = 0
         while frontier:
-            bound, negative_g, _, state, steps, evaluated = heapq.heappop(frontier)
+            bound, negative_g, _, state, steps, evaluated, delta = heapq.heappop(frontier)
             cost = -negative_g
-            if best_cost.get(self.state_key(state), cost) < cost:
+            if best_cost.get(frozenset(delta.items()), cost) < cost:
                 continue
             if not evaluated:
                 estimate = cost + self.heuristic(state)
                 if estimate > bound:
-                    heapq.heappush(frontier, (estimate, negative_g, next(counter), state, steps, True))
+                    heapq.heappush(frontier, (estimate, negative_g, next(counter), state, steps, True, delta))
                     continue
                 bound = estimate
             if self.satisfied(state):
@@ -426,12 +437,13 @@ class JointPlanner:
                 except InfeasibleStep:
                     continue
                 g = cost + added
-                key = self.state_key(nxt)
+                child = self._delta(delta, nxt, macro)
+                key = frozenset(child.items())
                 if key in best_cost and best_cost[key] <= g:
                     continue
                 best_cost[key] = g
                 inherited = g + max(remaining - added, Decimal(0))
-                heapq.heappush(frontier, (inherited, -g, next(counter), nxt, (*steps, *macro), False))
+                heapq.heappush(frontier, (inherited, -g, next(counter), nxt, (*steps, *macro), False, child))
         return SearchOutcome(None, Decimal(0), expanded, True)
 
 

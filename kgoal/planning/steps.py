@@ -187,10 +187,13 @@ def robot_base(env: Environment) -> tuple[URIRef, tuple[Decimal, ...], Decimal] 
     return None
 
 
-def reach_failures(env: Environment, step: Step) -> list[ReachFailure]:
+def reach_failures(env: Environment, step: Step, robot=...) -> list[ReachFailure]:
     """The parameters of the step (kg:withinReach) whose entity or place the robot cannot reach.
-    Without a robot that declares its reach, nothing is out of reach."""
-    robot = robot_base(env)
+    Without a robot that declares its reach, nothing is out of reach. `robot` is
+    `robot_base(env)` when the caller already knows it (no skill moves the robot)."""
+    if not any(p.reach is not None for p in step.skill.parameters):
+        return []
+    robot = robot_base(env) if robot is ... else robot
     if robot is None:
         return []
     iri, base, reach = robot
