@@ -177,10 +177,10 @@ class JointPlanner:
             groups.setdefault(self.signature(node), []).append(node)
         return groups
 
-    def moves(self, env: Environment) -> list[list[Step]]:
-        """Useful macro moves: each a list of steps (precondition fixes, then the step)."""
+    def moves(self, env: Environment):
+        """Useful macro moves, one at a time: each a list of steps (precondition fixes, then the
+        step). Lazily, so a search that finds an optimal plan early stops generating."""
         seen: set[tuple] = set()
-        found: list[list[Step]] = []
         groups = list(self.kinds(env).values())
         first = {id(group[0]) for group in groups}
         self._representatives = groups
@@ -199,8 +199,7 @@ class JointPlanner:
                         seen.add(key)
                         macro = self._with_preconditions(env, step, PRECONDITION_DEPTH)
                         if macro is not None:
-                            found.append(macro)
-        return found
+                            yield macro
 
     def _steps_for(self, env: Environment, node: Node, prop):
         if len(prop.path) == 1 and is_numeric(prop.variation):
@@ -409,6 +408,9 @@ class JointPlanner:
         self._start_parts = {iri: self._part(iri, node) for iri, node in env.entities.items()}
         frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False, {})]
         best_cost: dict[frozenset, Decimal] = {frozenset(): Decimal(0)}
+        # no plan costs less than the start's admissible estimate: a child that reaches the goal
+        # at that cost is optimal, and the search can stop as soon as it is generated
+        floor = self.heuristic(env)
         expanded = 0
         while frontier:
             bound, negative_g, _, state, steps, evaluated, delta = heapq.heappop(frontier)
@@ -437,6 +439,8 @@ class JointPlanner:
                 except InfeasibleStep:
                     continue
                 g = cost + added
+                if g <= floor and self.satisfied(nxt):
+                    return SearchOutcome((*steps, *macro), g, expanded, False)
                 child = self._delta(delta, nxt, macro)
                 key = frozenset(child.items())
                 if key in best_cost and best_cost[key] <= g:

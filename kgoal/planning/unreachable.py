@@ -50,6 +50,7 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     """
     variations = doc.goal.instance_variations
     needs: list[list[tuple]] = []
+    totals = _totals(env)
     for index, variation in enumerate(variations):
         name = _name(doc, index)
         candidates = admitted(variation, env, knowledge)
@@ -61,7 +62,7 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
         fitting = []
         for node in candidates:
             why = _cannot_fix(node, variation, knowledge, changeable) or \
-                _transfer_limit(node, variation, env, knowledge)
+                _transfer_limit(node, variation, totals, knowledge)
             if why is None:
                 fitting.append(node)
             else:
@@ -72,9 +73,17 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     return _not_enough_liquid(env, doc, needs)
 
 
-def _transfer_limit(node, variation: InstanceVariation, env: Environment, knowledge) -> str | None:
+def _totals(env: Environment) -> tuple[Decimal, Decimal]:
+    """(litres held, litres of room) in all the environment's containers together."""
+    containers = [n for n in env.entities.values() if isinstance(n.value(KG.contentLevel), Decimal)]
+    return (sum((n.value(KG.contentLevel) for n in containers), Decimal(0)),
+            sum((free_room(n) for n in containers), Decimal(0)))
+
+
+def _transfer_limit(node, variation: InstanceVariation, totals: tuple[Decimal, Decimal],
+                    knowledge) -> str | None:
     """A level that must rise by more than all other containers hold, or fall by more than all
-    other containers have room for."""
+    other containers have room for (the totals less the node's own)."""
     for prop in variation.properties:
         if prop.path != (KG.contentLevel,) or not is_numeric(prop.variation) \
                 or prop.contains(node, knowledge):
@@ -83,14 +92,12 @@ def _transfer_limit(node, variation: InstanceVariation, env: Environment, knowle
         gap = level_set(prop, node, knowledge).nearest(level) if isinstance(level, Decimal) else None
         if gap is None:
             continue
-        others = [n for n in env.entities.values() if n.id != node.id
-                  and isinstance(n.value(KG.contentLevel), Decimal)]
         if gap > 0:
-            held = sum((n.value(KG.contentLevel) for n in others), Decimal(0))
+            held = totals[0] - level
             if held < gap:
                 return f"{short(node.id)} needs {gap} L more, the other containers hold {held} L"
         elif gap < 0:
-            room = sum((free_room(n) for n in others), Decimal(0))
+            room = totals[1] - free_room(node)
             if room < -gap:
                 return (f"{short(node.id)} must lose {-gap} L, the other containers have room "
                         f"for {room} L")
