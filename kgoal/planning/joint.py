@@ -113,8 +113,18 @@ class JointPlanner:
                 for i, v in enumerate(self.variations)]
 
     def satisfied(self, env: Environment) -> bool:
-        members = self.members(env)
+        return self._matched(self.members(env))
+
+    def _matched(self, members: list[list[URIRef]]) -> bool:
         return len(maximum_matching(dict(enumerate(members)))) == len(self.variations)
+
+    def _members_after(self, members: list[list[URIRef]], env: Environment, macro) -> list[list[URIRef]]:
+        """The members after a macro, from those before it: only the entities it names change."""
+        touched = {v for step in macro for _, v in step.arguments if isinstance(v, URIRef)}
+        return [[e for e in before if e not in touched]
+                + [e for e in touched if e in self.admitted_sets[i]
+                   and variation.contains(env.entities[e], self.knowledge)]
+                for i, (variation, before) in enumerate(zip(self.variations, members, strict=True))]
 
     def heuristic(self, env: Environment) -> Decimal:
         """Admissible: per (variation, candidate) the fewest incoming pours (gain), outgoing pours
@@ -429,6 +439,7 @@ class JointPlanner:
             if expanded > self.max_expansions:
                 return SearchOutcome(None, Decimal(0), expanded, False)
             remaining = bound - cost
+            members = None  # the state's, computed once some child could be a cheapest plan
             for macro in self.moves(state):
                 try:
                     nxt = state
@@ -439,8 +450,10 @@ class JointPlanner:
                 except InfeasibleStep:
                     continue
                 g = cost + added
-                if g <= floor and self.satisfied(nxt):
-                    return SearchOutcome((*steps, *macro), g, expanded, False)
+                if g <= floor:
+                    members = self.members(state) if members is None else members
+                    if self._matched(self._members_after(members, nxt, macro)):
+                        return SearchOutcome((*steps, *macro), g, expanded, False)
                 child = self._delta(delta, nxt, macro)
                 key = frozenset(child.items())
                 if key in best_cost and best_cost[key] <= g:
