@@ -28,6 +28,7 @@ from kgoal.rdfio import write_text_atomically
 from kgoal.resources import data_dir
 
 NS = "https://w3id.org/kgoal/examples/kitchen#"
+FPS = 10
 
 
 @dataclass(frozen=True)
@@ -63,10 +64,9 @@ def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = 
 
     with build_scene(kitchen, knowledge, robots=False) as scene:
         script = pour_script(scene, URIRef(NS + "M"), URIRef(NS + "B"), Decimal("0.20"))
-    recording = render(kitchen, knowledge, markers, script, camera, folder / "recording")
-    frames = int(script.duration * 10) + 1
-    say(f"1. rendered the demonstration: pour 0.20 L from M into B, {frames} frames "
-        f"({camera.width}x{camera.height}, RGB-D) in {recording}")
+    recording = render(kitchen, knowledge, markers, script, camera, folder / "recording", fps=FPS)
+    say(f"1. rendered the demonstration: pour 0.20 L from M into B, {script.duration:.1f} s at {FPS} "
+        f"frames per second ({camera.width}x{camera.height}, RGB-D) in {recording}")
 
     observation = observe(recording, camera, kitchen, knowledge, map_file)
     observation.before.write(folder / "before.ttl", knowledge)
@@ -107,7 +107,7 @@ def _median_error(observation, recording: Path) -> float:
     errors = []
     for iri, track in observation.tracks.items():
         for sample in track.samples:
-            frame = truth["frames"][int(round(sample.time * 10))]
+            frame = truth["frames"][round(sample.time * FPS)]
             true = frame["poses"].get(str(iri))
             if true is not None:
                 errors.append(math.dist(sample.position, true[0]) * 1000)
