@@ -34,6 +34,7 @@ from kgoal.planning.steps import (
     InfeasibleStep,
     ReachFailure,
     Step,
+    apply_plan,
     apply_step,
     assignment_steps,
     failed_preconditions,
@@ -223,14 +224,16 @@ class JointPlanner:
         """Skills that assign an entity's location from a destination parameter (pick and
         place), aimed at the middle of what every location variation of the entity allows."""
         destination = self._destination(node)
-        if destination is None:
-            return
+        if destination is not None:
+            yield from self._carrying(node.id, destination)
+
+    def _carrying(self, entity: URIRef, destination: Node):
+        """Calls of the skills whose effect sets an entity's location to a destination."""
         for skill in self.skills:
             for effect in skill.changes(KG.location):
                 if effect.direction == KG.Assign and effect.to and effect.parameter \
                         and len(skill.parameters) == 2:
-                    yield Step(skill, tuple(sorted(((effect.parameter, node.id),
-                                                    (effect.to, destination)))))
+                    yield Step(skill, tuple(sorted(((effect.parameter, entity), (effect.to, destination)))))
 
     def _destination(self, node: Node) -> Node | None:
         reference, position = location_parts(node.value(KG.location))
@@ -314,10 +317,8 @@ class JointPlanner:
             if sub is None:
                 self.blocked.add(failure.describe())
                 return None
-            try:
-                for s in sub:
-                    state = apply_step(state, s)
-            except InfeasibleStep:
+            state = _applied(state, sub)
+            if state is None:
                 return None
             prefix.extend(sub)
         for parameter, iri in failures:
@@ -334,12 +335,8 @@ class JointPlanner:
                 if not fixes:
                     return None
                 sub = self._with_preconditions(state, fixes[0], depth - 1)
-                if sub is None:
-                    return None
-                try:
-                    for s in sub:
-                        state = apply_step(state, s)
-                except InfeasibleStep:
+                state = _applied(state, sub) if sub is not None else None
+                if state is None:
                     return None
                 prefix.extend(sub)
                 node = state.entities[iri]
@@ -376,12 +373,7 @@ class JointPlanner:
             if isinstance(size, Decimal) and abs(local[axis]) > size / 2 - Decimal("0.05"):
                 return None
         destination = location(reference, *(local[a].quantize(RESOLUTION) for a in AXES))
-        for skill in self.skills:
-            for effect in skill.changes(KG.location):
-                if effect.direction == KG.Assign and effect.to and effect.parameter \
-                        and len(skill.parameters) == 2:
-                    return Step(skill, tuple(sorted(((effect.parameter, node.id), (effect.to, destination)))))
-        return None
+        return next(self._carrying(node.id, destination), None)
 
     def _part(self, iri: URIRef, node: Node) -> tuple:
         """What tells an entity's states apart: the properties skills change. Entity nodes are
@@ -462,6 +454,14 @@ class JointPlanner:
                 inherited = g + max(remaining - added, Decimal(0))
                 heapq.heappush(frontier, (inherited, -g, next(counter), nxt, (*steps, *macro), False, child))
         return SearchOutcome(None, Decimal(0), expanded, True)
+
+
+def _applied(env: Environment, steps) -> Environment | None:
+    """The environment after the steps, or None if one of them is infeasible there."""
+    try:
+        return apply_plan(env, steps)
+    except InfeasibleStep:
+        return None
 
 
 def _hashable(arguments) -> tuple:
