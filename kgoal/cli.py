@@ -85,7 +85,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--gui", action="store_true", help="watch in PyBullet's window (needs a screen)")
     run.add_argument("--realtime", action="store_true", help="run at the speed of the wall clock")
     run.add_argument("--particles", action="store_true",
-                     help="simulate liquid as spheres (5 mL each) and count what arrives (slower)")
+                     help="simulate liquid as spheres (10 mL each) and count what arrives (slower)")
     run.add_argument("--metric", default="steps", help="steps (default) or duration")
     run.add_argument("--max-replans", type=int, default=3, metavar="N",
                      help="plans made again from the state read back after a failure (default 3)")

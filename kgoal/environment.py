@@ -99,7 +99,7 @@ class Environment:
         graph.add((self.iri, RDF.type, KG.Environment))
         for iri, node in self.entities.items():
             graph.add((self.iri, KG.hasEntity, iri))
-            _add_node(graph, node, knowledge)
+            add_node(graph, node, knowledge)
         return graph
 
     def write(self, path: str | Path, knowledge: Knowledge | None = None) -> None:
@@ -107,7 +107,8 @@ class Environment:
         write_graph(self.to_graph(knowledge), path)
 
 
-def _add_node(graph: Graph, node: Node, knowledge: Knowledge | None) -> Identifier:
+def add_node(graph: Graph, node: Node, knowledge: Knowledge | None = None) -> Identifier:
+    """Write a node (and the nodes it holds) into an RDF graph; returns its identifier."""
     for concept in sorted(node.types):
         graph.add((node.id, RDF.type, concept))
     for prop, values in node.values.items():
@@ -118,7 +119,7 @@ def _add_node(graph: Graph, node: Node, knowledge: Knowledge | None) -> Identifi
 
 def _to_term(graph: Graph, prop: URIRef, value: Value, knowledge: Knowledge | None) -> Identifier:
     if isinstance(value, Node):
-        return _add_node(graph, value, knowledge)
+        return add_node(graph, value, knowledge)
     if isinstance(value, Identifier):
         return value
     if isinstance(value, bool):

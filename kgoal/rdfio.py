@@ -207,17 +207,18 @@ def write_text_atomically(path: str | Path, text: str) -> None:
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as out:
             out.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary file would be, not mkstemp's 0600
+        os.chmod(tmp, ordinary_mode())
         os.replace(tmp, path)
     except OSError as exc:
         os.unlink(tmp)
         raise InputFileError(f"cannot be written ({exc.strerror})", file=path) from None
 
 
-def _umask() -> int:
+def ordinary_mode() -> int:
+    """The permissions a newly created file gets under the umask (mkstemp's are 0600)."""
     mask = os.umask(0)
     os.umask(mask)
-    return mask
+    return 0o666 & ~mask
 
 
 def write_graph(graph: Graph, path: str | Path) -> None:

@@ -97,14 +97,15 @@ def look_at(eye, target, width: int = 640, height: int = 480, fov: float = 50.0)
     m = np.array(view, dtype=np.float64).reshape(4, 4).T
     world_from_gl = np.linalg.inv(m)
     rotation = world_from_gl[:3, :3]
-    gl_quaternion = _quaternion(rotation)
+    gl_quaternion = quaternion_from_matrix(rotation)
     orientation = p.multiplyTransforms((0, 0, 0), gl_quaternion, (0, 0, 0), GL_TO_CV)[1]
     f = height / 2 / math.tan(math.radians(fov) / 2)
     return Camera(width, height, f, f, width / 2, height / 2, (0.0, 0.0, 0.0, 0.0, 0.0),
                   tuple(float(c) for c in eye), tuple(float(c) for c in orientation))
 
 
-def _quaternion(r: np.ndarray) -> tuple[float, float, float, float]:
+def quaternion_from_matrix(r: np.ndarray) -> tuple[float, float, float, float]:
+    """The (x, y, z, w) quaternion of a 3 x 3 rotation matrix."""
     trace = r[0, 0] + r[1, 1] + r[2, 2]
     if trace > 0:
         s = math.sqrt(trace + 1.0) * 2

@@ -20,7 +20,7 @@ from rdflib import URIRef
 from kgoal.environment import Environment, Node
 from kgoal.errors import InputFileError
 from kgoal.knowledge import short
-from kgoal.perception.camera import Camera
+from kgoal.perception.camera import Camera, quaternion_from_matrix
 from kgoal.terms import KG
 
 Vector = tuple[float, float, float]
@@ -151,7 +151,7 @@ class Detector:
             across /= np.linalg.norm(across)
             rotation = np.column_stack((across, np.cross(normal, across), normal))
         position, orientation = p.multiplyTransforms(self.camera.position, self.camera.orientation,
-                                                     tuple(np.ravel(tvec)), _quaternion_of(rotation))
+                                                     tuple(np.ravel(tvec)), quaternion_from_matrix(rotation))
         return Detection(marker_id, corners, position, orientation, error)
 
     def _uprightness(self, marker: Marker, rotation: np.ndarray) -> float:
@@ -159,7 +159,7 @@ class Detector:
         import pybullet as p
 
         in_world = p.multiplyTransforms((0, 0, 0), self.camera.orientation, (0, 0, 0),
-                                        _quaternion_of(rotation))[1]
+                                        quaternion_from_matrix(rotation))[1]
         tag_to_entity = p.invertTransform((0, 0, 0), marker.orientation)
         entity = p.multiplyTransforms((0, 0, 0), in_world, *tag_to_entity)[1]
         return p.getMatrixFromQuaternion(entity)[8]
@@ -198,11 +198,6 @@ class Detector:
         y = (centre[1] - self.camera.cy) / self.camera.fy * z
         return np.array([[x], [y], [z]])
 
-
-def _quaternion_of(rotation: np.ndarray) -> Quaternion:
-    from kgoal.perception.camera import _quaternion
-
-    return _quaternion(rotation)
 
 
 def entity_pose(detection: Detection, marker: Marker) -> tuple[Vector, Quaternion]:

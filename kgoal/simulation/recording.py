@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from kgoal.errors import InputFileError
+from kgoal.rdfio import ordinary_mode
 from kgoal.simulation.scene import Scene
 
 FORMATS = (".mp4", ".gif")
@@ -72,9 +73,7 @@ class Recorder:
         suffix = self.path.suffix.lower()
         handle, temporary = tempfile.mkstemp(suffix=suffix, dir=self.path.parent, prefix=".kgoal-")
         os.close(handle)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(temporary, 0o666 & ~mask)
+        os.chmod(temporary, ordinary_mode())
         try:
             if suffix == ".gif":
                 imageio.mimsave(temporary, self.frames, duration=1000 / self.fps, loop=0)

@@ -42,7 +42,6 @@ class MotionError(KGoalError):
 class Grasp:
     body: int
     constraint: int
-    width: float  # metres between the fingers when closed on the object
 
 
 def yaw_down(yaw: float) -> Quaternion:
@@ -266,7 +265,7 @@ class Panda:
                                         rel_pos, (0, 0, 0), rel_orn, IDENTITY,
                                         physicsClientId=self.client)
         p.changeConstraint(constraint, maxForce=300, physicsClientId=self.client)
-        self.grasp = Grasp(body, constraint, self.finger_width())
+        self.grasp = Grasp(body, constraint)
         return self.grasp
 
     def holding(self) -> bool:

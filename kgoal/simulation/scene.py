@@ -177,8 +177,9 @@ class Scene:
             if env.entities[iri].value(KG.contentLevel) != litres:
                 env = env.with_value(iri, KG.contentLevel, litres)
         for iri in self.caps:
-            if self.is_open(iri) != env.entities[iri].value(KG.isOpen):
-                env = env.with_value(iri, KG.isOpen, self.is_open(iri))
+            now_open = self.is_open(iri)
+            if now_open != env.entities[iri].value(KG.isOpen):
+                env = env.with_value(iri, KG.isOpen, now_open)
         return env
 
 

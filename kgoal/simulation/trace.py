@@ -14,10 +14,9 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, XSD
 
 from kgoal.check import GoalDistance
-from kgoal.environment import Node
+from kgoal.environment import Node, add_node
 from kgoal.planning.steps import Step
 from kgoal.terms import KG
-from kgoal.variation import location_parts
 
 START, DONE, FAILED = "start", "done", "failed"
 
@@ -91,15 +90,6 @@ def _argument(graph: Graph, name: str, value) -> BNode:
         graph.add((node, KG.argumentEntity, value))
     elif isinstance(value, Decimal):
         graph.add((node, KG.argumentValue, Literal(value, datatype=XSD.decimal)))
-    elif isinstance(value, Node):
-        where = BNode()
-        reference, position = location_parts(value)
-        graph.add((node, KG.argumentLocation, where))
-        graph.add((where, RDF.type, KG.Location))
-        graph.add((where, KG.reference, reference))
-        pose = BNode()
-        graph.add((where, KG.pose, pose))
-        graph.add((pose, RDF.type, KG.Pose))
-        for axis, coordinate in position.items():
-            graph.add((pose, axis, Literal(coordinate, datatype=XSD.decimal)))
+    elif isinstance(value, Node):  # a destination, written as environments write locations
+        graph.add((node, KG.argumentLocation, add_node(graph, value)))
     return node
