@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import shutil
 import statistics
 import sys
@@ -36,22 +35,11 @@ from kgoal.knowledge import load_knowledge, short  # noqa: E402
 from kgoal.perception.camera import look_at, read_camera  # noqa: E402
 from kgoal.perception.markers import marker_map  # noqa: E402
 from kgoal.perception.observe import observe  # noqa: E402
-from kgoal.perception.render import move_script, pour_script, render  # noqa: E402
+from kgoal.perception.render import move_script, pose_errors, pour_script, render  # noqa: E402
 from kgoal.simulation.scene import build_scene  # noqa: E402
 
 DEMO = ROOT / "examples" / "demonstrations" / "camera"
 NS = "https://w3id.org/kgoal/examples/kitchen#"
-
-
-def errors(observation, truth, fps):
-    positions, angles = [], []
-    for iri, track in observation.tracks.items():
-        for sample in track.samples:
-            true_position, true_orientation = truth["frames"][round(sample.time * fps)]["poses"][str(iri)]
-            positions.append(math.dist(sample.position, true_position) * 1000)
-            dot = abs(sum(a * b for a, b in zip(sample.orientation, true_orientation, strict=True)))
-            angles.append(math.degrees(2 * math.acos(min(1.0, dot))))
-    return positions, angles
 
 
 def without_depth(recording: Path, folder: Path) -> Path:
@@ -95,7 +83,7 @@ def main() -> None:
                 started = time.perf_counter()
                 observation = observe(folder, camera, kitchen, knowledge, DEMO / "markers.ttl", fps=args.fps)
                 seconds = time.perf_counter() - started
-                positions, angles = errors(observation, truth, args.fps)
+                positions, angles = pose_errors(observation.tracks, recording)
                 rates = ", ".join(f"{short(markers[i].entity)} {n / observation.frames:.0%}"
                                   for i, n in sorted(observation.seen.items()))
                 skills = "; ".join(f"{short(s.skill)}({', '.join(str(short(v)) if isinstance(v, URIRef) else str(v) for k, v in s.parameters if k != 'destination')})"

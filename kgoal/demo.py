@@ -11,7 +11,6 @@ Each stage prints what it found and writes its files into the output folder.
 from __future__ import annotations
 
 import json
-import math
 import statistics
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,7 +45,7 @@ def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = 
     from kgoal.perception.camera import read_camera
     from kgoal.perception.markers import marker_map
     from kgoal.perception.observe import observe
-    from kgoal.perception.render import pour_script, render
+    from kgoal.perception.render import pose_errors, pour_script, render
     from kgoal.questions import ScriptedAnswers
     from kgoal.report import run_text
     from kgoal.simulation.recording import Recorder
@@ -72,7 +71,8 @@ def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = 
     observation.before.write(folder / "before.ttl", knowledge)
     observation.after.write(folder / "after.ttl", knowledge)
     write_text_atomically(folder / "skills.json", json.dumps(observation.to_json(), indent=2))
-    error = _median_error(observation, recording)
+    positions, _ = pose_errors(observation.tracks, recording)
+    error = statistics.median(positions)
     recognised = tuple(_describe(s) for s in observation.skills)
     say(f"2. observed {observation.frames} frames; median position error {error:.1f} mm; recognised: "
         + "; ".join(recognised))
@@ -100,15 +100,3 @@ def _describe(skill) -> str:
     shown = ", ".join(f"{k}={short(v) if isinstance(v, URIRef) else v}" for k, v in skill.parameters
                       if not hasattr(v, "values"))
     return f"{short(skill.skill)}({shown}){' inferred' if skill.inferred else ''}"
-
-
-def _median_error(observation, recording: Path) -> float:
-    truth = json.loads((recording / "truth.json").read_text())
-    errors = []
-    for iri, track in observation.tracks.items():
-        for sample in track.samples:
-            frame = truth["frames"][round(sample.time * FPS)]
-            true = frame["poses"].get(str(iri))
-            if true is not None:
-                errors.append(math.dist(sample.position, true[0]) * 1000)
-    return statistics.median(errors) if errors else float("nan")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import statistics
 from decimal import Decimal
 
@@ -19,7 +18,7 @@ from kgoal.knowledge import load_knowledge
 from kgoal.perception.camera import look_at, read_camera
 from kgoal.perception.markers import marker_map, tag_image
 from kgoal.perception.observe import observe
-from kgoal.perception.render import move_script, pour_script, render
+from kgoal.perception.render import move_script, pose_errors, pour_script, render
 from kgoal.simulation.scene import build_scene
 from kgoal.terms import KG
 from kgoal.variation import location_parts
@@ -59,25 +58,13 @@ def moved(setting, tmp_path_factory):
     return render(kitchen, knowledge, markers, script, camera, folder / "recording"), folder / "camera.yaml"
 
 
-def _errors(observation, recording):
-    truth = json.loads((recording / "truth.json").read_text())
-    positions, angles = [], []
-    for iri, track in observation.tracks.items():
-        for sample in track.samples:
-            true_position, true_orientation = truth["frames"][round(sample.time * 10)]["poses"][str(iri)]
-            positions.append(math.dist(sample.position, true_position) * 1000)
-            dot = abs(sum(a * b for a, b in zip(sample.orientation, true_orientation, strict=True)))
-            angles.append(math.degrees(2 * math.acos(min(1.0, dot))))
-    return positions, angles
-
-
 def test_tags_are_found_and_posed_within_5_mm_at_1_m(setting, poured):
     knowledge, kitchen, _ = setting
     observation = observe(poured, read_camera(CAMERA), kitchen, knowledge, MAP)
     rates = {i: n / observation.frames for i, n in observation.seen.items()}
     assert rates[1] == rates[2] == rates[3] == 1.0  # bowl, carton and cup C1 in every frame
     assert observation.unseen == (URIRef(ENV_NS + "C2"),)  # 1.6 m away on the back table: 15 px
-    positions, angles = _errors(observation, poured)
+    positions, angles = pose_errors(observation.tracks, poured)
     assert statistics.median(positions) < 5.0
     assert statistics.median(angles) < 2.0
 

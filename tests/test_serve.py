@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import socket
 import subprocess
 import sys
 import time
@@ -12,19 +11,13 @@ import urllib.parse
 import urllib.request
 
 import pytest
-from helpers import KITCHEN_ENV
+from helpers import KITCHEN_ENV, free_port
 
 TOKEN = "s3cret-for-tests"
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
 def _start(*extra):
-    port = _free_port()
+    port = free_port()
     command = [sys.executable, "-m", "kgoal.cli", "serve", str(KITCHEN_ENV), "--port", str(port), *extra]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     banner = process.stdout.readline()

@@ -12,17 +12,11 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import GOALS, KITCHEN_ENV, run_cli
+from helpers import GOALS, KITCHEN_ENV, free_port, run_cli
 
 from kgoal.store import EmbeddedStore, RemoteStore, StoreError
 
 HOMES = "https://example.org/homes/"
-
-
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +25,7 @@ def server(tmp_path_factory):
     binary = shutil.which("oxigraph") or str(Path(sys.executable).parent / "oxigraph")
     if not Path(binary).exists():
         pytest.fail("the oxigraph server is not installed (pip install oxigraph)")
-    port = _free_port()
+    port = free_port()
     process = subprocess.Popen([binary, "serve", "--location", str(tmp_path_factory.mktemp("oxigraph")),
                                 "--bind", f"127.0.0.1:{port}"],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -79,7 +73,7 @@ def test_a_failed_or_interrupted_write_leaves_the_graph_as_it_was(server):
 
 
 def test_a_store_that_is_down_or_slow_is_named_after_a_bounded_wait():
-    down = RemoteStore(f"http://127.0.0.1:{_free_port()}", timeout=1)
+    down = RemoteStore(f"http://127.0.0.1:{free_port()}", timeout=1)
     with pytest.raises(StoreError, match=r"did not answer within 1 s"):
         down.graphs()
     silent = socket.socket()  # accepts, never answers

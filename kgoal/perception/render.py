@@ -205,3 +205,18 @@ def _plate(scene: Scene, marker: Marker, folder: Path) -> int:
     if body < 0:
         raise RuntimeError(f"PyBullet could not make the plate of {short(marker.entity)}'s tag")
     return body
+
+
+def pose_errors(tracks, recording: str | Path) -> tuple[list[float], list[float]]:
+    """(millimetres, degrees): how far each tracked pose lies from the rendered truth of its
+    frame, in position and in orientation."""
+    frames = json.loads((Path(recording) / "truth.json").read_text())["frames"]
+    period = frames[1]["time"] - frames[0]["time"] if len(frames) > 1 else 1.0
+    positions, angles = [], []
+    for iri, track in tracks.items():
+        for sample in track.samples:
+            true_position, true_orientation = frames[round(sample.time / period)]["poses"][str(iri)]
+            positions.append(math.dist(sample.position, true_position) * 1000)
+            dot = abs(sum(a * b for a, b in zip(sample.orientation, true_orientation, strict=True)))
+            angles.append(math.degrees(2 * math.acos(min(1.0, dot))))
+    return positions, angles
