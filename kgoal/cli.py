@@ -26,34 +26,20 @@ def _parser() -> argparse.ArgumentParser:
     check = commands.add_parser("check", help="is an environment in a goal? (exit 0 yes, 1 no)",
                                 description="Compare an environment state with a goal and "
                                             "explain every difference.")
-    check.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
-    check.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
-    check.add_argument("--json", action="store_true", help="print the result as JSON")
+    _problem_arguments(check, "concepts")
     check.add_argument("--engine", choices=("native", "pyshacl"), default="native",
                        help="native (fast, default) or pyshacl (the reference engine)")
-    check.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
-    check.add_argument("--store", metavar="STORE", help=STORE_HELP)
-    check.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
-    check.add_argument("--ontology", metavar="FILE", action="append", default=[],
-                       help="an extra ontology module (Turtle) with your own concepts")
     check.add_argument("--verbose", action="store_true", help="list every failing candidate")
     check.set_defaults(run=_run_check)
 
     plan = commands.add_parser("plan", help="find the cheapest plan into a goal (exit 0 planned or "
                                             "already there, 1 unreachable)",
                                description="Plan the skills that bring an environment into a goal.")
-    plan.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
-    plan.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
-    plan.add_argument("--json", action="store_true", help="print the result as JSON")
+    _problem_arguments(plan, "concepts and skills")
     plan.add_argument("--metric", default="steps", help="steps (default) or duration")
     plan.add_argument("--strategy", default="joint",
                       help="joint (default, plans all variations together) or paper (the "
                            "paper's per-difference procedure)")
-    plan.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
-    plan.add_argument("--store", metavar="STORE", help=STORE_HELP)
-    plan.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
-    plan.add_argument("--ontology", metavar="FILE", action="append", default=[],
-                      help="an extra ontology module (Turtle) with your own concepts and skills")
     plan.set_defaults(run=_run_plan)
 
     learn = commands.add_parser("learn", help="learn a goal from one demonstration",
@@ -77,8 +63,7 @@ def _parser() -> argparse.ArgumentParser:
                               description="Plan into the goal, execute the plan with a Franka Panda in "
                                           "PyBullet, read the state back after every skill, replan on "
                                           "failure, and verify the final state.")
-    run.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
-    run.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
+    _problem_arguments(run, "concepts and skills", "; the final state and the trace go back into it")
     run.add_argument("-o", "--output", metavar="DIR", default="kgoal-run",
                      help="folder for final.ttl, trace.ttl and trace.json (default: kgoal-run)")
     run.add_argument("--record", metavar="VIDEO", help="record the run as .mp4 or .gif")
@@ -89,13 +74,6 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--metric", default="steps", help="steps (default) or duration")
     run.add_argument("--max-replans", type=int, default=3, metavar="N",
                      help="plans made again from the state read back after a failure (default 3)")
-    run.add_argument("--json", action="store_true", help="print the result as JSON")
-    run.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
-    run.add_argument("--store", metavar="STORE",
-                     help=STORE_HELP + "; the final state and the trace go back into it")
-    run.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
-    run.add_argument("--ontology", metavar="FILE", action="append", default=[],
-                     help="an extra ontology module (Turtle) with your own concepts and skills")
     run.set_defaults(run=_run_run)
 
     observe = commands.add_parser("observe", help="observe a recorded demonstration: the states before "
@@ -170,6 +148,18 @@ def _parser() -> argparse.ArgumentParser:
                         help="an extra ontology module (Turtle) with your own skills")
     skills.set_defaults(run=_run_skills)
     return parser
+
+
+def _problem_arguments(command, own: str, store_also: str = "") -> None:
+    """ENV and GOAL, and the options that say where they come from, shared by check, plan and run."""
+    command.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
+    command.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
+    command.add_argument("--json", action="store_true", help="print the result as JSON")
+    command.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
+    command.add_argument("--store", metavar="STORE", help=STORE_HELP + store_also)
+    command.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
+    command.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                         help=f"an extra ontology module (Turtle) with your own {own}")
 
 
 def _environment(args, knowledge):
