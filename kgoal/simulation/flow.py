@@ -70,6 +70,10 @@ class Flow:
     def arrived(self) -> Decimal:
         return _decimal(self.into_target)
 
+    @property
+    def missed(self) -> Decimal:
+        return _decimal(self.spilled)
+
 
 @dataclass
 class Spillage:

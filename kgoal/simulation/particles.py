@@ -107,13 +107,15 @@ def _inner(scene: Scene, iri: URIRef) -> tuple[float, float]:
 
 def count_inside(scene: Scene, iri: URIRef) -> int:
     """Spheres inside the container (within its walls, below its rim)."""
-    return sum(1 for sphere in scene.particles if _inside(scene, iri, _where(scene, sphere)))
+    inside = _inside(scene, iri)
+    return sum(1 for sphere in scene.particles if inside(_where(scene, sphere)))
 
 
 def count_left(scene: Scene, iri: URIRef, below: float) -> int:
     """Spheres outside the container and lower than `below`: poured out, not just at the lip."""
+    inside = _inside(scene, iri)
     return sum(1 for sphere in scene.particles
-               if (where := _where(scene, sphere))[2] < below and not _inside(scene, iri, where))
+               if (where := _where(scene, sphere))[2] < below and not inside(where))
 
 
 def _where(scene: Scene, sphere: int) -> Vector:
@@ -122,17 +124,22 @@ def _where(scene: Scene, sphere: int) -> Vector:
     return p.getBasePositionAndOrientation(sphere, physicsClientId=scene.client)[0]
 
 
-def _inside(scene: Scene, iri: URIRef, world: Vector) -> bool:
+def _inside(scene: Scene, iri: URIRef):
+    """A test of whether a world point lies inside the container as it stands now (its frame
+    is looked up once, not per sphere)."""
     import pybullet as p
 
-    frame = scene.world_frame(iri)
-    x, y, z = p.multiplyTransforms(*p.invertTransform(*frame), world, IDENTITY)[0]
-    if not 0.0 <= z <= scene.bodies[iri].size[2] + RADIUS:
-        return False
+    to_local = p.invertTransform(*scene.world_frame(iri))
+    height = scene.bodies[iri].size[2] + RADIUS
     inner_x, inner_y = _inner(scene, iri)
-    if scene.bodies[iri].shape == "box":
-        return abs(x) <= inner_x and abs(y) <= inner_y
-    return math.hypot(x, y) <= inner_x
+    box = scene.bodies[iri].shape == "box"
+
+    def test(world: Vector) -> bool:
+        x, y, z = p.multiplyTransforms(*to_local, world, IDENTITY)[0]
+        if not 0.0 <= z <= height:
+            return False
+        return abs(x) <= inner_x and abs(y) <= inner_y if box else math.hypot(x, y) <= inner_x
+    return test
 
 
 def measured_contents(scene: Scene) -> dict[URIRef, Decimal]:

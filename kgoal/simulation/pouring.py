@@ -93,7 +93,7 @@ def _pour_flow(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector,
     finally:
         scene.observers.remove(flow)
     if flow.spilled:
-        raise SkillFailure(f"{_decimal_text(flow.spilled)} L missed {short(target)} and spilled")
+        raise SkillFailure(f"{flow.missed} L missed {short(target)} and spilled")
     if flow.arrived != amount:
         raise SkillFailure(f"only {flow.arrived} L of {amount} L arrived in {short(target)}")
     run.measured[run.step_index] = flow.arrived
@@ -179,10 +179,6 @@ def _tipped(over: Hold, sign: int, angle: float):
 
     turn = p.getQuaternionFromAxisAngle(over.approach(), sign * angle)
     return p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), over.orientation)[1]
-
-
-def _decimal_text(value: Fraction) -> str:
-    return f"{float(value):.3f}"
 
 
 def _pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
