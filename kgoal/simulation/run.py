@@ -74,16 +74,17 @@ class Progress:
 
 @dataclass
 class _Run:
-    env: Environment
     doc: GoalDocument
     knowledge: Knowledge
     metric: str
     progress: Progress
     entries: list[TraceEntry] = field(default_factory=list)
     plans: list[PlanResult] = field(default_factory=list)
+    latest: Environment | None = None  # the state last read back from the simulation
 
     def record(self, status: str, step: Step | None, state: Environment, simulated: float,
                reason: str | None = None, measured=None) -> CheckResult:
+        self.latest = state
         verdict = check(state, self.doc, self.knowledge)
         entry = TraceEntry(len(self.entries), status, step, verdict.satisfied, verdict.distance(),
                            simulated, reason, measured=measured)
@@ -105,7 +106,7 @@ def run(env: Environment, doc: GoalDocument, knowledge: Knowledge, *, metric: st
         observers: tuple[Callable[[Scene], None], ...] = ()) -> RunResult:
     """Plan, execute and verify in a fresh simulation of `env`; with `particles`, liquid is
     spheres and every amount read back is counted."""
-    state = _Run(env, doc, knowledge, metric, progress or Progress())
+    state = _Run(doc, knowledge, metric, progress or Progress())
     first = state.plan_from(env)
     with build_scene(env, knowledge, gui=gui, particles=particles) as scene:
         if not scene.robots:
@@ -119,15 +120,13 @@ def run(env: Environment, doc: GoalDocument, knowledge: Knowledge, *, metric: st
                 scene.observers.append(_RealTime())
             started = time.perf_counter()
             scene.settle(SETTLE_SECONDS)
-            current = scene.read_back()
-            verdict = state.record(START, None, current, scene.time)
+            verdict = state.record(START, None, scene.read_back(), scene.time)
             message = _execute(state, scene, panda, first, verdict, max_replans, disturb)
-            final = scene.read_back()
             wall = time.perf_counter() - started
         finally:
             panda.close()
     satisfied = state.entries[-1].satisfied
-    return RunResult(satisfied, env, final, tuple(state.entries), tuple(state.plans), scene.time, wall,
+    return RunResult(satisfied, env, state.latest, tuple(state.entries), tuple(state.plans), scene.time, wall,
                      message)
 
 
@@ -161,7 +160,7 @@ def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdic
                     "goal is still not met")
         last = state.entries[-1]
         state.entries[-1] = replace(last, replanned=True)
-        result = state.plan_from(scene.read_back())
+        result = state.plan_from(state.latest)
         if result.status is PlanStatus.SATISFIED:  # the read-back state met it after all
             return _summary(state)
         steps = list(result.steps)
