@@ -22,6 +22,7 @@ from kgoal.environment import Environment, Node, location
 from kgoal.knowledge import Knowledge, short
 from kgoal.perception.tracks import MAX_GAP, Rest, Track
 from kgoal.planning.skills import SkillDefinition
+from kgoal.planning.steps import json_value
 from kgoal.simulation.scene import IDENTITY, Scene
 from kgoal.terms import KG
 
@@ -39,15 +40,8 @@ class RecognisedSkill:
     inferred: bool = False
 
     def to_json(self) -> dict:
-        def show(value):
-            if isinstance(value, Node):
-                reference = value.value(KG.reference)
-                pose = value.value(KG.pose)
-                return {"reference": str(reference),
-                        **{a: str(pose.value(getattr(KG, a))) for a in ("x", "y", "z")}}
-            return str(value)
         return {"skill": str(self.skill), "start": round(self.start, 2), "end": round(self.end, 2),
-                "parameters": {k: show(v) for k, v in self.parameters}, "evidence": self.evidence,
+                "parameters": {k: json_value(v) for k, v in self.parameters}, "evidence": self.evidence,
                 "inferred": self.inferred}
 
 

@@ -40,7 +40,7 @@ class Step:
 
     def to_json(self) -> dict:
         return {"skill": str(self.skill.iri),
-                "parameters": {k: _json_value(v) for k, v in self.arguments}}
+                "parameters": {k: json_value(v) for k, v in self.arguments}}
 
     def duration(self, env: Environment) -> Decimal:
         """Nominal seconds: base + per litre transferred + per metre carried."""
@@ -78,7 +78,9 @@ class Step:
         return f"{name}({shown})"
 
 
-def _json_value(value) -> Any:
+def json_value(value) -> Any:
+    """A step argument in JSON: an IRI or decimal as a string, a destination as its reference
+    and coordinates."""
     if isinstance(value, Decimal):
         return str(value)
     if isinstance(value, URIRef):
