@@ -115,40 +115,33 @@ def is_false(result) -> bool:
 
 
 def render(result, form: str) -> str:
-    if isinstance(result, ox.QueryBoolean):
-        return "true" if bool(result) else "false"
+    """A local query's result: CONSTRUCT as Turtle, anything else as `render_results` shows it."""
     if isinstance(result, ox.QueryTriples):
         out = io.BytesIO()
         ox.serialize(result, out, format=ox.RdfFormat.TURTLE, prefixes=PREFIXES)
         return out.getvalue().decode("utf-8").rstrip()
-    names = [v.value for v in result.variables]
-    rows = [[row[n] for n in names] for row in result]
-    if form == "json":
-        return json.dumps({"head": {"vars": names},
-                           "results": {"bindings": [{n: json_term(t) for n, t in zip(names, row, strict=True)
-                                                     if t is not None} for row in rows]}}, indent=2)
-    if form == "csv":
-        out = io.StringIO()
-        writer = csv.writer(out)
-        writer.writerow(names)
-        writer.writerows([["" if t is None else t.value for t in row] for row in rows])
-        return out.getvalue().rstrip()
-    return _table(names, [[_short(t) for t in row] for row in rows])
+    return render_results(as_json(result), form)
+
+
+def as_json(result) -> dict:
+    """SELECT or ASK results in the SPARQL 1.1 JSON results format, as Oxigraph writes it."""
+    return json.loads(result.serialize(format=ox.QueryResultsFormat.JSON))
 
 
 def render_results(results: dict, form: str) -> str:
-    """SPARQL 1.1 JSON results (from a store) as a table, CSV or JSON."""
+    """SPARQL 1.1 JSON results as a table, CSV or JSON; ASK as true or false."""
     if "boolean" in results:
         return "true" if results["boolean"] else "false"
     if form == "json":
         return json.dumps(results, indent=2)
     names = results["head"]["vars"]
-    rows = [[b.get(n, {}).get("value", "") for n in names] for b in results["results"]["bindings"]]
+    bindings = results["results"]["bindings"]
     if form == "csv":
         out = io.StringIO()
+        rows = ([b[n]["value"] if n in b else "" for n in names] for b in bindings)
         csv.writer(out).writerows([names, *rows])
         return out.getvalue().rstrip()
-    return _table(names, [[short(c) if "://" in c else c for c in r] for r in rows])
+    return _table(names, [[_shown(b.get(n)) for n in names] for b in bindings])
 
 
 def _table(names: list[str], shown: list[list[str]]) -> str:
@@ -160,25 +153,11 @@ def _table(names: list[str], shown: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def _short(term) -> str:
+def _shown(term: dict | None) -> str:
     if term is None:
         return ""
-    if isinstance(term, ox.NamedNode):
-        return short(term.value)
-    if isinstance(term, ox.BlankNode):
-        return f"_:{term.value}"
-    return term.value
-
-
-def json_term(term) -> dict:
-    """A term in the SPARQL 1.1 JSON results format."""
-    if isinstance(term, ox.NamedNode):
-        return {"type": "uri", "value": term.value}
-    if isinstance(term, ox.BlankNode):
-        return {"type": "bnode", "value": term.value}
-    out = {"type": "literal", "value": term.value}
-    if term.language:
-        out["xml:lang"] = term.language
-    elif term.datatype.value != PREFIXES["xsd"] + "string":
-        out["datatype"] = term.datatype.value
-    return out
+    if term["type"] == "uri":
+        return short(term["value"])
+    if term["type"] == "bnode":
+        return f"_:{term['value']}"
+    return term["value"]

@@ -24,7 +24,7 @@ from pathlib import Path
 import pyoxigraph as ox
 
 from kgoal.errors import KGoalError
-from kgoal.sparql import json_term
+from kgoal.sparql import as_json
 
 TURTLE = "text/turtle"
 RESULTS_JSON = "application/sparql-results+json"
@@ -97,12 +97,7 @@ class EmbeddedStore(GraphStore):
         substitutions = {ox.Variable(k): v for k, v in (bindings or {}).items()}
         result = self._store.query(query, use_default_graph_as_union=True,
                                    substitutions=substitutions or None)
-        if isinstance(result, ox.QueryBoolean):
-            return {"head": {}, "boolean": bool(result)}
-        names = [v.value for v in result.variables]
-        return {"head": {"vars": names},
-                "results": {"bindings": [{n: json_term(row[n]) for n in names if row[n] is not None}
-                                         for row in result]}}
+        return as_json(result)
 
 
 class RemoteStore(GraphStore):
