@@ -367,9 +367,7 @@ def _run_observe(args) -> int:
           + ", ".join(f"{rate:.0%} (id {i})" for i, rate in
                       ((i, n / result.frames) for i, n in sorted(result.seen.items()))))
     for skill in result.skills:
-        shown = ", ".join(f"{k}={short(v) if not hasattr(v, 'values') else 'a place'}"
-                          for k, v in skill.parameters)
-        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {short(skill.skill)}({shown})"
+        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {skill.call()}"
               + ("  [inferred]" if skill.inferred else "") + f"\n      {skill.evidence}")
     for entity in result.unseen:
         print(f"  never seen: {short(entity)} (kept where the marker map puts it)")

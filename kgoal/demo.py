@@ -22,7 +22,7 @@ from rdflib import URIRef
 from kgoal.comparison import describe
 from kgoal.environment import read_environment
 from kgoal.goal import goal_to_graph, read_goal
-from kgoal.knowledge import Knowledge, short
+from kgoal.knowledge import Knowledge
 from kgoal.rdfio import write_text_atomically
 from kgoal.resources import data_dir
 
@@ -73,7 +73,7 @@ def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = 
     write_text_atomically(folder / "skills.json", json.dumps(observation.to_json(), indent=2))
     positions, _ = pose_errors(observation.tracks, recording)
     error = statistics.median(positions)
-    recognised = tuple(_describe(s) for s in observation.skills)
+    recognised = tuple(s.call() + (" inferred" if s.inferred else "") for s in observation.skills)
     say(f"2. observed {observation.frames} frames; median position error {error:.1f} mm; recognised: "
         + "; ".join(recognised))
 
@@ -94,9 +94,3 @@ def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = 
     say("4. ran the learned goal on the robot kitchen (examples/kitchen/kitchen.ttl):\n   "
         + run_text(result).replace("\n", "\n   "))
     return DemoResult(result.satisfied, folder, error, recognised)
-
-
-def _describe(skill) -> str:
-    shown = ", ".join(f"{k}={short(v) if isinstance(v, URIRef) else v}" for k, v in skill.parameters
-                      if not hasattr(v, "values"))
-    return f"{short(skill.skill)}({shown}){' inferred' if skill.inferred else ''}"

@@ -25,6 +25,7 @@ from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import json_value
 from kgoal.simulation.scene import IDENTITY, Scene
 from kgoal.terms import KG
+from kgoal.variation import location_parts
 
 MOVED = 0.03  # metres: a rest further than this from the previous one is a new place
 ON_TOP = 0.03  # metres: how far above a table top a resting object's bottom may be measured
@@ -38,6 +39,15 @@ class RecognisedSkill:
     parameters: tuple[tuple[str, object], ...]
     evidence: str
     inferred: bool = False
+
+    def call(self) -> str:
+        """As a call: `kg:Pouring(source=M, target=B, amount=0.20)`."""
+        def shown(value) -> str:
+            if isinstance(value, Node):  # a destination
+                reference, position = location_parts(value)
+                return f"{short(reference)} at ({', '.join(str(c) for c in position.values())})"
+            return short(value) if isinstance(value, URIRef) else str(value)
+        return f"{short(self.skill)}({', '.join(f'{k}={shown(v)}' for k, v in self.parameters)})"
 
     def to_json(self) -> dict:
         return {"skill": str(self.skill), "start": round(self.start, 2), "end": round(self.end, 2),
