@@ -23,7 +23,7 @@ from kgoal.knowledge import Knowledge, short
 from kgoal.perception.tracks import MAX_GAP, Rest, Track
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import json_value
-from kgoal.simulation.scene import IDENTITY, Scene
+from kgoal.simulation.scene import IDENTITY, Scene, canonical_quaternion, decimals
 from kgoal.terms import KG
 from kgoal.variation import location_parts
 
@@ -210,10 +210,6 @@ def rest_location(rest: Rest, geometry: Geometry, knowledge: Knowledge, env: Env
     if 1 - 2 * (x * x + y * y) > math.cos(math.radians(5)):  # upright
         yaw = round(math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))))
         turn = p.getQuaternionFromEuler((0, 0, math.radians(yaw)))
-    if turn[3] < 0:
-        turn = tuple(-c for c in turn)
-    millimetre, fourth = Decimal("0.001"), Decimal("0.0001")
-    xyz = [Decimal(repr(c)).quantize(millimetre) + 0 for c in local]
+    xyz = list(decimals(local, 3))
     xyz[2] = Decimal(0) if abs(xyz[2]) <= Decimal(ON_TOP) else xyz[2]  # standing on it
-    quaternion = [Decimal(repr(c)).quantize(fourth) + 0 for c in turn]
-    return location(support, *xyz, *quaternion)
+    return location(support, *xyz, *decimals(canonical_quaternion(turn)))

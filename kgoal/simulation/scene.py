@@ -167,8 +167,8 @@ class Scene:
             pos, orn = self.world_frame(iri)
             inv_pos, inv_orn = p.invertTransform(ref_pos, ref_orn)
             rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-            env = env.with_value(iri, KG.location, location(reference, *_decimals(rel_pos),
-                                                            *_decimals(_canonical(rel_orn))))
+            env = env.with_value(iri, KG.location, location(reference, *decimals(rel_pos),
+                                                            *decimals(canonical_quaternion(rel_orn))))
         if self.particles is not None:
             from kgoal.simulation.particles import measured_contents
 
@@ -183,12 +183,13 @@ class Scene:
         return env
 
 
-def _decimals(values, places: int = 4) -> tuple[Decimal, ...]:
+def decimals(values, places: int = 4) -> tuple[Decimal, ...]:
+    """Floats as decimals rounded to `places` (what a state read from a simulation records)."""
     step = Decimal(1).scaleb(-places)
     return tuple(Decimal(repr(v)).quantize(step) + 0 for v in values)
 
 
-def _canonical(q: Quaternion) -> Quaternion:
+def canonical_quaternion(q: Quaternion) -> Quaternion:
     """The same rotation with qw >= 0, normalised."""
     norm = math.sqrt(sum(c * c for c in q)) or 1.0
     sign = -1.0 if q[3] < 0 else 1.0
