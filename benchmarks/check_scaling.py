@@ -28,11 +28,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from kgoal.check import check  # noqa: E402
-from kgoal.engines import NativeEngine, PyShaclEngine  # noqa: E402
-from kgoal.environment import read_environment  # noqa: E402
-from kgoal.goal import read_goal  # noqa: E402
-from kgoal.knowledge import load_knowledge  # noqa: E402
+from kgoal.check.engines import NativeEngine, PyShaclEngine  # noqa: E402
+from kgoal.check.verdict import check  # noqa: E402
+from kgoal.rdf.environment_file import read_environment  # noqa: E402
+from kgoal.rdf.goals import read_goal  # noqa: E402
+from kgoal.rdf.ontology import load_knowledge  # noqa: E402
 
 GOAL = """@prefix sh: <http://www.w3.org/ns/shacl#> .
 @prefix kg: <https://w3id.org/kgoal#> .

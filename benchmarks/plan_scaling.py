@@ -30,12 +30,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from rdflib import URIRef  # noqa: E402
 
-from kgoal.environment import build_environment, entity, location  # noqa: E402
-from kgoal.goal import goal_from_graph, goal_to_graph  # noqa: E402
-from kgoal.knowledge import load_knowledge  # noqa: E402
+from kgoal.model.environment import build_environment, entity, location  # noqa: E402
+from kgoal.model.terms import KG  # noqa: E402
 from kgoal.planning.planner import PlanStatus, plan  # noqa: E402
-from kgoal.terms import KG  # noqa: E402
-from kgoal.variation import (  # noqa: E402
+from kgoal.rdf.goals import goal_from_graph, goal_to_graph  # noqa: E402
+from kgoal.rdf.ontology import load_knowledge  # noqa: E402
+from kgoal.variations.algebra import (
     CollectionTypeA,
     ConceptVariation,
     EnvironmentVariation,

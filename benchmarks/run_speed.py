@@ -29,9 +29,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from kgoal.environment import read_environment  # noqa: E402
-from kgoal.goal import read_goal  # noqa: E402
-from kgoal.knowledge import load_knowledge  # noqa: E402
+from kgoal.rdf.environment_file import read_environment  # noqa: E402
+from kgoal.rdf.goals import read_goal  # noqa: E402
+from kgoal.rdf.ontology import load_knowledge  # noqa: E402
 from kgoal.simulation.run import run  # noqa: E402
 from kgoal.simulation.scene import build_scene  # noqa: E402
 

@@ -17,9 +17,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from kgoal.experiment import kitchen, lower_table, upper_table  # noqa: E402
-from kgoal.knowledge import load_knowledge  # noqa: E402
+from kgoal.planning.experiment import kitchen, lower_table, upper_table  # noqa: E402
 from kgoal.planning.planner import PlanStatus, plan  # noqa: E402
+from kgoal.rdf.ontology import load_knowledge  # noqa: E402
 
 
 def timed(repeat: int, fn):

@@ -17,10 +17,10 @@ from decimal import Decimal
 import numpy as np
 from scipy.optimize import linprog
 
-from kgoal.environment import Environment
-from kgoal.intervals import interval_set
+from kgoal.model.environment import Environment
+from kgoal.model.terms import KG
 from kgoal.planning.unreachable import admitted
-from kgoal.terms import KG
+from kgoal.variations.intervals import interval_set
 
 EPSILON = 1e-4  # strictness of open bounds
 

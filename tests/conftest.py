@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from helpers import KITCHEN_ENV
 
-from kgoal.environment import read_environment
-from kgoal.knowledge import load_knowledge
+from kgoal.rdf.environment_file import read_environment
+from kgoal.rdf.ontology import load_knowledge
 
 
 @pytest.fixture(scope="session")

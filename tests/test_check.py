@@ -11,11 +11,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rdflib import URIRef
 
-from kgoal.check import check
-from kgoal.engines import NativeEngine, PyShaclEngine
-from kgoal.environment import location
-from kgoal.goal import read_goal
-from kgoal.terms import KG
+from kgoal.check.engines import NativeEngine, PyShaclEngine
+from kgoal.check.verdict import check
+from kgoal.model.environment import location
+from kgoal.model.terms import KG
+from kgoal.rdf.goals import read_goal
 
 EX = "https://w3id.org/kgoal/examples/goals#"
 

@@ -8,16 +8,17 @@ import pytest
 from helpers import ENV_NS, KITCHEN_ENV, run_cli
 from rdflib import URIRef
 
-from kgoal.comparison import compare_values
-from kgoal.environment import build_environment, entity, location, read_environment
-from kgoal.errors import (
+from kgoal.check.comparison import compare_values
+from kgoal.model.environment import build_environment, entity, location
+from kgoal.model.errors import (
     EnvironmentDataError,
     InputFileError,
     KGoalError,
     TurtleSyntaxError,
     UnknownTermError,
 )
-from kgoal.terms import KG
+from kgoal.model.terms import KG
+from kgoal.rdf.environment_file import read_environment
 
 B = URIRef(ENV_NS + "B")
 
@@ -154,7 +155,7 @@ def test_write_is_atomic(tmp_path, knowledge, kitchen):
 
 
 def test_environment_from_an_rdflib_graph(knowledge, kitchen):
-    from kgoal.environment import environment_from_graph
+    from kgoal.rdf.environment_file import environment_from_graph
 
     again = environment_from_graph(kitchen.to_graph(knowledge), knowledge, source="graph")
     assert compare_values(kitchen, again, knowledge).holds

@@ -10,17 +10,17 @@ import pytest
 from helpers import ENV_NS, GOALS, KITCHEN_ENV, run_cli
 from rdflib import Graph, URIRef
 
-from kgoal.check import check
-from kgoal.environment import read_environment
-from kgoal.goal import read_goal
+from kgoal.check.verdict import check
+from kgoal.model.terms import KG
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import Step
+from kgoal.rdf.environment_file import read_environment
+from kgoal.rdf.goals import read_goal
 from kgoal.simulation.execution import Execution, SkillFailure, execute
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.run import run
 from kgoal.simulation.scene import build_scene
-from kgoal.terms import KG
-from kgoal.variation import location_parts
+from kgoal.variations.algebra import location_parts
 
 B, M, C1 = (URIRef(ENV_NS + n) for n in ("B", "M", "C1"))
 
@@ -205,7 +205,7 @@ def test_kgoal_run_needs_a_robot(tmp_path):
 
 
 def _knowledge():
-    from kgoal.knowledge import load_knowledge
+    from kgoal.rdf.ontology import load_knowledge
 
     return load_knowledge(())
 

@@ -8,10 +8,10 @@ import pytest
 from helpers import GOALS, KITCHEN_ENV, run_cli
 from rdflib import URIRef
 
-from kgoal.errors import GoalFormatError, TurtleSyntaxError, UnknownTermError
-from kgoal.goal import read_goal, write_goal_file
-from kgoal.terms import KG
-from kgoal.variation import (
+from kgoal.model.errors import GoalFormatError, TurtleSyntaxError, UnknownTermError
+from kgoal.model.terms import KG
+from kgoal.rdf.goals import read_goal, write_goal_file
+from kgoal.variations.algebra import (
     BallZone,
     BoxZone,
     CollectionTypeA,
@@ -89,8 +89,8 @@ def test_goals_round_trip_through_files(tmp_path, knowledge):
 
 
 def test_written_goals_check_the_same_with_both_engines(tmp_path, knowledge, kitchen):
-    from kgoal.check import check
-    from kgoal.engines import NativeEngine, PyShaclEngine
+    from kgoal.check.engines import NativeEngine, PyShaclEngine
+    from kgoal.check.verdict import check
 
     path = tmp_path / "goal.ttl"
     write_goal_file(full_goal(), path)

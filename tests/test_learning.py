@@ -7,15 +7,15 @@ import io
 import pytest
 from helpers import ROOT, run_cli
 
-from kgoal.check import check
-from kgoal.comparison import describe
-from kgoal.difference import difference
-from kgoal.environment import read_environment
-from kgoal.experiment import kitchen as experiment_kitchen
-from kgoal.goal import read_goal
+from kgoal.check.comparison import describe
+from kgoal.check.difference import difference
+from kgoal.check.verdict import check
+from kgoal.model.terms import KG
+from kgoal.planning.experiment import kitchen as experiment_kitchen
 from kgoal.planning.planner import PlanStatus, plan
-from kgoal.terms import KG
-from kgoal.variation import ConceptVariation, Fixed, closed
+from kgoal.rdf.environment_file import read_environment
+from kgoal.rdf.goals import read_goal
+from kgoal.variations.algebra import ConceptVariation, Fixed, closed
 
 DEMOS = ROOT / "examples" / "demonstrations"
 
@@ -176,7 +176,7 @@ def test_an_unchanged_entity_can_be_added(tmp_path, knowledge):
 
 
 def test_kinds_come_from_the_value_domain(knowledge):
-    from kgoal.learning import Learner
+    from kgoal.learning.learner import Learner
 
     learner = Learner(None, knowledge, None)
     assert [k for k, _ in learner._number_kinds(KG.contentLevel)] == [

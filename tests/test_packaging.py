@@ -31,7 +31,7 @@ def test_installed_copy_is_used(wheel, tmp_path):
     site = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(site)
     script = (
-        "import kgoal, kgoal.resources as r, kgoal.knowledge as k\n"
+        "import kgoal, kgoal.model.resources as r, kgoal.rdf.ontology as k\n"
         "print(kgoal.__file__)\nprint(r.ontology_path())\nprint(r.data_dir('shapes'))\n"
         "print(len(k.load_knowledge().classes))\n"
     )

@@ -13,15 +13,15 @@ from helpers import ENV_NS, ROOT, run_cli
 from PIL import Image
 from rdflib import URIRef
 
-from kgoal.environment import read_environment
-from kgoal.knowledge import load_knowledge
+from kgoal.model.terms import KG
 from kgoal.perception.camera import look_at, read_camera
 from kgoal.perception.markers import marker_map, tag_image
 from kgoal.perception.observe import observe
 from kgoal.perception.render import move_script, pose_errors, pour_script, render
+from kgoal.rdf.environment_file import read_environment
+from kgoal.rdf.ontology import load_knowledge
 from kgoal.simulation.scene import build_scene
-from kgoal.terms import KG
-from kgoal.variation import location_parts
+from kgoal.variations.algebra import location_parts
 
 DEMO = ROOT / "examples" / "demonstrations" / "camera"
 MAP, CAMERA = DEMO / "markers.ttl", DEMO / "camera.yaml"

@@ -11,14 +11,14 @@ from brute_force import optimum_duration, optimum_steps
 from helpers import ENV_NS, GOALS, KITCHEN_ENV, run_cli
 from rdflib import URIRef
 
-from kgoal.check import check
-from kgoal.environment import build_environment, entity, location
-from kgoal.experiment import kitchen, lower_table, upper_table
-from kgoal.goal import goal_from_graph, goal_to_graph
+from kgoal.check.verdict import check
+from kgoal.model.environment import build_environment, entity, location
+from kgoal.model.terms import KG
+from kgoal.planning.experiment import kitchen, lower_table, upper_table
 from kgoal.planning.planner import PlanStatus, plan
 from kgoal.planning.steps import apply_plan, reach_failures
-from kgoal.terms import KG
-from kgoal.variation import (
+from kgoal.rdf.goals import goal_from_graph, goal_to_graph
+from kgoal.variations.algebra import (
     CollectionTypeA,
     ConceptVariation,
     EnvironmentVariation,
@@ -85,7 +85,7 @@ def test_the_papers_three_pour_plan(knowledge):
 
 
 def test_a_closed_carton_is_opened_first(knowledge, kitchen):
-    from kgoal.goal import read_goal
+    from kgoal.rdf.goals import read_goal
 
     result = plan(kitchen, read_goal(GOALS / "interval.ttl", knowledge), knowledge)
     assert [s.describe() for s in result.steps] == ["open M", "pour 0.18 L from M into B"]
@@ -272,7 +272,7 @@ KITCHEN_PLANS = {
 
 @pytest.mark.parametrize("name", sorted(KITCHEN_PLANS))
 def test_every_kitchen_goal_plans(name, knowledge, kitchen):
-    from kgoal.goal import read_goal
+    from kgoal.rdf.goals import read_goal
 
     doc = read_goal(GOALS / f"{name}.ttl", knowledge)
     result = plan(kitchen, doc, knowledge)
@@ -284,7 +284,7 @@ def test_every_kitchen_goal_plans(name, knowledge, kitchen):
 
 
 def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
-    from kgoal.goal import read_goal
+    from kgoal.rdf.goals import read_goal
 
     # a robot that declares no reach constrains nothing: the back table can be served
     unbounded = kitchen.with_value(URIRef(ENV_NS + "Panda"), KG.reach, None)
@@ -298,8 +298,8 @@ def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
 
 
 def test_out_of_reach_a_container_is_carried_closer_and_a_far_place_is_refused(knowledge, kitchen):
-    from kgoal.environment import read_environment
-    from kgoal.goal import read_goal
+    from kgoal.rdf.environment_file import read_environment
+    from kgoal.rdf.goals import read_goal
 
     far = read_environment(KITCHEN_ENV.parent / "kitchen_far_carton.ttl", knowledge)
     result = plan(far, read_goal(GOALS / "interval.ttl", knowledge), knowledge)

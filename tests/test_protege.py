@@ -8,8 +8,8 @@ import json
 import pytest
 from helpers import GOALS, KITCHEN_ENV, run_cli
 
-from kgoal.owl_checks import to_rdfxml
-from kgoal.resources import ontology_path
+from kgoal.model.resources import ontology_path
+from kgoal.rdf.owl_checks import to_rdfxml
 
 EXTRAS = "https://example.org/kitchen-extras"
 

@@ -7,10 +7,10 @@ import pytest
 from helpers import KITCHEN_ENV
 from rdflib import Graph
 
-from kgoal.environment import read_environment
-from kgoal.errors import EnvironmentDataError
-from kgoal.knowledge import load_knowledge
-from kgoal.resources import data_dir
+from kgoal.model.errors import EnvironmentDataError
+from kgoal.model.resources import data_dir
+from kgoal.rdf.environment_file import read_environment
+from kgoal.rdf.ontology import load_knowledge
 
 SHAPES = data_dir("shapes") / "value_domains.ttl"
 

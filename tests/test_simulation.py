@@ -9,10 +9,10 @@ import pytest
 from helpers import ENV_NS
 from rdflib import URIRef
 
-from kgoal.environment import location
+from kgoal.model.environment import location
+from kgoal.model.terms import KG
 from kgoal.simulation.scene import SimulationError, build_scene
-from kgoal.terms import KG
-from kgoal.variation import location_parts
+from kgoal.variations.algebra import location_parts
 
 
 def test_the_kitchen_stands_still_and_reads_back(knowledge, kitchen):

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from helpers import GOALS, KITCHEN_ENV, free_port, run_cli
 
-from kgoal.store import EmbeddedStore, RemoteStore, StoreError
+from kgoal.rdf.store import EmbeddedStore, RemoteStore, StoreError
 
 HOMES = "https://example.org/homes/"
 

@@ -10,11 +10,10 @@ from hypothesis import strategies as st
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, SH, XSD
 
-from kgoal.errors import VariationError
-from kgoal.intervals import interval_set, normalize, signed_distance
-from kgoal.shacl_form import read_variation, write_variation
-from kgoal.terms import KG
-from kgoal.variation import (
+from kgoal.model.errors import VariationError
+from kgoal.model.terms import KG
+from kgoal.rdf.shacl import read_variation, write_variation
+from kgoal.variations.algebra import (
     ConceptVariation,
     Empty,
     FiniteSet,
@@ -27,6 +26,7 @@ from kgoal.variation import (
     closed,
     open_interval,
 )
+from kgoal.variations.intervals import interval_set, normalize, signed_distance
 
 # Bounds and samples on a grid of tenths, with midpoints, so every boundary case is sampled.
 BOUNDS = [Decimal(n) / 10 for n in range(0, 11)]
@@ -226,7 +226,7 @@ def test_pyshacl_agrees_with_python(v, x):
 
 
 def test_unbounded_helpers():
-    from kgoal.variation import at_least, at_most
+    from kgoal.variations.algebra import at_least, at_most
 
     assert Decimal("0.5") in at_least("0.5") and Decimal("0.49") not in at_least("0.5")
     assert Decimal("-3") in at_most(0) and Decimal("0.01") not in at_most(0)
@@ -234,7 +234,7 @@ def test_unbounded_helpers():
 
 
 def test_values_of_different_kinds_are_different_variations():
-    from kgoal.intervals import is_numeric
+    from kgoal.variations.intervals import is_numeric
 
     assert Fixed(True) != Fixed(Decimal(1)) and FiniteSet([True]) != FiniteSet([Decimal(1)])
     assert Fixed(Decimal("1.0")) == Fixed(Decimal(1))

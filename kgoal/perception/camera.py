@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from kgoal.errors import InputFileError
-from kgoal.rdfio import write_text_atomically
+from kgoal.model.errors import InputFileError
+from kgoal.model.files import write_text_atomically
 
 FIELDS = ("width", "height", "fx", "fy", "cx", "cy", "distortion", "position", "orientation")
 # OpenGL's camera looks along -z with y up; OpenCV's along +z with y down: a half turn about x

@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 from rdflib import URIRef
 
-from kgoal.environment import Environment, Node
-from kgoal.errors import InputFileError
-from kgoal.knowledge import short
+from kgoal.model.environment import Environment, Node
+from kgoal.model.errors import InputFileError
+from kgoal.model.knowledge import short
+from kgoal.model.terms import KG
 from kgoal.perception.camera import Camera, quaternion_from_matrix
-from kgoal.terms import KG
 
 Vector = tuple[float, float, float]
 Quaternion = tuple[float, float, float, float]

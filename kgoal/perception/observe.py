@@ -13,9 +13,10 @@ from pathlib import Path
 
 from rdflib import URIRef
 
-from kgoal.environment import Environment
-from kgoal.errors import InputFileError, KGoalError
-from kgoal.knowledge import Knowledge, short
+from kgoal.model.environment import Environment
+from kgoal.model.errors import InputFileError, KGoalError
+from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.terms import KG
 from kgoal.perception.camera import Camera
 from kgoal.perception.markers import Detector, entity_pose, marker_map
 from kgoal.perception.recognition import Geometry, RecognisedSkill, recognise, rest_location
@@ -24,7 +25,6 @@ from kgoal.perception.tracks import Rest, Sample, Track
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step
 from kgoal.simulation.scene import build_scene
-from kgoal.terms import KG
 
 
 @dataclass(frozen=True)

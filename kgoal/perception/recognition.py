@@ -18,14 +18,14 @@ from decimal import ROUND_HALF_EVEN, Decimal
 
 from rdflib import URIRef
 
-from kgoal.environment import Environment, Node, location
-from kgoal.knowledge import Knowledge, short
+from kgoal.model.environment import Environment, Node, location
+from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.terms import KG
 from kgoal.perception.tracks import MAX_GAP, Rest, Track
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import json_value
 from kgoal.simulation.scene import IDENTITY, Scene, canonical_quaternion, decimals
-from kgoal.terms import KG
-from kgoal.variation import location_parts
+from kgoal.variations.algebra import location_parts
 
 MOVED = 0.03  # metres: a rest further than this from the previous one is a new place
 ON_TOP = 0.03  # metres: how far above a table top a resting object's bottom may be measured

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kgoal.errors import InputFileError
+from kgoal.model.errors import InputFileError
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
 

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 from rdflib import URIRef
 
-from kgoal.environment import Environment
-from kgoal.knowledge import Knowledge, short
+from kgoal.model.environment import Environment
+from kgoal.model.knowledge import Knowledge, short
 from kgoal.perception.camera import Camera, view_matrices
 from kgoal.perception.markers import QUIET_ZONE, Marker, tag_image
 from kgoal.simulation.scene import IDENTITY, Scene, build_scene

@@ -25,10 +25,9 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
-from kgoal.environment import Environment, Node, location
-from kgoal.intervals import IntervalSet, interval_set, is_numeric
-from kgoal.knowledge import Knowledge
-from kgoal.matching import maximum_matching
+from kgoal.model.environment import Environment, Node, location
+from kgoal.model.knowledge import Knowledge
+from kgoal.model.terms import KG
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import (
     InfeasibleStep,
@@ -44,8 +43,9 @@ from kgoal.planning.steps import (
     world_position,
 )
 from kgoal.planning.unreachable import admitted, level_set
-from kgoal.terms import KG
-from kgoal.variation import AXES, BallZone, BoxZone, Fixed, InstanceVariation, closed, location_parts
+from kgoal.variations.algebra import AXES, BallZone, BoxZone, Fixed, InstanceVariation, closed, location_parts
+from kgoal.variations.intervals import IntervalSet, interval_set, is_numeric
+from kgoal.variations.matching import maximum_matching
 
 INFINITE = 10**6
 RESOLUTION = Decimal("0.001")  # one millilitre: how far inside an open bound a plan aims

@@ -14,11 +14,10 @@ from __future__ import annotations
 
 from decimal import Decimal
 
-from kgoal.check import check
-from kgoal.environment import Environment, Node
-from kgoal.goal import GoalDocument
-from kgoal.intervals import is_numeric
-from kgoal.knowledge import Knowledge
+from kgoal.check.verdict import check
+from kgoal.model.environment import Environment, Node
+from kgoal.model.knowledge import Knowledge
+from kgoal.model.terms import KG
 from kgoal.planning.joint import aim_points, transfer_effects
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import (
@@ -31,8 +30,9 @@ from kgoal.planning.steps import (
     free_room,
 )
 from kgoal.planning.unreachable import admitted, level_set
-from kgoal.terms import KG
-from kgoal.variation import Fixed, InstanceVariation
+from kgoal.rdf.goals import GoalDocument
+from kgoal.variations.algebra import Fixed, InstanceVariation
+from kgoal.variations.intervals import is_numeric
 
 
 def _pair_plan(env: Environment, node: Node, variation: InstanceVariation, knowledge: Knowledge,

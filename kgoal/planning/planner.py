@@ -6,15 +6,15 @@ from dataclasses import dataclass, field
 from decimal import Decimal
 from enum import Enum
 
-from kgoal.check import check
-from kgoal.environment import Environment
-from kgoal.errors import KGoalError
-from kgoal.goal import GoalDocument
-from kgoal.knowledge import Knowledge
+from kgoal.check.verdict import check
+from kgoal.model.environment import Environment
+from kgoal.model.errors import KGoalError
+from kgoal.model.knowledge import Knowledge
 from kgoal.planning.joint import JointPlanner
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import Step, apply_plan
 from kgoal.planning.unreachable import prove_unreachable
+from kgoal.rdf.goals import GoalDocument
 
 METRICS = ("steps", "duration")
 STRATEGIES = ("joint", "paper")

@@ -14,15 +14,15 @@ from pathlib import Path
 
 from rdflib import Literal, URIRef
 
-from kgoal.errors import KGoalError
-from kgoal.goal import GoalFormatError
-from kgoal.knowledge import Knowledge, local, short
-from kgoal.queries import run_query
-from kgoal.rdfio import read_graph
-from kgoal.resources import data_dir, ontology_path
-from kgoal.shacl_form import ShapeReader
-from kgoal.terms import KG
-from kgoal.variation import InstanceVariation
+from kgoal.model.errors import KGoalError
+from kgoal.model.knowledge import Knowledge, local, short
+from kgoal.model.resources import data_dir, ontology_path
+from kgoal.model.terms import KG
+from kgoal.rdf.goals import GoalFormatError
+from kgoal.rdf.queries import run_query
+from kgoal.rdf.shacl import ShapeReader
+from kgoal.rdf.turtle import read_graph
+from kgoal.variations.algebra import InstanceVariation
 
 
 class SkillDefinitionError(KGoalError):

@@ -14,11 +14,11 @@ from typing import Any
 
 from rdflib import URIRef
 
-from kgoal.environment import Environment, Node
-from kgoal.knowledge import Knowledge, local, short
+from kgoal.model.environment import Environment, Node
+from kgoal.model.knowledge import Knowledge, local, short
+from kgoal.model.terms import KG
 from kgoal.planning.skills import SkillDefinition
-from kgoal.terms import KG
-from kgoal.variation import AXES, location_parts, same_value
+from kgoal.variations.algebra import AXES, location_parts, same_value
 
 
 class InfeasibleStep(Exception):

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 from decimal import Decimal
 
-from kgoal.comparison import describe, domain_set, path_text
-from kgoal.environment import Environment
-from kgoal.goal import GoalDocument
-from kgoal.intervals import IntervalSet, Span, interval_set, is_numeric
-from kgoal.knowledge import Knowledge, short
+from kgoal.check.comparison import describe, domain_set, path_text
+from kgoal.model.environment import Environment
+from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.terms import KG
 from kgoal.planning.steps import free_room
-from kgoal.terms import KG
-from kgoal.variation import InstanceVariation, PropertyVariation
+from kgoal.rdf.goals import GoalDocument
+from kgoal.variations.algebra import InstanceVariation, PropertyVariation
+from kgoal.variations.intervals import IntervalSet, Span, interval_set, is_numeric
 
 
 def admitted(variation: InstanceVariation, env: Environment, knowledge: Knowledge) -> list:

@@ -15,8 +15,8 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
-from kgoal.errors import KGoalError
-from kgoal.knowledge import Knowledge, short
+from kgoal.model.errors import KGoalError
+from kgoal.model.knowledge import Knowledge, short
 from kgoal.planning.steps import Step
 from kgoal.simulation.robot import MotionError, Panda
 from kgoal.simulation.scene import Scene

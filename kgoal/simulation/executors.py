@@ -11,14 +11,14 @@ import math
 
 from rdflib import URIRef
 
-from kgoal.knowledge import short
+from kgoal.model.knowledge import short
+from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
 from kgoal.simulation.execution import Execution, SkillFailure, movable, register
 from kgoal.simulation.grasping import arrived, grip_yaw, pick, place, safe_height, world_point
 from kgoal.simulation.robot import Panda, yaw_down
 from kgoal.simulation.scene import IDENTITY, Scene, Vector
-from kgoal.terms import KG
-from kgoal.variation import location_parts
+from kgoal.variations.algebra import location_parts
 
 
 @register(KG.PickAndPlace, carries=("object",))

@@ -11,13 +11,13 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
-from kgoal.environment import Node
-from kgoal.knowledge import short
+from kgoal.model.environment import Node
+from kgoal.model.knowledge import short
+from kgoal.model.terms import KG
 from kgoal.simulation.execution import TIPPED, Execution, SkillFailure, movable
 from kgoal.simulation.robot import FINGER_TRAVEL, Panda, yaw_down
 from kgoal.simulation.scene import IDENTITY, Scene, Vector
-from kgoal.terms import KG
-from kgoal.variation import location_parts
+from kgoal.variations.algebra import location_parts
 
 GRIP_DEPTH = 0.025  # the fingertips close this far below an object's top
 APPROACH = 0.10  # metres travelled along the tool's axis onto and off an object

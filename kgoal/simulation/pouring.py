@@ -13,7 +13,8 @@ from fractions import Fraction
 
 from rdflib import URIRef
 
-from kgoal.knowledge import short
+from kgoal.model.knowledge import short
+from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
 from kgoal.simulation.execution import Execution, SkillFailure, register
 from kgoal.simulation.flow import Flow
@@ -30,7 +31,6 @@ from kgoal.simulation.grasping import (
 )
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import IDENTITY, Scene, Vector
-from kgoal.terms import KG
 
 POUR_TILT = math.radians(110.0)
 POUR_HEIGHT = 0.05  # the mouth above the target's rim while pouring

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from kgoal.errors import InputFileError
-from kgoal.rdfio import ordinary_mode
+from kgoal.model.errors import InputFileError
+from kgoal.model.files import ordinary_mode
 from kgoal.simulation.scene import Scene
 
 FORMATS = (".mp4", ".gif")

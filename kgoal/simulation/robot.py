@@ -17,7 +17,7 @@ import itertools
 import math
 from dataclasses import dataclass
 
-from kgoal.errors import KGoalError
+from kgoal.model.errors import KGoalError
 from kgoal.simulation.scene import IDENTITY, Quaternion, Scene, Vector
 
 ARM_JOINTS = tuple(range(7))

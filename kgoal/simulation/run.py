@@ -16,12 +16,12 @@ from dataclasses import dataclass, field, replace
 
 from rdflib import URIRef
 
-from kgoal.check import CheckResult, check
-from kgoal.environment import Environment
-from kgoal.goal import GoalDocument
-from kgoal.knowledge import Knowledge
+from kgoal.check.verdict import CheckResult, check
+from kgoal.model.environment import Environment
+from kgoal.model.knowledge import Knowledge
 from kgoal.planning.planner import PlanResult, PlanStatus, plan
 from kgoal.planning.steps import Step
+from kgoal.rdf.goals import GoalDocument
 from kgoal.simulation.execution import Disturbance, Execution, SkillFailure, execute
 from kgoal.simulation.flow import Spillage
 from kgoal.simulation.robot import Panda

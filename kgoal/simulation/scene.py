@@ -20,11 +20,11 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
-from kgoal.environment import Environment, Node, location
-from kgoal.errors import KGoalError
-from kgoal.knowledge import Knowledge, short
-from kgoal.terms import KG
-from kgoal.variation import location_parts
+from kgoal.model.environment import Environment, Node, location
+from kgoal.model.errors import KGoalError
+from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.terms import KG
+from kgoal.variations.algebra import location_parts
 
 Vector = tuple[float, float, float]
 Quaternion = tuple[float, float, float, float]

@@ -13,10 +13,10 @@ from decimal import Decimal
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, XSD
 
-from kgoal.check import GoalDistance
-from kgoal.environment import Node, add_node
+from kgoal.check.verdict import GoalDistance
+from kgoal.model.environment import Node, add_node
+from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
-from kgoal.terms import KG
 
 START, DONE, FAILED = "start", "done", "failed"
 

@@ -1,0 +1,291 @@
+"""Validation engines: which entities fail which instance variation, and by which constraint.
+
+Both engines answer the same question in one pass over all (variation, entity) pairs and
+return the same `MembershipReport`:
+
+* `PyShaclEngine` — the reference. One pyshacl run validates every instance variation against
+  every entity (each variation shape gets `sh:targetObjectsOf kg:hasEntity`), with the ontology
+  as `ont_graph` so `sh:class` sees the concept hierarchy; every report result becomes a
+  `Violation`. The goal shape rides along, giving plain SHACL's own verdict (which does not
+  demand distinct entities).
+* `NativeEngine` — the fast path. It evaluates the variation algebra directly on the
+  environment's nodes and names the SHACL constraint component each failure corresponds to,
+  so its report can be compared result by result with pyshacl's (a test does).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+from decimal import Decimal
+from typing import Any, NamedTuple, Protocol
+
+from rdflib import RDF, Graph, Literal, URIRef
+from rdflib.namespace import SH
+from rdflib.term import Identifier
+
+from kgoal.model.environment import Environment, Node
+from kgoal.model.errors import KGoalError
+from kgoal.model.knowledge import Knowledge
+from kgoal.model.terms import KG
+from kgoal.model.values import exact_number
+from kgoal.rdf.goals import GoalDocument
+from kgoal.rdf.shacl import ShapeReader
+from kgoal.variations.algebra import (
+    BallZone,
+    BoxZone,
+    ConceptVariation,
+    Empty,
+    FiniteSet,
+    Fixed,
+    Intersection,
+    Interval,
+    Negation,
+    PropertyVariation,
+    Union,
+    Variation,
+    demands_a_value,
+)
+
+IDENTITY, CONCEPT, PROPERTY = "identity", "concept", "property"
+
+
+class Violation(NamedTuple):
+    """One failed constraint: variation `index` fails on `entity` (a SHACL report result).
+
+    A NamedTuple rather than a dataclass: a large environment makes tens of thousands.
+    """
+
+    index: int
+    entity: URIRef
+    aspect: str  # identity | concept | property
+    component: URIRef
+    path: tuple[URIRef, ...] | None = None
+    value: Any = None
+    message: str = ""
+
+    @property
+    def key(self) -> tuple:
+        """What two engines must agree on."""
+        return (self.index, self.entity, self.aspect, self.path,
+                self.component if self.aspect == PROPERTY else None)
+
+
+@dataclass
+class MembershipReport:
+    """Failures per (variation index, entity); a pair with no entry is a member.
+
+    `excluded` records pairs ruled out by identity or concept alone, as the failing aspect and
+    component, without building a Violation for each of thousands of wrong-concept entities.
+    """
+
+    engine: str
+    entities: tuple[URIRef, ...]
+    variation_count: int
+    violations: dict[tuple[int, URIRef], list[Violation]] = field(default_factory=dict)
+    excluded: dict[tuple[int, URIRef], tuple[tuple[str, URIRef], ...]] = field(default_factory=dict)
+    shacl_conforms: bool | None = None
+
+    def members(self, index: int) -> list[URIRef]:
+        return [e for e in self.entities
+                if (index, e) not in self.violations and (index, e) not in self.excluded]
+
+    def violations_of(self, index: int, entity: URIRef) -> list[Violation]:
+        found = list(self.violations.get((index, entity), ()))
+        excluded = [Violation(index, entity, aspect, component)
+                    for aspect, component in self.excluded.get((index, entity), ())]
+        return excluded + found
+
+    def keys(self) -> set[tuple]:
+        return {v.key for (i, e) in {*self.violations, *self.excluded}
+                for v in self.violations_of(i, e)}
+
+
+class ValidationEngine(Protocol):
+    name: str
+
+    def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
+        ...
+
+
+# --- native ----------------------------------------------------------------------------------
+
+
+def _component(name: str) -> URIRef:
+    return SH[f"{name}ConstraintComponent"]
+
+
+MIN_COUNT, HAS_VALUE, CLASS, NODE = (_component(n) for n in ("MinCount", "HasValue", "Class", "Node"))
+MIN_INCLUSIVE, MIN_EXCLUSIVE, MAX_INCLUSIVE, MAX_EXCLUSIVE = (
+    _component(n) for n in ("MinInclusive", "MinExclusive", "MaxInclusive", "MaxExclusive"))
+
+
+def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> list[URIRef]:
+    """The SHACL components a non-member value violates, as the shape writer expresses them."""
+    if variation.contains(value, knowledge):
+        return []
+    if isinstance(variation, Fixed) and not demands_a_value(variation):
+        variation = Interval(variation.value, variation.value)  # written as min = max inclusive
+    if isinstance(variation, Interval):
+        number = isinstance(value, Decimal) and not isinstance(value, bool)
+        out = []
+        lower, upper = variation.lower, variation.upper
+        if lower is not None and (not number or value < lower
+                                  or (value == lower and not variation.lower_closed)):
+            out.append(MIN_INCLUSIVE if variation.lower_closed else MIN_EXCLUSIVE)
+        if upper is not None and (not number or value > upper
+                                  or (value == upper and not variation.upper_closed)):
+            out.append(MAX_INCLUSIVE if variation.upper_closed else MAX_EXCLUSIVE)
+        return out
+    if isinstance(variation, FiniteSet | Empty):
+        return [_component("In")]
+    if isinstance(variation, Union):
+        return [_component("Or")]
+    if isinstance(variation, Intersection):
+        return [_component("And")]
+    if isinstance(variation, Negation):
+        return [_component("Not")]
+    if isinstance(variation, ConceptVariation):
+        return [concept_component(variation)]
+    if isinstance(variation, BoxZone | BallZone):
+        return [NODE]
+    return []
+
+
+def property_violations(index: int, node: Node, prop: PropertyVariation, knowledge: Knowledge
+                        ) -> list[Violation]:
+    values = node.values_at(prop.path)
+    out: list[Violation] = []
+    if not values and prop.required:
+        out.append(Violation(index, node.id, PROPERTY, MIN_COUNT, prop.path))
+    if demands_a_value(prop.variation):
+        if not any(prop.variation.contains(v, knowledge) for v in values):
+            out.append(Violation(index, node.id, PROPERTY, HAS_VALUE, prop.path))
+        return out
+    for value in values:
+        for component in value_components(value, prop.variation, knowledge):
+            out.append(Violation(index, node.id, PROPERTY, component, prop.path, value))
+    return out
+
+
+def concept_component(concept: Variation | None) -> URIRef:
+    """`sh:class` for one concept with subconcepts, else the `sh:node` the writer uses."""
+    single = isinstance(concept, ConceptVariation) and concept.include_subconcepts \
+        and len(concept.concepts) == 1
+    return CLASS if single else NODE
+
+
+class NativeEngine:
+    """kgoal's own evaluator of the variation algebra: same answers as pyshacl, much faster.
+
+    Identity and concept are decided once per concept set; only entities they admit have their
+    properties checked. `complete=True` also reports the property constraints of excluded
+    entities, exactly as pyshacl does (the cross-check uses it).
+    """
+
+    name = "native"
+
+    def __init__(self, complete: bool = False):
+        self.complete = complete
+
+    def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
+        variations = doc.goal.instance_variations
+        report = MembershipReport(self.name, tuple(env.entities), len(variations))
+        violations, excluded = report.violations, report.excluded
+        nodes = list(env.entities.values())
+        for index, variation in enumerate(variations):
+            concept, pinned = variation.concept, variation.entity
+            component = concept_component(concept)
+            properties = variation.properties
+            admitted: dict[frozenset, bool] = {}
+            for node in nodes:
+                reasons = ()
+                if pinned is not None and node.id != pinned:
+                    reasons = ((IDENTITY, HAS_VALUE),)
+                if concept is not None:
+                    ok = admitted.get(node.types)
+                    if ok is None:
+                        ok = admitted[node.types] = concept.contains(node.types, knowledge)
+                    if not ok:
+                        reasons += ((CONCEPT, component),)
+                if reasons:
+                    excluded[(index, node.id)] = reasons
+                    if not self.complete:
+                        continue
+                found = [v for p in properties for v in property_violations(index, node, p, knowledge)]
+                if found:
+                    violations[(index, node.id)] = found
+        return report
+
+
+# --- pyshacl ---------------------------------------------------------------------------------
+
+
+class PyShaclEngine:
+    """The reference: pyshacl over the environment graph, one run for all variations."""
+
+    name = "pyshacl"
+
+    def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
+        import pyshacl  # heavy import: only when this engine runs
+
+        shapes = Graph()
+        shapes += doc.graph
+        reader = ShapeReader(doc.graph, doc.source)
+        owner: dict[Identifier, tuple[int, str, tuple | None]] = {}
+        for index, node in enumerate(doc.instance_nodes):
+            shapes.add((node, SH.targetObjectsOf, KG.hasEntity))
+            owner[node] = (index, CONCEPT, None)
+            for shape in doc.graph.objects(node, SH.property):
+                path = reader.path(shape)
+                owner[shape] = (index, CONCEPT, None) if path == (RDF.type,) else \
+                    (index, PROPERTY, path)
+        data = env.to_graph(knowledge)
+        _, results_graph, _ = pyshacl.validate(
+            data, shacl_graph=shapes, ont_graph=knowledge.hierarchy_graph, inference="none",
+            abort_on_first=False, allow_warnings=True, advanced=False, meta_shacl=False,
+        )
+        report = MembershipReport(self.name, tuple(env.entities), len(doc.instance_nodes),
+                                  shacl_conforms=True)
+        grouped: dict[tuple[int, URIRef], list[Violation]] = defaultdict(list)
+        # Only top-level results: nested ones (sh:detail, from sh:node) explain their parent.
+        for result in results_graph.objects(None, SH.result):
+            source = results_graph.value(result, SH.sourceShape)
+            focus = results_graph.value(result, SH.focusNode)
+            component = results_graph.value(result, SH.sourceConstraintComponent)
+            message = results_graph.value(result, SH.resultMessage)
+            if focus == env.iri:
+                report.shacl_conforms = False
+                continue
+            if source not in owner:
+                raise KGoalError(f"pyshacl reported a result for a shape kgoal did not write "
+                                 f"({source}); the goal uses SHACL kgoal cannot explain")
+            index, aspect, path = owner[source]
+            if aspect == CONCEPT and component == HAS_VALUE:
+                aspect = IDENTITY
+            value = results_graph.value(result, SH.value)
+            grouped[(index, focus)].append(Violation(
+                index, focus, aspect, component, path, _python(value),
+                str(message) if message is not None else ""))
+        report.violations = dict(grouped)
+        return report
+
+
+def _python(term):
+    if isinstance(term, Literal):
+        number = exact_number(term)
+        if number is not None:
+            return number
+        return term.toPython()
+    return term
+
+
+ENGINES = {"native": NativeEngine, "pyshacl": PyShaclEngine}
+
+
+def engine_named(name: str) -> ValidationEngine:
+    try:
+        return ENGINES[name]()
+    except KeyError:
+        raise KGoalError(f"unknown engine {name!r}; choose one of {', '.join(ENGINES)}") from None
+

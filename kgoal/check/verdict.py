@@ -1,0 +1,265 @@
+"""Is an environment in a goal? The type-A comparison with its reasons (paper II-C, III-D step 1).
+
+One engine run gives, for every instance variation, the entities that satisfy it; a maximum
+matching then assigns variations to distinct entities. The reasons tree says, per variation,
+which entity was assigned, or why each candidate fails, or that the qualifying entities are all
+needed by competing variations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from decimal import Decimal
+from enum import Enum
+from functools import cached_property
+
+from rdflib import URIRef
+
+from kgoal.check.comparison import Comparison, describe, domain_set, explain_instance, path_text
+from kgoal.check.engines import CONCEPT, IDENTITY, MembershipReport, NativeEngine, ValidationEngine, Violation
+from kgoal.model.environment import Environment
+from kgoal.model.knowledge import Knowledge, short
+from kgoal.rdf.goals import GoalDocument
+from kgoal.variations.algebra import Empty, InstanceVariation
+from kgoal.variations.intervals import interval_set, is_numeric
+from kgoal.variations.matching import competing_group, maximum_matching
+
+
+class CheckStatus(Enum):
+    SATISFIED = "satisfied"
+    UNSATISFIED = "unsatisfied"
+
+
+@dataclass(frozen=True)
+class VariationOutcome:
+    """What happened to one instance variation."""
+
+    index: int
+    id: str
+    variation: InstanceVariation
+    entity: URIRef | None
+    members: tuple[URIRef, ...]
+    competitors: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class GoalDistance:
+    """Variations not met, Boolean checks failing on their closest candidates, and the sum of
+    those candidates' signed distances in absolute value (litres and metres)."""
+
+    unmet: int
+    failing: int
+    gap: Decimal
+
+    def to_json(self) -> dict:
+        return {"unmet": self.unmet, "failing": self.failing, "gap": str(self.gap)}
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    status: CheckStatus
+    environment: Environment
+    goal: GoalDocument
+    report: MembershipReport
+    outcomes: tuple[VariationOutcome, ...]
+    knowledge: Knowledge
+
+    @property
+    def satisfied(self) -> bool:
+        return self.status is CheckStatus.SATISFIED
+
+    @property
+    def assignment(self) -> dict[str, str | None]:
+        return {o.id: (str(o.entity) if o.entity is not None else None) for o in self.outcomes}
+
+    def instance_comparison(self, index: int, entity: URIRef) -> Comparison:
+        """The reasons an entity does (not) satisfy variation `index`, with the engine's results
+        attached: each report result becomes (or confirms) one reason."""
+        outcome = self.outcomes[index]
+        node = self.environment.entities[entity]
+        base = explain_instance(node, outcome.variation, self.knowledge, outcome.id)
+        violations = self.report.violations_of(index, entity)
+        return attach_violations(base, violations)
+
+    @cached_property
+    def reasons(self) -> Comparison:
+        """The whole comparison tree: goal -> variations -> entities -> properties -> Booleans."""
+        children = [self._variation_reasons(o) for o in self.outcomes]
+        holds = self.satisfied
+        matched = sum(1 for o in self.outcomes if o.entity is not None)
+        message = (f"all {len(self.outcomes)} instance variations met by distinct entities" if holds
+                   else f"{matched} of {len(self.outcomes)} instance variations met by distinct "
+                        "entities")
+        return Comparison("Environment", holds, value=self.environment.iri,
+                          target=self.goal.goal.iri, reasons=tuple(children), message=message)
+
+    def _variation_reasons(self, outcome: VariationOutcome) -> Comparison:
+        if outcome.entity is not None:
+            return Comparison("Assignment", True, value=outcome.entity, variation=outcome.id,
+                              reasons=(self.instance_comparison(outcome.index, outcome.entity),),
+                              message=f"{short_id(outcome.id)} is met by {short(outcome.entity)}")
+        if outcome.members:
+            taken = ", ".join(short(e) for e in outcome.members)
+            rivals = ", ".join(short_id(c) for c in outcome.competitors)
+            reasons = tuple(
+                Comparison("Taken", False, value=e, entity=e, variation=outcome.id,
+                           message=f"{short(e)} satisfies it but is assigned to "
+                                   f"{short_id(self._owner(e))}")
+                for e in outcome.members)
+            return Comparison(
+                "Competition", False, variation=outcome.id, reasons=reasons,
+                message=f"{short_id(outcome.id)} competes with {rivals} for the same "
+                        f"entities ({taken}); each variation needs a different entity")
+        impossible = unsatisfiable_because(outcome.variation, self.knowledge)
+        if impossible is not None:
+            return Comparison("Impossible", False, variation=outcome.id,
+                              message=f"nothing can satisfy {short_id(outcome.id)}: {impossible}")
+        return Comparison("Unmatched", False, variation=outcome.id,
+                          reasons=self._candidate_reasons(outcome),
+                          message=f"no entity satisfies {short_id(outcome.id)} "
+                                  f"({describe(outcome.variation)})")
+
+    def _candidate_reasons(self, outcome: VariationOutcome) -> tuple[Comparison, ...]:
+        """Why each candidate fails, closest first; entities excluded by identity or concept
+        alone are grouped per concept (one line for 3 000 tables, not 3 000 lines)."""
+        candidates: list[Comparison] = []
+        excluded: dict[tuple[str, frozenset], list[URIRef]] = {}
+        for entity in self.environment.entities:
+            violations = self.report.violations_of(outcome.index, entity)
+            aspects = [v.aspect for v in violations if v.aspect in (IDENTITY, CONCEPT)]
+            if aspects:
+                types = self.environment.entities[entity].types
+                excluded.setdefault((aspects[0], types), []).append(entity)
+            else:
+                candidates.append(self.instance_comparison(outcome.index, entity))
+        candidates.sort(key=_closeness)
+        groups = []
+        for (aspect, types), entities in excluded.items():
+            names = ", ".join(sorted(short(t) for t in types))
+            count = f"{len(entities)} entit{'y is' if len(entities) == 1 else 'ies are'}"
+            if aspect == IDENTITY:
+                message = f"{count} not {short(outcome.variation.entity)}"
+            else:
+                message = f"{count} {names}, not {describe(outcome.variation.concept)}"
+            groups.append(Comparison("Excluded", False, value=tuple(entities), target=types,
+                                     variation=outcome.id, message=message))
+        return (*candidates, *groups)
+
+    def distance(self) -> GoalDistance:
+        """How far the environment is from the goal: the variations not met and, for each,
+        its closest candidate's failing checks and summed numeric gap."""
+        unmet = [o for o in self.outcomes if o.entity is None]
+        failing, gap = 0, Decimal(0)
+        for outcome in unmet:
+            closest = next((c for c in self._candidate_reasons(outcome) if c.kind != "Excluded"), None)
+            if closest is None:
+                failing += 1
+                continue
+            reasons = closest.failing()
+            failing += len(reasons)
+            gap += sum((abs(r.distance) for r in reasons if r.distance is not None), start=Decimal(0))
+        return GoalDistance(len(unmet), failing, gap)
+
+    def _owner(self, entity: URIRef) -> str:
+        for o in self.outcomes:
+            if o.entity == entity:
+                return o.id
+        return "?"
+
+    def to_json(self) -> dict:
+        return {
+            "satisfied": self.satisfied,
+            "status": self.status.value,
+            "environment": str(self.environment.iri),
+            "goal": str(self.goal.goal.iri) if self.goal.goal.iri else None,
+            "engine": self.report.engine,
+            "assignment": self.assignment,
+            "variations": [
+                {"variation": o.id, "entity": str(o.entity) if o.entity else None,
+                 "description": describe(o.variation),
+                 "members": [str(m) for m in o.members],
+                 "competitors": list(o.competitors)}
+                for o in self.outcomes
+            ],
+            "reasons": self.reasons.to_dict(),
+        }
+
+
+def unsatisfiable_because(variation: InstanceVariation, knowledge: Knowledge) -> str | None:
+    """Why no entity could ever satisfy the variation (an empty part), or None."""
+    if isinstance(variation.concept, Empty):
+        return "its concept variation is empty"
+    for prop in variation.properties:
+        if not prop.required:
+            continue
+        if isinstance(prop.variation, Empty):
+            empty = True
+        elif is_numeric(prop.variation):
+            members = interval_set(prop.variation)
+            domain = domain_set(prop.path[-1], knowledge)
+            empty = (members.intersection(domain) if domain is not None else members).is_empty
+        else:
+            empty = False
+        if empty:
+            return f"{path_text(prop.path)} ∈ {describe(prop.variation)} is an empty set"
+    return None
+
+
+def _closeness(c: Comparison):
+    """Candidates closest to satisfying come first: right concept, fewer failures, small gap."""
+    failing = c.failing()
+    wrong_kind = any(r.kind in ("Concept", "Identity") for r in failing)
+    gap = sum((abs(r.distance) for r in failing if r.distance is not None), start=0)
+    return (wrong_kind, len(failing), gap, str(c.entity))
+
+
+def short_id(variation_id: str) -> str:
+    return variation_id if variation_id.startswith("_:") else short(URIRef(variation_id))
+
+
+def attach_violations(base: Comparison, violations: list[Violation]) -> Comparison:
+    """Mark each reason with the SHACL component that reported it; a result the algebra did not
+    predict becomes a reason of its own, so nothing in the engine's report is lost."""
+    if not violations:
+        return base
+    reasons = list(base.reasons)
+    for violation in violations:
+        for i, reason in enumerate(reasons):
+            if _same_aspect(reason, violation):
+                if reason.component is None:
+                    reasons[i] = replace(reason, component=violation.component, holds=False)
+                break
+        else:
+            reasons.append(Comparison("ShaclResult", False, value=violation.value,
+                                      entity=violation.entity, path=violation.path,
+                                      component=violation.component,
+                                      message=violation.message or str(violation.component)))
+    return replace(base, reasons=tuple(reasons), holds=False)
+
+
+def _same_aspect(reason: Comparison, violation: Violation) -> bool:
+    if violation.aspect == IDENTITY:
+        return reason.kind == "Identity"
+    if violation.aspect == CONCEPT:
+        return reason.kind == "Concept"
+    return reason.kind == "Property" and reason.path == violation.path
+
+
+def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
+          engine: ValidationEngine | None = None) -> CheckResult:
+    """Compare an environment with a goal (type-A: distinct entities per variation)."""
+    engine = engine or NativeEngine()
+    report = engine.evaluate(env, doc, knowledge)
+    variations = doc.goal.instance_variations
+    candidates = {i: report.members(i) for i in range(len(variations))}
+    matching = maximum_matching(candidates)
+    outcomes = []
+    for i, variation in enumerate(variations):
+        competitors: tuple[str, ...] = ()
+        if i not in matching and candidates[i]:
+            group, _ = competing_group(candidates, matching, i)
+            competitors = tuple(doc.variation_id(j) for j in sorted(group - {i}))
+        outcomes.append(VariationOutcome(i, doc.variation_id(i), variation, matching.get(i),
+                                         tuple(candidates[i]), competitors))
+    status = CheckStatus.SATISFIED if len(matching) == len(variations) else CheckStatus.UNSATISFIED
+    return CheckResult(status, env, doc, report, tuple(outcomes), knowledge)

@@ -1,0 +1,3 @@
+from kgoal.cli.app import main
+
+raise SystemExit(main())

@@ -1,0 +1,162 @@
+"""Human-readable text of a check: who met what, and for each failure the closest candidates."""
+
+from __future__ import annotations
+
+from kgoal.check.comparison import Comparison, describe, path_text, show
+from kgoal.check.verdict import CheckResult, VariationOutcome, short_id
+from kgoal.model.knowledge import short
+
+SHOWN_CANDIDATES = 3
+
+
+def check_text(result: CheckResult, verbose: bool = False) -> str:
+    lines = [f"{short(result.environment.iri)} vs {_goal_name(result)}: "
+             + ("SATISFIED" if result.satisfied else "NOT SATISFIED")]
+    for outcome in result.outcomes:
+        lines.extend(_outcome_lines(result, outcome, verbose))
+    if result.report.shacl_conforms is not None and result.report.shacl_conforms != result.satisfied:
+        lines.append("  note: plain SHACL " + ("accepts" if result.report.shacl_conforms else "rejects")
+                     + " this goal because it does not require distinct entities")
+    return "\n".join(lines)
+
+
+def _goal_name(result: CheckResult) -> str:
+    iri = result.goal.goal.iri
+    return short(iri) if iri is not None else "goal"
+
+
+def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool) -> list[str]:
+    name = short_id(outcome.id)
+    head = f"  {name} ({describe(outcome.variation)})"
+    if outcome.entity is not None:
+        return [f"{head}\n    met by {short(outcome.entity)}"]
+    lines = [head]
+    if outcome.members:
+        rivals = ", ".join(short_id(c) for c in outcome.competitors)
+        lines.append(f"    not met: {', '.join(short(m) for m in outcome.members)} would satisfy it "
+                     f"but {'is' if len(outcome.members) == 1 else 'are'} needed by {rivals}; "
+                     "each variation needs a different entity")
+        return lines
+    unmatched = result.reasons.reasons[outcome.index]
+    if unmatched.kind == "Impossible":
+        lines.append(f"    not met: {unmatched.message}")
+        return lines
+    relevant = [c for c in unmatched.reasons if c.kind != "Excluded"]
+    excluded = [c for c in unmatched.reasons if c.kind == "Excluded"]
+    others = sum(len(c.value) for c in excluded)
+    if not relevant:
+        lines.append("    not met: no entity has the right concept or identity:")
+        lines.extend(f"      {c.message}" for c in excluded)
+        return lines
+    lines.append("    not met: no entity satisfies it")
+    shown = relevant if verbose else relevant[:SHOWN_CANDIDATES]
+    for candidate in shown:
+        lines.append(f"    - {short(candidate.entity)}:")
+        for reason in candidate.failing():
+            lines.extend("      " + line for line in _reason_lines(reason))
+    hidden = len(relevant) - len(shown)
+    if hidden > 0:
+        lines.append(f"    ... and {hidden} more candidate{'s' if hidden > 1 else ''} "
+                     "(--verbose or --json shows all)")
+    if others:
+        lines.append(f"    ({others} other entit{'ies have' if others > 1 else 'y has'} the wrong "
+                     "concept or identity)")
+    return lines
+
+
+def _reason_lines(reason: Comparison) -> list[str]:
+    if reason.kind == "Property" and reason.value is not None:
+        line = (f"{path_text(reason.path)} {show(reason.value)} is not in "
+                f"{describe(reason.target)}")
+        if reason.distance is not None:
+            line += f" (distance {'+' if reason.distance > 0 else ''}{reason.distance})"
+        becauses = _because(reason)
+        return [line] + [f"  because {b}" for b in becauses]
+    return [reason.message]
+
+
+def _because(reason: Comparison) -> list[str]:
+    """The deepest failing Boolean comparisons (or negation messages) under a reason."""
+    out: list[str] = []
+    for child in reason.reasons:
+        if child.holds:
+            continue
+        if child.kind == "Negation":
+            out.append(child.message)
+        elif child.arguments:
+            out.append(child.message)
+        elif child.reasons:
+            nested = _because(child)
+            if child.kind == "Union":
+                out.append("in none of: " + "; ".join(nested))
+            else:
+                out.extend(nested)
+        else:
+            out.append(child.message)
+    return out
+
+
+def plan_text(result) -> str:
+    """The plan as a person would say it, with its cost, or why no plan exists."""
+    from kgoal.planning.planner import PlanStatus
+
+    if result.status is PlanStatus.SATISFIED:
+        return "already in the goal: nothing to do"
+    if result.status is PlanStatus.UNREACHABLE:
+        return f"unreachable: {result.explanation}"
+    unit = ("step" if result.cost == 1 else "steps") if result.metric == "steps" else "s"
+    count = len(result.steps)
+    lines = [f"plan ({result.strategy}): {count} step{'' if count == 1 else 's'}, "
+             f"cost {result.cost} {unit}"]
+    lines += [f"  {i}. {step.describe()}" for i, step in enumerate(result.steps, 1)]
+    met = ", ".join(f"{short_id(v)} by {short(e)}" if e else f"{short_id(v)} by nothing"
+                    for v, e in result.assignment.items())
+    if result.verified:
+        lines.append(f"verified: after these steps {met}")
+    else:
+        lines.append(f"NOT verified: {result.explanation}")
+    return "\n".join(lines)
+
+
+def run_text(result) -> str:
+    """The verdict of a run and its trace: the distance to the goal after every step."""
+    lines = [("SATISFIED" if result.satisfied else "NOT SATISFIED") + f": {result.message}",
+             "trace (distance to the goal after each step):",
+             "   #  status   unmet  failing  gap     sim s  step"]
+    for entry in result.entries:
+        d = entry.distance
+        lines.append(f"  {entry.index:2d}  {entry.status:7s}  {d.unmet:5d}  {d.failing:7d}  {str(d.gap):6s} "
+                     f"{entry.simulated:6.1f}  {entry.description}"
+                     + (f"\n      failed: {entry.reason}" if entry.reason else "")
+                     + ("\n      -> replanned from the state read back" if entry.replanned else ""))
+    lines.append(f"simulated {result.simulated:.1f} s in {result.wall:.2f} s of wall time "
+                 f"({result.real_time_factor:.0f}x real time), {result.replans} replan"
+                 f"{'' if result.replans == 1 else 's'}")
+    return "\n".join(lines)
+
+
+class TerminalProgress:
+    """Draws the plan and a progress bar of its skills as they run (on stderr)."""
+
+    WIDTH = 20
+
+    def __init__(self, stream) -> None:
+        self.stream = stream
+        self.number = self.total = 0
+
+    def _print(self, text: str) -> None:
+        print(text, file=self.stream, flush=True)
+
+    def planned(self, result, replanned: bool) -> None:
+        self._print(("replanned: " if replanned else "") + plan_text(result).replace("\n", "\n  "))
+
+    def started(self, number: int, total: int, step) -> None:
+        self.number, self.total = number, total
+        filled = self.WIDTH * (number - 1) // total
+        self._print(f"[{'#' * filled}{'.' * (self.WIDTH - filled)}] {number}/{total} {step.describe()} ...")
+
+    def finished(self, entry) -> None:
+        filled = self.WIDTH * self.number // max(self.total, 1)
+        outcome = "done" if entry.reason is None else f"FAILED: {entry.reason}"
+        self._print(f"[{'#' * filled}{'.' * (self.WIDTH - filled)}] {self.number}/{self.total} "
+                    f"{outcome} (at {entry.simulated:.1f} s simulated; goal gap {entry.distance.gap})")

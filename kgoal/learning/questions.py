@@ -1,0 +1,170 @@
+"""Questions and the two ways to answer them: a terminal, or a file keyed by question id.
+
+A question has a stable id (`kind.B.contentLevel`), so an answers file does not depend on the
+order questions come in, and a wrong or missing answer fails naming the question and what it
+accepts.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from decimal import Decimal, InvalidOperation
+from pathlib import Path
+from typing import Any, TextIO
+
+from kgoal.model.errors import KGoalError
+
+
+class AnswerError(KGoalError):
+    """An answer that does not fit its question, an unknown question id, or a missing answer."""
+
+
+class LearningAborted(KGoalError):
+    """The user quit (q or end of input); nothing is written."""
+
+
+@dataclass(frozen=True)
+class Question:
+    """`kind` is choice (one of `choices`), multi (several), number or yesno."""
+
+    id: str
+    text: str
+    kind: str
+    choices: tuple[tuple[str, str], ...] = ()
+    default: Any = None
+    help: str = ""
+
+    def allowed(self) -> str:
+        if self.kind in ("choice", "multi"):
+            keys = ", ".join(k for k, _ in self.choices)
+            return f"one of {keys}" if self.kind == "choice" else f"a list of {keys}"
+        return "a number" if self.kind == "number" else "yes or no"
+
+    def parse(self, raw: Any) -> Any:
+        """The answer as a value; AnswerError naming the question if it does not fit."""
+        keys = [k for k, _ in self.choices]
+        if self.kind == "choice":
+            value = str(raw).strip()
+            if value.isdigit() and 1 <= int(value) <= len(keys) and value not in keys:
+                return keys[int(value) - 1]
+            if value not in keys:
+                raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer {self.allowed()}")
+            return value
+        if self.kind == "multi":
+            items = raw if isinstance(raw, list) else [p for p in str(raw).replace(",", " ").split() if p]
+            out = []
+            for item in items:
+                item = str(item).strip()
+                if item.isdigit() and 1 <= int(item) <= len(keys) and item not in keys:
+                    item = keys[int(item) - 1]
+                if item not in keys:
+                    raise AnswerError(f"question {self.id}: {item!r} is not allowed; answer {self.allowed()}")
+                out.append(item)
+            return list(dict.fromkeys(out))
+        if self.kind == "number":
+            try:
+                number = Decimal(repr(raw)) if isinstance(raw, float) else Decimal(str(raw).strip())
+            except InvalidOperation:
+                raise AnswerError(f"question {self.id}: {raw!r} is not a number") from None
+            if not number.is_finite():
+                raise AnswerError(f"question {self.id}: {raw!r} is not a finite number")
+            return number
+        text = str(raw).strip().lower() if not isinstance(raw, bool) else ("yes" if raw else "no")
+        if text in ("y", "yes", "true"):
+            return True
+        if text in ("n", "no", "false"):
+            return False
+        raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer yes or no")
+
+
+@dataclass
+class ScriptedAnswers:
+    """Answers from a mapping {question id: answer}; `defaults` accepts defaults for the rest."""
+
+    answers: dict[str, Any]
+    source: str = "answers"
+    defaults: bool = False
+    asked: list[str] = field(default_factory=list)
+
+    @staticmethod
+    def read(path: str | Path, defaults: bool = False) -> ScriptedAnswers:
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise KGoalError(f"cannot be read ({exc.strerror})", file=path) from None
+        try:
+            if str(path).endswith(".json"):
+                data = json.loads(text)
+            else:
+                import yaml
+
+                data = yaml.safe_load(text)
+        except Exception as exc:  # json and yaml raise their own error types
+            raise AnswerError(f"is not valid {'JSON' if str(path).endswith('.json') else 'YAML'}: "
+                              f"{str(exc).splitlines()[0]}", file=path) from None
+        if not isinstance(data, dict):
+            raise AnswerError("must map question ids to answers", file=path)
+        return ScriptedAnswers({str(k): v for k, v in data.items()}, str(path), defaults)
+
+    def has(self, question_id: str) -> bool:
+        return question_id in self.answers
+
+    def ask(self, question: Question) -> Any:
+        self.asked.append(question.id)
+        if question.id not in self.answers:
+            if self.defaults and question.default is not None:
+                return question.default
+            raise AnswerError(f"{self.source}: no answer for question {question.id} "
+                              f"({question.text}); answer {question.allowed()}")
+        try:
+            return question.parse(self.answers[question.id])
+        except AnswerError as exc:
+            raise AnswerError(f"{self.source}: {exc.detail}") from None
+
+    def check_all_used(self, known: set[str]) -> None:
+        unknown = sorted(set(self.answers) - known)
+        if unknown:
+            raise AnswerError(f"{self.source}: unknown question id {unknown[0]}; this demonstration asks "
+                              f"{', '.join(sorted(known))}")
+
+
+@dataclass
+class TerminalAnswers:
+    """Numbered choices, defaults in brackets, `?` for help, `q` or end of input to quit."""
+
+    input: TextIO
+    output: TextIO
+    asked: list[str] = field(default_factory=list)
+
+    def has(self, question_id: str) -> bool:
+        return False
+
+    def ask(self, question: Question) -> Any:
+        self.asked.append(question.id)
+        out = self.output
+        out.write(f"\n{question.text}\n")
+        for i, (key, label) in enumerate(question.choices, 1):
+            out.write(f"  {i}. {label} [{key}]\n")
+        default = question.default
+        shown = ", ".join(default) if isinstance(default, list) else (
+            ("yes" if default else "no") if isinstance(default, bool) else default)
+        while True:
+            out.write(f"{question.id} [{shown}]: " if default is not None else f"{question.id}: ")
+            out.flush()
+            line = self.input.readline()
+            if not line or line.strip().lower() in ("q", "quit"):
+                raise LearningAborted("learning aborted; no goal written")
+            line = line.strip()
+            if line == "?":
+                out.write(f"  {question.help or question.text} Answer {question.allowed()}.\n")
+                continue
+            if not line and default is not None:
+                return default
+            try:
+                return question.parse(line)
+            except AnswerError as exc:
+                out.write(f"  {exc.detail}\n")
+
+    def check_all_used(self, known: set[str]) -> None:
+        return None

@@ -1,0 +1,129 @@
+"""Goal files: a `kg:Goal` node shape whose entity variations must be met by distinct entities.
+
+Reading checks the goal against the ontology before anything runs, so a misspelt property is a
+clear error instead of a constraint that silently matches nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from rdflib import RDF, RDFS, Graph, Literal, URIRef
+from rdflib.namespace import SH
+from rdflib.term import Identifier
+
+from kgoal.model.errors import GoalFormatError, UnknownTermError
+from kgoal.model.files import write_graph
+from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.terms import KG, KGOAL_NS
+from kgoal.rdf.shacl import ShapeReader, write_goal
+from kgoal.rdf.turtle import read_graph
+from kgoal.variations.algebra import CollectionTypeA, EnvironmentVariation, InstanceVariation
+
+
+@dataclass(frozen=True)
+class GoalDocument:
+    """A goal as read from its file, with the shape nodes each part came from.
+
+    The shape nodes let a SHACL report result (whose `sh:sourceShape` is a node of this graph)
+    be traced back to the instance variation it checks.
+    """
+
+    goal: EnvironmentVariation
+    graph: Graph
+    node: Identifier
+    source: str | None = None
+    instance_nodes: tuple[Identifier, ...] = ()
+
+    def variation_id(self, index: int) -> str:
+        """The IRI (or `_:label` of a blank node) that names instance variation `index`."""
+        node = self.instance_nodes[index]
+        return str(node) if isinstance(node, URIRef) else f"_:{node}"
+
+
+def read_goal(path: str | Path, knowledge: Knowledge, goal: str | None = None) -> GoalDocument:
+    graph = read_graph(path)
+    return goal_from_graph(graph, knowledge, source=str(path), goal=goal)
+
+
+def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = None,
+                    goal: str | None = None) -> GoalDocument:
+    reader = ShapeReader(graph, source)
+    goals = sorted(graph.subjects(RDF.type, KG.Goal), key=str)
+    if goal is not None:
+        node: Identifier = URIRef(goal)
+        if node not in goals:
+            raise GoalFormatError(f"no kg:Goal named {goal}", file=source)
+    elif not goals:
+        raise GoalFormatError("holds no kg:Goal (a goal file needs a node shape typed kg:Goal)",
+                              file=source)
+    elif len(goals) > 1:
+        names = ", ".join(short(g) for g in goals)
+        raise GoalFormatError(f"holds several kg:Goal shapes ({names}); choose one with --goal",
+                              file=source)
+    else:
+        node = goals[0]
+    check_goal_terms(graph, knowledge, source)
+    found: list[tuple[Identifier, InstanceVariation]] = []
+    for shape in graph.objects(node, SH.property):
+        path = reader.path(shape)
+        if path != (KG.hasEntity,):
+            raise GoalFormatError(
+                f"goal {short(node)} constrains {short(path[0])}; a goal constrains the "
+                "environment's entities through kg:hasEntity", file=source, term=str(path[0]))
+        target = reader.single(shape, SH.qualifiedValueShape)
+        if target is None:
+            raise GoalFormatError(f"goal {short(node)}: a kg:hasEntity shape needs "
+                                  "sh:qualifiedValueShape naming an instance variation", file=source)
+        count = reader.single(shape, SH.qualifiedMinCount)
+        if not isinstance(count, Literal) or count.toPython() != 1:
+            raise GoalFormatError(
+                f"goal {short(node)}: instance variation {short(target)} needs "
+                f"sh:qualifiedMinCount 1 (found {count}); to ask for two entities, give two "
+                "instance variations", file=source)
+        found.append((target, reader.instance_variation(target)))
+    if not found:
+        raise GoalFormatError(f"goal {short(node)} has no instance variation "
+                              "(sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ... ])",
+                              file=source)
+    collection = CollectionTypeA(v for _, v in found)
+    elements = collection.elements
+    instance_nodes = [next(n for n, v in found if v is e) for e in elements]
+    comment = graph.value(node, RDFS.comment)
+    goal_variation = EnvironmentVariation(
+        node if isinstance(node, URIRef) else None, collection,
+        comment=str(comment) if comment is not None else None)
+    return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes))
+
+
+def check_goal_terms(graph: Graph, knowledge: Knowledge, source: str | None) -> None:
+    """Every kgoal term must exist, every path must be a property, every sh:class a concept."""
+    for triple in graph:
+        for term in triple:
+            if isinstance(term, URIRef) and str(term).startswith(KGOAL_NS) \
+                    and not knowledge.is_declared(term):
+                raise UnknownTermError(f"uses {short(term)}, which the ontology does not declare",
+                                       file=source, term=str(term))
+    reader = ShapeReader(graph, source)
+    for shape in set(graph.subjects(SH.path, None)):
+        for prop in reader.path(shape):
+            if prop != RDF.type and prop not in knowledge.properties:
+                raise UnknownTermError(f"constrains unknown property {short(prop)}",
+                                       file=source, term=str(prop))
+    for concept in graph.objects(None, SH["class"]):
+        if concept not in knowledge.classes:
+            raise UnknownTermError(f"asks for unknown concept {short(concept)}", file=source,
+                                   term=str(concept))
+
+
+def goal_to_graph(goal: EnvironmentVariation) -> Graph:
+    graph = Graph()
+    write_goal(graph, goal)
+    return graph
+
+
+def write_goal_file(goal: EnvironmentVariation, path: str | Path) -> None:
+    """Write the goal in the contract's SHACL form, atomically."""
+    write_graph(goal_to_graph(goal), path)
+

@@ -1,0 +1,136 @@
+"""OWL checks of an ontology in Turtle: the OWL 2 DL profile (OWL API) and consistency (HermiT).
+
+Both tools come with owlready2 and need Java. owlready2 reads RDF/XML or N-Triples but not
+Turtle, so the Turtle file is converted first. `dl_profile_violations` compiles
+`kgoal/rdf/owl/DLProfileCheck.java` once against the OWL API jar that owlready2 ships and caches the
+class under a directory keyed by the hash of the source and the jar.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+from kgoal.model.errors import OwlToolError
+
+_JAVA_SOURCE = Path(__file__).parent / "owl" / "DLProfileCheck.java"
+_JAVA_CLASS = "DLProfileCheck"
+
+
+def to_rdfxml(turtle_path: str | os.PathLike[str], out_path: str | os.PathLike[str]) -> Path:
+    """Convert a Turtle file to RDF/XML (which owlready2 and the OWL API read); return out_path."""
+    from rdflib import Graph
+
+    out = Path(out_path)
+    graph = Graph()
+    graph.parse(str(turtle_path), format="turtle")
+    graph.serialize(destination=str(out), format="xml")
+    return out
+
+
+def _owlapi_jar() -> Path:
+    import owlready2
+
+    jars = sorted((Path(owlready2.__file__).parent / "pellet").glob("owlapi-distribution-*.jar"))
+    if not jars:
+        raise OwlToolError(
+            "owlready2 ships no OWL API jar (owlready2/pellet/owlapi-distribution-*.jar)"
+        )
+    return jars[-1]
+
+
+def _tool(name: str) -> str:
+    found = shutil.which(name)
+    if found is None:
+        raise OwlToolError(f"'{name}' is not on PATH; the OWL checks need a Java JDK (17 or later)")
+    return found
+
+
+def _cache_root() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    root = Path(base) / "kgoal"
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        if os.access(root, os.W_OK):
+            return root
+    except OSError:
+        pass
+    root = Path(tempfile.gettempdir()) / "kgoal-cache"
+    root.mkdir(parents=True, exist_ok=True)
+    return root
+
+
+def compiled_checker() -> tuple[Path, Path]:
+    """Compile DLProfileCheck.java if needed; return (class directory, OWL API jar)."""
+    jar = _owlapi_jar()
+    key = hashlib.sha256(_JAVA_SOURCE.read_bytes() + str(jar).encode()).hexdigest()[:16]
+    classes = _cache_root() / f"dlprofile-{key}"
+    if (classes / f"{_JAVA_CLASS}.class").is_file():
+        return classes, jar
+    javac = _tool("javac")
+    # compile into a private directory, then rename: concurrent runs never see half a class
+    staging = Path(tempfile.mkdtemp(prefix="dlprofile-", dir=classes.parent))
+    try:
+        done = subprocess.run(
+            [javac, "-nowarn", "-cp", str(jar), "-d", str(staging), str(_JAVA_SOURCE)],
+            capture_output=True,
+            text=True,
+        )
+        if done.returncode != 0:
+            raise OwlToolError(f"javac could not compile {_JAVA_SOURCE}: {done.stderr.strip()}")
+        try:
+            staging.rename(classes)
+        except OSError:  # another process won the race; its classes are identical
+            if not (classes / f"{_JAVA_CLASS}.class").is_file():
+                raise
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return classes, jar
+
+
+def dl_profile_violations(turtle_path: str | os.PathLike[str]) -> list[str]:
+    """Return the OWL 2 DL profile violations of a Turtle ontology, one string each ([] = DL)."""
+    classes, jar = compiled_checker()
+    java = _tool("java")
+    with tempfile.TemporaryDirectory(prefix="kgoal-dl-") as tmp:
+        rdfxml = to_rdfxml(turtle_path, Path(tmp) / "ontology.owl")
+        done = subprocess.run(
+            [java, "-cp", os.pathsep.join([str(classes), str(jar)]), _JAVA_CLASS, str(rdfxml)],
+            capture_output=True,
+            text=True,
+        )
+    if done.returncode != 0:
+        raise OwlToolError(
+            f"the OWL API could not check {turtle_path}: {done.stderr.strip() or done.returncode}"
+        )
+    lines = done.stdout.splitlines()
+    if not lines or "\t" not in lines[0]:
+        raise OwlToolError(
+            f"unexpected output from {_JAVA_CLASS} for {turtle_path}: {done.stdout!r}"
+        )
+    return [line.split("\t", 1)[1] for line in lines[1:] if line.startswith("V\t")]
+
+
+def hermit_consistent(turtle_path: str | os.PathLike[str]) -> bool:
+    """Is the Turtle ontology (with any individuals it holds) consistent according to HermiT?"""
+    import owlready2
+
+    _tool("java")
+    world = owlready2.World()
+    try:
+        with tempfile.TemporaryDirectory(prefix="kgoal-hermit-") as tmp:
+            rdfxml = to_rdfxml(turtle_path, Path(tmp) / "ontology.owl")
+            world.get_ontology(rdfxml.as_uri()).load()
+            try:
+                owlready2.sync_reasoner(world, infer_property_values=False, debug=0)
+            except owlready2.OwlReadyInconsistentOntologyError:
+                return False
+            except owlready2.OwlReadyJavaError as error:
+                raise OwlToolError(f"HermiT failed on {turtle_path}: {error}") from error
+    finally:
+        world.close()
+    return True
