@@ -76,6 +76,7 @@ PROPERTIES = {
     "isOpen": ("Container", XSD.boolean, "Boolean", None),
     "isDirty": ("Object", XSD.boolean, "Boolean", None),
     "mass": ("Object", XSD.decimal, "NonNegativeNumber", "kilogram"),
+    "friction": ("Object", XSD.decimal, "NonNegativeNumber", None),
     "color": ("PhysicalEntity", XSD.string, "Text", None),
     "markerId": ("PhysicalEntity", XSD.nonNegativeInteger, "Integer", None),
     "reach": ("Robot", XSD.decimal, "NonNegativeNumber", "metre"),

@@ -194,6 +194,7 @@ class KG(DefinedNamespace):
     isOpen: URIRef
     isDirty: URIRef
     mass: URIRef
+    friction: URIRef
     color: URIRef
     markerId: URIRef
     markerSize: URIRef
