@@ -7,7 +7,7 @@ import io
 import socket
 from pathlib import Path
 
-from kgoal.cli.app import main
+from kgoal.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 KITCHEN = ROOT / "examples" / "kitchen"

@@ -10,8 +10,8 @@ import pytest
 from rdflib import RDF, RDFS, Graph, Literal, Namespace, URIRef
 from rdflib.namespace import OWL
 
-from kgoal.rdf import owl_checks
 from kgoal.model.terms import KG, KGOAL_NS, ONTOLOGY_IRI
+from kgoal.rdf import owl_checks
 
 ONTOLOGY = Path(__file__).resolve().parents[1] / "ontology" / "kgoal.ttl"
 VERSION_IRI = URIRef("https://w3id.org/kgoal/ontology/0.1.0")

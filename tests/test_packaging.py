@@ -42,3 +42,19 @@ def test_installed_copy_is_used(wheel, tmp_path):
     assert package.startswith(str(site))
     assert ontology.startswith(str(site)) and shapes.startswith(str(site))
     assert int(classes) > 50
+
+
+def test_wheel_ships_the_user_queries_apart_from_the_internal_ones(wheel, tmp_path):
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "kgoal/queries/skills_changing.rq" in names  # shown by `kgoal query --list`
+    assert "kgoal/rdf/queries/skill_parameters.rq" in names  # run by the planner
+    assert "kgoal/rdf/queries/skills_changing.rq" not in names
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    script = "import kgoal.rdf.sparql as s\nprint(s.shipped_folder())\nprint(sorted(s.shipped()))\n"
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=env, check=True,
+                          capture_output=True, text=True)
+    folder, shipped = done.stdout.split("\n")[:2]
+    assert folder == str(site / "kgoal" / "queries")
+    assert "trace_distance" in shipped and "skill_parameters" not in shipped

@@ -20,6 +20,13 @@ def test_the_shipped_queries_are_listed_with_what_they_answer():
         assert name in out
 
 
+def test_the_queries_kgoal_runs_itself_are_not_listed_or_run_by_name():
+    listed = run_cli("query", "--list")[1].split()
+    assert "skill_parameters" not in listed and "skills_for_action" not in listed
+    code, _, err = run_cli("query", "skill_parameters")
+    assert code == 2 and "is neither a query file nor a shipped query" in err
+
+
 def test_which_skills_can_change_a_property_with_a_bound_value():
     code, out, _ = run_cli("query", "skills_changing", "--format", "json")
     assert code == 0

@@ -1,4 +1,4 @@
-"""The `kgoal` command: one module per verb, shared options declared once."""
+"""The `kgoal` command: one module per command, shared options declared once (`options`)."""
 
 from kgoal.cli.app import main
 

@@ -11,23 +11,38 @@ Each stage prints what it found and writes its files into the output folder.
 from __future__ import annotations
 
 import json
-import statistics
 from collections.abc import Callable
 from dataclasses import dataclass
-from decimal import Decimal
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from rdflib import URIRef
+from kgoal.cli.options import EXIT_NO, EXIT_YES
 
-from kgoal.check.comparison import describe
-from kgoal.model.files import write_text_atomically
-from kgoal.model.knowledge import Knowledge
-from kgoal.model.resources import data_dir
-from kgoal.rdf.environment_file import read_environment
-from kgoal.rdf.goals import goal_to_graph, read_goal
+if TYPE_CHECKING:
+    from kgoal.model.knowledge import Knowledge
+    from kgoal.perception.observe import Observation
 
+NAME = "demo"
+HELP = "the whole loop: render a demonstration, observe it, learn a goal, run it on another kitchen"
+DESCRIPTION = ("Render a demonstration, observe it, learn a goal with scripted answers and execute it "
+               "on a different kitchen.")
 NS = "https://w3id.org/kgoal/examples/kitchen#"
 FPS = 10
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("-o", "--output", metavar="DIR", default="kgoal-demo",
+                        help="folder for every stage's files (default: kgoal-demo)")
+    parser.add_argument("--no-video", action="store_true", help="do not record the run")
+
+
+def run(args) -> int:
+    from kgoal.rdf.ontology import load_knowledge
+
+    result = demo(args.output, load_knowledge(), video=not args.no_video)
+    print(("SATISFIED" if result.satisfied else "NOT SATISFIED") + f": the demonstrated goal, run on "
+          f"another kitchen; everything is in {result.folder}")
+    return EXIT_YES if result.satisfied else EXIT_NO
 
 
 @dataclass(frozen=True)
@@ -38,34 +53,62 @@ class DemoResult:
     recognised: tuple[str, ...]
 
 
+@dataclass(frozen=True)
+class _Setting:
+    """What every stage needs: the knowledge, the output folder, the demonstration's files
+    (marker map, camera, answers) and where to say what it found."""
+
+    knowledge: Knowledge
+    folder: Path
+    files: Path
+    say: Callable[[str], None]
+
+
 def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = print,
          video: bool = True) -> DemoResult:
-    from kgoal.check.difference import difference
-    from kgoal.cli.report import run_text
-    from kgoal.learning.learner import learn
-    from kgoal.learning.questions import ScriptedAnswers
+    from kgoal.model.resources import data_dir
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    setting = _Setting(knowledge, folder, data_dir("examples") / "demonstrations" / "camera", say)
+    watched = _watch(setting)
+    goal = _learn(setting, watched.observation.before, watched.observation.after)
+    satisfied = _execute(setting, goal, video)
+    return DemoResult(satisfied, folder, watched.position_error_mm, watched.recognised)
+
+
+@dataclass(frozen=True)
+class _Watched:
+    observation: Observation
+    position_error_mm: float
+    recognised: tuple[str, ...]
+
+
+def _watch(setting: _Setting) -> _Watched:
+    """Stages 1 and 2: render the demonstration, then observe it as a recording."""
+    import statistics
+    from decimal import Decimal
+
+    from rdflib import URIRef
+
+    from kgoal.model.files import write_text_atomically
     from kgoal.perception.camera import read_camera
     from kgoal.perception.markers import marker_map
     from kgoal.perception.observe import observe
     from kgoal.perception.render import pose_errors, pour_script, render
-    from kgoal.simulation.recording import Recorder
-    from kgoal.simulation.run import run
+    from kgoal.rdf.environment_file import read_environment
     from kgoal.simulation.scene import build_scene
 
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    examples = data_dir("examples")
-    demo_files = examples / "demonstrations" / "camera"
-    map_file, camera_file = demo_files / "markers.ttl", demo_files / "camera.yaml"
+    knowledge, folder = setting.knowledge, setting.folder
+    map_file, camera_file = setting.files / "markers.ttl", setting.files / "camera.yaml"
     kitchen = read_environment(map_file, knowledge)
     camera = read_camera(camera_file)
     markers = marker_map(kitchen, map_file)
-
     with build_scene(kitchen, knowledge, robots=False) as scene:
         script = pour_script(scene, URIRef(NS + "M"), URIRef(NS + "B"), Decimal("0.20"))
     recording = render(kitchen, knowledge, markers, script, camera, folder / "recording", fps=FPS)
-    say(f"1. rendered the demonstration: pour 0.20 L from M into B, {script.duration:.1f} s at {FPS} "
-        f"frames per second ({camera.width}x{camera.height}, RGB-D) in {recording}")
+    setting.say(f"1. rendered the demonstration: pour 0.20 L from M into B, {script.duration:.1f} s at "
+                f"{FPS} frames per second ({camera.width}x{camera.height}, RGB-D) in {recording}")
 
     observation = observe(recording, camera, kitchen, knowledge, map_file)
     observation.before.write(folder / "before.ttl", knowledge)
@@ -74,23 +117,47 @@ def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = 
     positions, _ = pose_errors(observation.tracks, recording)
     error = statistics.median(positions)
     recognised = tuple(s.call() + (" inferred" if s.inferred else "") for s in observation.skills)
-    say(f"2. observed {observation.frames} frames; median position error {error:.1f} mm; recognised: "
-        + "; ".join(recognised))
+    setting.say(f"2. observed {observation.frames} frames; median position error {error:.1f} mm; "
+                "recognised: " + "; ".join(recognised))
+    return _Watched(observation, error, recognised)
 
-    answers = ScriptedAnswers.read(demo_files / "answers.yaml")
-    learned = learn(difference(observation.before, observation.after, knowledge), knowledge, answers)
-    write_text_atomically(folder / "goal.ttl", goal_to_graph(learned.goal).serialize(format="turtle"))
-    goal = read_goal(folder / "goal.ttl", knowledge)  # the file a user would take away
-    say(f"3. learned a goal from {len(learned.asked)} answered questions: "
-        + "; ".join(describe(v) for v in goal.goal.instance_variations) + f" -> {folder / 'goal.ttl'}")
 
-    target = read_environment(examples / "kitchen" / "kitchen.ttl", knowledge)
+def _learn(setting: _Setting, before, after):
+    """Stage 3: the goal learnt with the scripted answers, read back from the file it went to."""
+    from kgoal.check.comparison import describe
+    from kgoal.check.difference import difference
+    from kgoal.learning.learner import learn
+    from kgoal.learning.questions import ScriptedAnswers
+    from kgoal.model.files import write_text_atomically
+    from kgoal.rdf.goals import goal_to_graph, read_goal
+
+    knowledge, goal_file = setting.knowledge, setting.folder / "goal.ttl"
+    answers = ScriptedAnswers.read(setting.files / "answers.yaml")
+    learned = learn(difference(before, after, knowledge), knowledge, answers)
+    write_text_atomically(goal_file, goal_to_graph(learned.goal).serialize(format="turtle"))
+    goal = read_goal(goal_file, knowledge)  # the file a user would take away
+    setting.say(f"3. learned a goal from {len(learned.asked)} answered questions: "
+                + "; ".join(describe(v) for v in goal.goal.instance_variations) + f" -> {goal_file}")
+    return goal
+
+
+def _execute(setting: _Setting, goal, video: bool) -> bool:
+    """Stage 4: the learnt goal run by the Panda on the robot kitchen."""
+    from kgoal.cli.report import run_text
+    from kgoal.model.files import write_text_atomically
+    from kgoal.model.resources import data_dir
+    from kgoal.rdf.environment_file import read_environment
+    from kgoal.simulation.recording import Recorder
+    from kgoal.simulation.run import run as execute
+
+    knowledge, folder = setting.knowledge, setting.folder
+    target = read_environment(data_dir("examples") / "kitchen" / "kitchen.ttl", knowledge)
     recorder = Recorder(folder / "run.mp4") if video else None
-    result = run(target, goal, knowledge, observers=(recorder,) if recorder else ())
+    result = execute(target, goal, knowledge, observers=(recorder,) if recorder else ())
     result.final.write(folder / "final.ttl", knowledge)
     write_text_atomically(folder / "trace.json", json.dumps(result.to_json(), indent=2, ensure_ascii=False))
     if recorder is not None:
         recorder.write()
-    say("4. ran the learned goal on the robot kitchen (examples/kitchen/kitchen.ttl):\n   "
-        + run_text(result).replace("\n", "\n   "))
-    return DemoResult(result.satisfied, folder, error, recognised)
+    setting.say("4. ran the learned goal on the robot kitchen (examples/kitchen/kitchen.ttl):\n   "
+                + run_text(result).replace("\n", "\n   "))
+    return result.satisfied

@@ -1,7 +1,8 @@
-"""OWL checks of an ontology in Turtle: the OWL 2 DL profile (OWL API) and consistency (HermiT).
+"""OWL checks of an ontology: the OWL 2 DL profile (OWL API) and consistency (HermiT).
 
+`check_modules` is `kgoal ontology check`: a user's modules read with the bundled ontology.
 Both tools come with owlready2 and need Java. owlready2 reads RDF/XML or N-Triples but not
-Turtle, so the Turtle file is converted first. `dl_profile_violations` compiles
+Turtle, so Turtle is converted first. `dl_profile_violations` compiles
 `kgoal/rdf/owl/DLProfileCheck.java` once against the OWL API jar that owlready2 ships and caches the
 class under a directory keyed by the hash of the source and the jar.
 """
@@ -13,12 +14,15 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from kgoal.model.errors import OwlToolError
 
 _JAVA_SOURCE = Path(__file__).parent / "owl" / "DLProfileCheck.java"
 _JAVA_CLASS = "DLProfileCheck"
+OWL_NOTHING = "http://www.w3.org/2002/07/owl#Nothing"
 
 
 def to_rdfxml(turtle_path: str | os.PathLike[str], out_path: str | os.PathLike[str]) -> Path:
@@ -94,43 +98,99 @@ def compiled_checker() -> tuple[Path, Path]:
 
 def dl_profile_violations(turtle_path: str | os.PathLike[str]) -> list[str]:
     """Return the OWL 2 DL profile violations of a Turtle ontology, one string each ([] = DL)."""
-    classes, jar = compiled_checker()
-    java = _tool("java")
     with tempfile.TemporaryDirectory(prefix="kgoal-dl-") as tmp:
-        rdfxml = to_rdfxml(turtle_path, Path(tmp) / "ontology.owl")
-        done = subprocess.run(
-            [java, "-cp", os.pathsep.join([str(classes), str(jar)]), _JAVA_CLASS, str(rdfxml)],
-            capture_output=True,
-            text=True,
-        )
-    if done.returncode != 0:
-        raise OwlToolError(
-            f"the OWL API could not check {turtle_path}: {done.stderr.strip() or done.returncode}"
-        )
-    lines = done.stdout.splitlines()
-    if not lines or "\t" not in lines[0]:
-        raise OwlToolError(
-            f"unexpected output from {_JAVA_CLASS} for {turtle_path}: {done.stdout!r}"
-        )
-    return [line.split("\t", 1)[1] for line in lines[1:] if line.startswith("V\t")]
+        return _profile_violations(to_rdfxml(turtle_path, Path(tmp) / "ontology.owl"), turtle_path)
 
 
 def hermit_consistent(turtle_path: str | os.PathLike[str]) -> bool:
     """Is the Turtle ontology (with any individuals it holds) consistent according to HermiT?"""
+    with tempfile.TemporaryDirectory(prefix="kgoal-hermit-") as tmp:
+        return _reason(to_rdfxml(turtle_path, Path(tmp) / "ontology.owl"), turtle_path).consistent
+
+
+@dataclass(frozen=True)
+class Reasoned:
+    """HermiT's verdict: consistent or not, and the named classes no individual can belong to."""
+
+    consistent: bool
+    unsatisfiable: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class OntologyReport:
+    """What the OWL API and HermiT say about the bundled ontology together with a user's modules.
+
+    HermiT's answers hold only for OWL 2 DL ontologies, so an ontology outside the profile is
+    not reasoned over (`reasoned` is None) rather than given a verdict that means nothing."""
+
+    modules: tuple[str, ...]
+    violations: tuple[str, ...]
+    reasoned: Reasoned | None
+
+    @property
+    def sound(self) -> bool:
+        """In OWL 2 DL, consistent, and every class can have members."""
+        return (not self.violations and self.reasoned is not None and self.reasoned.consistent
+                and not self.reasoned.unsatisfiable)
+
+    def to_json(self) -> dict:
+        reasoned = self.reasoned
+        return {
+            "modules": list(self.modules),
+            "owl2_dl": not self.violations,
+            "violations": list(self.violations),
+            "consistent": None if reasoned is None else reasoned.consistent,
+            "unsatisfiable": [] if reasoned is None else list(reasoned.unsatisfiable),
+            "sound": self.sound,
+        }
+
+
+def check_modules(modules: Sequence[str | os.PathLike[str]]) -> OntologyReport:
+    """The OWL 2 DL profile check and, when the profile holds, HermiT on the bundled ontology and
+    `modules` (Turtle, RDF/XML or N-Triples, by suffix) read as one ontology."""
+    from kgoal.model.resources import ontology_files
+    from kgoal.rdf.turtle import read_graph
+
+    graph = read_graph(*ontology_files(), *modules)  # a file that does not parse is named here
+    label = " + ".join(["the bundled ontology", *map(str, modules)])
+    with tempfile.TemporaryDirectory(prefix="kgoal-ontology-") as tmp:
+        rdfxml = Path(tmp) / "ontology.owl"
+        graph.serialize(destination=str(rdfxml), format="xml")
+        violations = tuple(_profile_violations(rdfxml, label))
+        reasoned = None if violations else _reason(rdfxml, label)
+    return OntologyReport(tuple(map(str, modules)), violations, reasoned)
+
+
+def _profile_violations(rdfxml: Path, label) -> list[str]:
+    classes, jar = compiled_checker()
+    java = _tool("java")
+    done = subprocess.run(
+        [java, "-cp", os.pathsep.join([str(classes), str(jar)]), _JAVA_CLASS, str(rdfxml)],
+        capture_output=True,
+        text=True,
+    )
+    if done.returncode != 0:
+        raise OwlToolError(f"the OWL API could not check {label}: {done.stderr.strip() or done.returncode}")
+    lines = done.stdout.splitlines()
+    if not lines or "\t" not in lines[0]:
+        raise OwlToolError(f"unexpected output from {_JAVA_CLASS} for {label}: {done.stdout!r}")
+    return [line.split("\t", 1)[1] for line in lines[1:] if line.startswith("V\t")]
+
+
+def _reason(rdfxml: Path, label) -> Reasoned:
     import owlready2
 
     _tool("java")
     world = owlready2.World()
     try:
-        with tempfile.TemporaryDirectory(prefix="kgoal-hermit-") as tmp:
-            rdfxml = to_rdfxml(turtle_path, Path(tmp) / "ontology.owl")
-            world.get_ontology(rdfxml.as_uri()).load()
-            try:
-                owlready2.sync_reasoner(world, infer_property_values=False, debug=0)
-            except owlready2.OwlReadyInconsistentOntologyError:
-                return False
-            except owlready2.OwlReadyJavaError as error:
-                raise OwlToolError(f"HermiT failed on {turtle_path}: {error}") from error
+        world.get_ontology(rdfxml.as_uri()).load()
+        try:
+            owlready2.sync_reasoner(world, infer_property_values=False, debug=0)
+        except owlready2.OwlReadyInconsistentOntologyError:
+            return Reasoned(consistent=False)
+        except owlready2.OwlReadyJavaError as error:
+            raise OwlToolError(f"HermiT failed on {label}: {error}") from error
+        unsatisfiable = sorted(c.iri for c in world.inconsistent_classes() if c.iri != OWL_NOTHING)
+        return Reasoned(True, tuple(unsatisfiable))
     finally:
         world.close()
-    return True

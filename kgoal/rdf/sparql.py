@@ -2,9 +2,10 @@
 
 The data (environments, goals, traces, any Turtle) is loaded with the ontology into one
 in-memory Oxigraph store, so the concept hierarchy and the skills are always there to join
-with. A query is a file or the name of a query shipped in `kgoal/rdf/queries/`. Values given with
-`--bind name=value` are substituted for the query's variables by the engine (SEP-0007), never
-pasted into its text.
+with. A query is a file or the name of a query shipped for users in `queries/` (the wheel carries
+it as `kgoal/queries/`); the queries kgoal runs itself stay in `kgoal/rdf/queries/`, out of
+`kgoal query --list`. Values given with `--bind name=value` are substituted for the query's
+variables by the engine (SEP-0007), never pasted into its text.
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ from kgoal.model.errors import InputFileError, KGoalError
 from kgoal.model.files import read_bytes
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.resources import data_dir
-from kgoal.rdf.queries import _FOLDER as SHIPPED
 from kgoal.rdf.turtle import _kind, _syntax_error, rdf_format
 
 PREFIXES = {
@@ -43,10 +43,15 @@ class QueryText:
     source: str
 
 
+def shipped_folder() -> Path:
+    """Where the queries shipped for users are: `queries/`, installed or in a checkout."""
+    return data_dir("queries")
+
+
 def shipped() -> dict[str, str]:
     """Name -> first comment line of every query shipped with kgoal."""
     out = {}
-    for path in sorted(SHIPPED.glob("*.rq")):
+    for path in sorted(shipped_folder().glob("*.rq")):
         first = path.read_text(encoding="utf-8").splitlines()[0]
         out[path.stem] = first.lstrip("# ").strip()
     return out
@@ -56,7 +61,7 @@ def query_text(name_or_path: str) -> QueryText:
     path = Path(name_or_path)
     if path.suffix == ".rq" and path.exists() or path.is_file():
         return QueryText(read_bytes(path).decode("utf-8"), str(path))
-    stored = SHIPPED / f"{name_or_path}.rq"
+    stored = shipped_folder() / f"{name_or_path}.rq"
     if stored.is_file():
         return QueryText(stored.read_text(encoding="utf-8"), str(stored))
     raise InputFileError(f"is neither a query file nor a shipped query ({', '.join(shipped())})",

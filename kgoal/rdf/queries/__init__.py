@@ -1,4 +1,7 @@
-"""SPARQL queries by name, stored as `.rq` files beside this module.
+"""The SPARQL queries kgoal runs itself (skills, their parameters and effects), by name, stored as
+`.rq` files beside this module. The queries shipped for users (`kgoal query --list`) are in
+`queries/` at the top of the repository instead, so an example can change without touching
+what the planner relies on.
 
 Inputs are bound with `initBindings`, never pasted into the query text, so a user string can
 never change what a query means.

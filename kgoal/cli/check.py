@@ -1,0 +1,39 @@
+"""`kgoal check ENV GOAL`: is an environment in a goal, and if not, why not."""
+
+from __future__ import annotations
+
+from kgoal.cli import options
+from kgoal.cli.options import EXIT_NO, EXIT_YES, Choices
+
+
+def _engines():
+    from kgoal.check.engines import ENGINES
+
+    return ENGINES
+
+
+NAME = "check"
+HELP = "is an environment in a goal? (exit 0 yes, 1 no)"
+DESCRIPTION = "Compare an environment state with a goal and explain every difference."
+ENGINES = Choices("engine", _engines)
+
+
+def add_arguments(parser) -> None:
+    options.add_problem_arguments(parser, "concepts")
+    options.add_choice(parser, "--engine", ENGINES, "native",
+                       "native (fast, default) or pyshacl (the reference engine)")
+    parser.add_argument("--verbose", action="store_true", help="list every failing candidate")
+
+
+def run(args) -> int:
+    from kgoal.check.engines import engine_named
+    from kgoal.check.verdict import check
+    from kgoal.cli.report import check_text
+
+    problem = options.read_problem(args)
+    result = check(problem.environment, problem.goal, problem.knowledge, engine_named(args.engine))
+    if args.json:
+        options.print_json(result.to_json())
+    else:
+        print(check_text(result, verbose=args.verbose))
+    return EXIT_YES if result.satisfied else EXIT_NO

@@ -1,0 +1,68 @@
+"""`kgoal observe RECORDING`: the states before and after a recorded demonstration, and its skills."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from kgoal.cli import options
+from kgoal.cli.options import EXIT_YES
+
+NAME = "observe"
+HELP = "observe a recorded demonstration: the states before and after, and the skills seen"
+DESCRIPTION = ("Detect AprilTags in a recording, track the tagged entities, recognise skills and "
+               "write the states.")
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("recording", metavar="RECORDING",
+                        help="a folder of frames (frames.csv with times, optional depth) or a video")
+    parser.add_argument("--camera", metavar="CAM", required=True, help="camera file (YAML or JSON)")
+    parser.add_argument("--markers", metavar="MAP", required=True,
+                        help="marker map: the environment before, its entities' tags (Turtle)")
+    parser.add_argument("-o", "--output", metavar=("BEFORE", "AFTER"), nargs=2, required=True,
+                        help="environment files to write")
+    parser.add_argument("--skills", metavar="FILE", help="write the recognised skills as JSON")
+    parser.add_argument("--fps", type=float, default=10.0,
+                        help="frame rate of a folder without frames.csv (default 10)")
+    options.add_ontology_option(parser, "concepts")
+
+
+def run(args) -> int:
+    from kgoal.model.errors import InputFileError
+    from kgoal.model.files import write_text_atomically
+    from kgoal.perception.camera import read_camera
+    from kgoal.perception.observe import observe
+    from kgoal.rdf.environment_file import read_environment
+    from kgoal.rdf.ontology import load_knowledge
+
+    outputs = [Path(p) for p in (*args.output, *([args.skills] if args.skills else []))]
+    for path in outputs:
+        options.check_writable(path)
+    if args.fps <= 0:
+        raise InputFileError(f"--fps must be positive, not {args.fps}", file=args.recording)
+    knowledge = load_knowledge(args.ontology)
+    camera = read_camera(args.camera)
+    env = read_environment(args.markers, knowledge)
+    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps)
+    result.before.write(outputs[0], knowledge)
+    result.after.write(outputs[1], knowledge)
+    if args.skills:
+        write_text_atomically(outputs[2], json.dumps(result.to_json(), indent=2))
+    _say(result)
+    print("wrote " + ", ".join(str(p) for p in outputs))
+    return EXIT_YES
+
+
+def _say(result) -> None:
+    """How often each tag was seen, the skills recognised and the entities never seen."""
+    from kgoal.model.knowledge import short
+
+    print(f"observed {result.frames} frames; tags seen in "
+          + ", ".join(f"{rate:.0%} (id {i})" for i, rate in
+                      ((i, n / result.frames) for i, n in sorted(result.seen.items()))))
+    for skill in result.skills:
+        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {skill.call()}"
+              + ("  [inferred]" if skill.inferred else "") + f"\n      {skill.evidence}")
+    for entity in result.unseen:
+        print(f"  never seen: {short(entity)} (kept where the marker map puts it)")

@@ -1,0 +1,135 @@
+"""What several commands share: exit codes, options declared once, and reading ENV and GOAL.
+
+Nothing here imports more than the standard library at module level, so building the parser
+(and `kgoal --help`) stays instant; the library is imported when a command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from kgoal.model.environment import Environment
+    from kgoal.model.knowledge import Knowledge
+    from kgoal.rdf.goals import GoalDocument
+
+EXIT_YES, EXIT_NO, EXIT_ERROR = 0, 1, 2
+STORE_HELP = "ENV is a named graph of this store (a SPARQL store's URL, or a folder)"
+
+
+class Choices(Sequence[str]):
+    """The names an enumerated option allows, read from the module that defines them the first
+    time argparse asks (so the parser is built without importing it). Also argparse's `type`:
+    a wrong name is one sentence, "unknown KIND 'x'; choose one of ...", like the library's."""
+
+    def __init__(self, kind: str, load: Callable[[], Iterable[str]]):
+        self.kind = kind
+        self._load = load
+
+    @cached_property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._load())
+
+    def __getitem__(self, index):
+        return self.names[index]
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __call__(self, text: str) -> str:
+        if text not in self.names:
+            raise argparse.ArgumentTypeError(
+                f"unknown {self.kind} {text!r}; choose one of {', '.join(self.names)}")
+        return text
+
+
+def _metrics() -> Iterable[str]:
+    from kgoal.planning.planner import METRICS
+
+    return METRICS
+
+
+METRICS = Choices("metric", _metrics)
+
+
+def add_choice(parser: argparse.ArgumentParser, flag: str, choices: Choices, default: str,
+               help: str) -> None:
+    """An option taking one of `choices`; the metavar keeps argparse from listing them early."""
+    parser.add_argument(flag, choices=choices, type=choices, default=default,
+                        metavar=choices.kind.upper(), help=help)
+
+
+def add_metric_option(parser: argparse.ArgumentParser) -> None:
+    add_choice(parser, "--metric", METRICS, "steps", "steps (default) or duration")
+
+
+def add_ontology_option(parser: argparse.ArgumentParser, own: str | None = None) -> None:
+    """--ontology FILE, repeatable: the user's own modules, read with the bundled ontology."""
+    parser.add_argument("--ontology", metavar="FILE", action="append", default=[],
+                        help="an extra ontology module (Turtle)" + (f" with your own {own}" if own else ""))
+
+
+def add_json_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def add_problem_arguments(parser: argparse.ArgumentParser, own: str, store_also: str = "") -> None:
+    """ENV and GOAL, and the options that say where they come from, shared by check, plan and run."""
+    parser.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
+    parser.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
+    add_json_option(parser)
+    parser.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
+    parser.add_argument("--store", metavar="STORE", help=STORE_HELP + store_also)
+    parser.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
+    add_ontology_option(parser, own)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What check, plan and run work on: the knowledge, ENV and GOAL, read as the options say."""
+
+    knowledge: Knowledge
+    environment: Environment
+    goal: GoalDocument
+
+
+def read_problem(args: argparse.Namespace) -> Problem:
+    from kgoal.rdf.goals import read_goal
+    from kgoal.rdf.ontology import load_knowledge
+
+    knowledge = load_knowledge(args.ontology)
+    environment = read_environment_option(args, knowledge)
+    return Problem(knowledge, environment, read_goal(args.goal_file, knowledge, goal=args.goal))
+
+
+def read_environment_option(args: argparse.Namespace, knowledge: Knowledge) -> Environment:
+    """ENV from its file, or from a named graph of --store."""
+    from kgoal.model.errors import InputFileError
+    from kgoal.rdf.environment_file import read_environment
+    from kgoal.rdf.store import open_store
+
+    if not args.store:
+        return read_environment(args.environment_file, knowledge, environment=args.environment)
+    data = open_store(args.store).get(args.environment_file)
+    if not data.strip():
+        raise InputFileError(f"store {args.store} has no graph {args.environment_file}",
+                             file=args.environment_file)
+    return read_environment(args.environment_file, knowledge, environment=args.environment, data=data)
+
+
+def check_writable(path: Path) -> None:
+    """A file the command will write must have an existing folder, checked before any work."""
+    from kgoal.model.errors import InputFileError
+
+    if not path.parent.is_dir():
+        raise InputFileError(f"cannot be written: folder {path.parent} does not exist", file=path)
+
+
+def print_json(data) -> None:
+    print(json.dumps(data, indent=2, ensure_ascii=False))

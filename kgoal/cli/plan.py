@@ -1,0 +1,40 @@
+"""`kgoal plan ENV GOAL`: the cheapest verified plan into a goal, or why there is none."""
+
+from __future__ import annotations
+
+from kgoal.cli import options
+from kgoal.cli.options import EXIT_NO, EXIT_YES, Choices
+
+
+def _strategies():
+    from kgoal.planning.planner import STRATEGIES
+
+    return STRATEGIES
+
+
+NAME = "plan"
+HELP = "find the cheapest plan into a goal (exit 0 planned or already there, 1 unreachable)"
+DESCRIPTION = "Plan the skills that bring an environment into a goal."
+STRATEGIES = Choices("strategy", _strategies)
+
+
+def add_arguments(parser) -> None:
+    options.add_problem_arguments(parser, "concepts and skills")
+    options.add_metric_option(parser)
+    options.add_choice(parser, "--strategy", STRATEGIES, "joint",
+                       "joint (default, plans all variations together) or paper (the paper's "
+                       "per-difference procedure)")
+
+
+def run(args) -> int:
+    from kgoal.cli.report import plan_text
+    from kgoal.planning.planner import PlanStatus, plan
+
+    problem = options.read_problem(args)
+    result = plan(problem.environment, problem.goal, problem.knowledge, metric=args.metric,
+                  strategy=args.strategy)
+    if args.json:
+        options.print_json(result.to_json())
+    else:
+        print(plan_text(result))
+    return EXIT_NO if result.status is PlanStatus.UNREACHABLE or not result.verified else EXIT_YES

@@ -1,0 +1,68 @@
+"""`kgoal store put|get|list|drop STORE [GRAPH] [FILE]`: named graphs in a shared store."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from kgoal.cli.options import EXIT_YES
+
+NAME = "store"
+HELP = "named graphs in a shared store: put, get, list, drop"
+DESCRIPTION = ("Keep environments, goals and traces as named graphs of an embedded (a folder) or "
+               "remote SPARQL 1.1 store.")
+
+
+def _graph(args) -> str:
+    from kgoal.model.errors import KGoalError
+
+    if args.graph is None:
+        raise KGoalError(f"kgoal store {args.action} needs the GRAPH to act on")
+    return args.graph
+
+
+def _list(store, args) -> None:
+    for graph in store.graphs():
+        print(graph)
+
+
+def _put(store, args) -> None:
+    from kgoal.model.errors import KGoalError
+    from kgoal.model.files import read_bytes
+
+    graph = _graph(args)
+    if args.file is None:
+        raise KGoalError("kgoal store put needs the FILE to store")
+    store.put(graph, read_bytes(args.file))
+    print(f"stored {args.file} as {graph}")
+
+
+def _get(store, args) -> None:
+    from kgoal.model.files import write_text_atomically
+
+    text = store.get(_graph(args)).decode("utf-8")
+    if args.file:
+        write_text_atomically(Path(args.file), text)
+    else:
+        print(text, end="")
+
+
+def _drop(store, args) -> None:
+    store.drop(_graph(args))
+
+
+ACTIONS = {"put": _put, "get": _get, "list": _list, "drop": _drop}
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("action", choices=tuple(ACTIONS))
+    parser.add_argument("store", metavar="STORE", help="a SPARQL store's URL, or a folder")
+    parser.add_argument("graph", metavar="GRAPH", nargs="?", help="the named graph's IRI")
+    parser.add_argument("file", metavar="FILE", nargs="?", help="put: the Turtle file; get: where to write")
+    parser.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for the store")
+
+
+def run(args) -> int:
+    from kgoal.rdf.store import open_store
+
+    ACTIONS[args.action](open_store(args.store, timeout=args.timeout), args)
+    return EXIT_YES
