@@ -3,24 +3,16 @@
 from __future__ import annotations
 
 from kgoal.cli import options
-from kgoal.cli.options import EXIT_NO, EXIT_YES, Choices
-
-
-def _engines():
-    from kgoal.check.engines import ENGINES
-
-    return ENGINES
-
+from kgoal.cli.options import EXIT_NO, EXIT_YES
 
 NAME = "check"
 HELP = "is an environment in a goal? (exit 0 yes, 1 no)"
 DESCRIPTION = "Compare an environment state with a goal and explain every difference."
-ENGINES = Choices("engine", _engines)
 
 
 def add_arguments(parser) -> None:
     options.add_problem_arguments(parser, "concepts")
-    options.add_choice(parser, "--engine", ENGINES, "native",
+    options.add_choice(parser, "--engine", options.ENGINES, "native",
                        "native (fast, default) or pyshacl (the reference engine)")
     parser.add_argument("--verbose", action="store_true", help="list every failing candidate")
 

@@ -7,8 +7,9 @@ Nothing here imports more than the standard library at module level, so building
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -24,17 +25,19 @@ STORE_HELP = "ENV is a named graph of this store (a SPARQL store's URL, or a fol
 
 
 class Choices(Sequence[str]):
-    """The names an enumerated option allows, read from the module that defines them the first
-    time argparse asks (so the parser is built without importing it). Also argparse's `type`:
-    a wrong name is one sentence, "unknown KIND 'x'; choose one of ...", like the library's."""
+    """The names an enumerated option allows, imported by name from the module that defines them
+    the first time argparse asks, so the parser is built without importing the library. Also
+    argparse's `type`: a wrong name is one sentence, "unknown KIND 'x'; choose one of ...", as
+    the library says it."""
 
-    def __init__(self, kind: str, load: Callable[[], Iterable[str]]):
+    def __init__(self, kind: str, module: str, attribute: str):
         self.kind = kind
-        self._load = load
+        self._where = module, attribute
 
     @cached_property
     def names(self) -> tuple[str, ...]:
-        return tuple(self._load())
+        module, attribute = self._where
+        return tuple(getattr(importlib.import_module(module), attribute))
 
     def __getitem__(self, index):
         return self.names[index]
@@ -49,13 +52,10 @@ class Choices(Sequence[str]):
         return text
 
 
-def _metrics() -> Iterable[str]:
-    from kgoal.planning.planner import METRICS
-
-    return METRICS
-
-
-METRICS = Choices("metric", _metrics)
+ENGINES = Choices("engine", "kgoal.check.engines", "ENGINES")
+METRICS = Choices("metric", "kgoal.planning.planner", "METRICS")
+STRATEGIES = Choices("strategy", "kgoal.planning.planner", "STRATEGIES")
+FORMATS = Choices("format", "kgoal.rdf.sparql", "FORMATS")
 
 
 def add_choice(parser: argparse.ArgumentParser, flag: str, choices: Choices, default: str,

@@ -3,25 +3,17 @@
 from __future__ import annotations
 
 from kgoal.cli import options
-from kgoal.cli.options import EXIT_NO, EXIT_YES, Choices
-
-
-def _strategies():
-    from kgoal.planning.planner import STRATEGIES
-
-    return STRATEGIES
-
+from kgoal.cli.options import EXIT_NO, EXIT_YES
 
 NAME = "plan"
 HELP = "find the cheapest plan into a goal (exit 0 planned or already there, 1 unreachable)"
 DESCRIPTION = "Plan the skills that bring an environment into a goal."
-STRATEGIES = Choices("strategy", _strategies)
 
 
 def add_arguments(parser) -> None:
     options.add_problem_arguments(parser, "concepts and skills")
     options.add_metric_option(parser)
-    options.add_choice(parser, "--strategy", STRATEGIES, "joint",
+    options.add_choice(parser, "--strategy", options.STRATEGIES, "joint",
                        "joint (default, plans all variations together) or paper (the paper's "
                        "per-difference procedure)")
 

@@ -3,26 +3,18 @@
 from __future__ import annotations
 
 from kgoal.cli import options
-from kgoal.cli.options import EXIT_NO, EXIT_YES, Choices
-
-
-def _formats():
-    from kgoal.rdf.sparql import FORMATS
-
-    return FORMATS
-
+from kgoal.cli.options import EXIT_NO, EXIT_YES
 
 NAME = "query"
 HELP = "SPARQL over the ontology, the skills and your data"
 DESCRIPTION = ("Run a SPARQL 1.1 query (a file, or a shipped query's name) over the ontology, the skill "
                "shapes and DATA.")
-FORMATS = Choices("format", _formats)
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("query", metavar="QUERY", nargs="?", help="QUERY.rq, or a shipped query's name")
     parser.add_argument("data", metavar="DATA", nargs="*", help="Turtle files: environments, goals, traces")
-    options.add_choice(parser, "--format", FORMATS, "table", "table (default), csv or json")
+    options.add_choice(parser, "--format", options.FORMATS, "table", "table (default), csv or json")
     parser.add_argument("--bind", metavar="NAME=VALUE", action="append", default=[],
                         help="give ?NAME a value: kg:term, <IRI>, a number, true/false or text")
     parser.add_argument("--list", action="store_true", help="list the shipped queries")
