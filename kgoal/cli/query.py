@@ -7,8 +7,7 @@ from kgoal.cli.options import EXIT_NO, EXIT_YES
 
 NAME = "query"
 HELP = "SPARQL over the ontology, the skills and your data"
-DESCRIPTION = ("Run a SPARQL 1.1 query (a file, or a shipped query's name) over the ontology, the skill "
-               "shapes and DATA.")
+DESCRIPTION = "Run a SPARQL 1.1 query (a file or a shipped query) over the ontology, skill shapes and DATA."
 
 
 def add_arguments(parser) -> None:
