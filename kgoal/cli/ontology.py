@@ -42,12 +42,11 @@ def findings(report) -> list[str]:
         return [f"consistent, every class satisfiable, and in OWL 2 DL: {what}"]
     lines = [f"not OWL 2 DL: {violation}" for violation in report.violations]
     if reasoned is None:
-        lines.append("not reasoned over: HermiT's answers hold for OWL 2 DL only")
-    elif not reasoned.consistent:
+        return [*lines, "not reasoned over: HermiT's answers hold for OWL 2 DL only"]
+    if not reasoned.consistent:
         lines.append(f"inconsistent: no model satisfies {what} (HermiT); look for an individual in "
                      "disjoint classes or a value a restriction rules out")
-    lines += [f"unsatisfiable class: {_name(iri)}" for iri in reasoned.unsatisfiable] if reasoned else []
-    return lines
+    return lines + [f"unsatisfiable class: {_name(iri)}" for iri in reasoned.unsatisfiable]
 
 
 def _name(iri: str) -> str:
