@@ -171,14 +171,14 @@ def test_recorded_states_from_files_and_from_a_store(tmp_path):
                               "--mode", "check", "--workers", "0", "-o", str(tmp_path / "files"))
     assert code == 1 and "0 of 2 succeeded" in stdout
     store = tmp_path / "store"
-    for name in ("home/1", "home/2", "other/1"):
+    for name in ("urn:home:1", "urn:home:2", "urn:other:1"):
         code, _, _ = run_cli("store", "put", str(store), name, str(KITCHEN))
         assert code == 0
-    code, stdout, _ = run_cli("sweep", str(INTERVAL), "--store", str(store), "--prefix", "home/",
+    code, stdout, _ = run_cli("sweep", str(INTERVAL), "--store", str(store), "--prefix", "urn:home:",
                               "--mode", "plan", "--workers", "0", "-o", str(tmp_path / "fleet"))
     assert code == 0 and "2 of 2 succeeded" in stdout
-    keys = [json.loads(line)["variant"] for line in (tmp_path / "fleet" / "results.jsonl").read_text().splitlines()]
-    assert sorted(keys) == ["home/1", "home/2"]
+    lines = (tmp_path / "fleet" / "results.jsonl").read_text().splitlines()
+    assert sorted(json.loads(line)["variant"] for line in lines) == ["urn:home:1", "urn:home:2"]
 
 
 @pytest.fixture

@@ -14,10 +14,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from kgoal.cli import check, demo, learn, observe, ontology, plan, query, run, serve, skills, store
+from kgoal.cli import check, demo, learn, observe, ontology, plan, query, run, serve, skills, store, sweep
 from kgoal.cli.options import EXIT_ERROR, EXIT_YES
 
-COMMANDS = (check, plan, learn, run, observe, demo, query, serve, store, skills, ontology)
+COMMANDS = (check, plan, learn, run, sweep, observe, demo, query, serve, store, skills, ontology)
 
 
 class _Parser(argparse.ArgumentParser):

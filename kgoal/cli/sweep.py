@@ -39,9 +39,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--batch", type=int, metavar="N", help="episodes per task (default: by mode)")
     parser.add_argument("--particles", action="store_true", help="run: liquid as spheres (slower)")
     parser.add_argument("--max-replans", type=int, default=3, metavar="N", help="run: replans after a failure")
-    parser.add_argument("--ontology", action="append", default=[], metavar="FILE",
-                        help="an ontology module of your own (Turtle), repeatable")
-    parser.add_argument("--goal", dest="goal_iri", metavar="IRI", help="the kg:Goal to use when the file holds several")
+    options.add_ontology_option(parser, "concepts and skills")
+    parser.add_argument("--goal", dest="goal_iri", metavar="IRI",
+                        help="the kg:Goal to use when the file holds several")
     parser.add_argument("--environment", dest="environment_iri", metavar="IRI",
                         help="the kg:Environment to vary when the file holds several")
     options.add_metric_option(parser)
