@@ -4,7 +4,8 @@ The goal-file form is plain SHACL any engine can run (DESIGN.md, "Goal file"). W
 `rdf:type kg:<Kind>Variation` to each variation node: SHACL engines ignore it, and it lets the
 reader tell apart forms that SHACL cannot (a fixed number and a degenerate closed interval are
 both min = max inclusive), so `read_variation(write_variation(v)) == v`. Hand-written shapes
-without those types are read by their structure.
+without those types are read by their structure. Each kind writes and reads its own parameters
+(`kgoal.variations`); this module walks the graph and asks the kinds' registry who reads what.
 """
 
 from __future__ import annotations
@@ -18,42 +19,22 @@ from rdflib.namespace import SH, XSD
 from rdflib.term import Identifier
 
 from kgoal.model.errors import GoalFormatError
-from kgoal.model.knowledge import local, short
 from kgoal.model.terms import KG
 from kgoal.model.values import exact_number
-from kgoal.variations.algebra import (
-    AXES,
-    BallZone,
-    BoxZone,
-    ConceptVariation,
-    Empty,
-    FiniteSet,
-    Fixed,
-    InstanceVariation,
-    Intersection,
-    Interval,
-    Negation,
-    PropertyVariation,
-    Union,
-    Variation,
-    WholeDomain,
-)
+from kgoal.variations.algebra import KINDS, KindRegistry
+from kgoal.variations.base import META_PARAMETERS, Variation, sh_name
+from kgoal.variations.bounds import BOUND_PARAMETERS
+from kgoal.variations.extremes import WholeDomain
+from kgoal.variations.instances import InstanceVariation, PropertyVariation
+from kgoal.variations.logic import Intersection
 
-BOUND_KEYS = (SH.minInclusive, SH.minExclusive, SH.maxInclusive, SH.maxExclusive)
-# SHACL keys that describe a shape without constraining it; kgoal keeps and ignores them.
-META_KEYS = frozenset({SH.name, SH.description, SH.message, SH.order, SH.group, SH.severity})
-VARIATION_KEYS = frozenset({*BOUND_KEYS, SH["in"], SH.hasValue, SH["or"], SH["and"], SH["not"],
-                            SH["class"], SH.node, SH.property, SH.sparql})
-INSTANCE_KEYS = frozenset({SH["class"], SH.node, SH["or"], SH["and"], SH["not"], SH.hasValue,
-                           SH.property})
-VARIATION_TYPES = frozenset({
-    KG.EmptyVariation, KG.WholeDomainVariation, KG.FixedVariation, KG.ClosedIntervalVariation,
-    KG.OpenIntervalVariation, KG.LeftOpenIntervalVariation, KG.RightOpenIntervalVariation,
-    KG.UnboundedIntervalVariation, KG.IntervalVariation, KG.FiniteSetVariation,
-    KG.UnionVariation, KG.IntersectionVariation, KG.NegationVariation,
-    KG.ExactConceptVariation, KG.SubconceptVariation, KG.ConceptSetVariation,
-    KG.BoxZoneVariation, KG.BallZoneVariation, KG.LocationZoneVariation,
-})
+__all__ = ["BOUND_KEYS", "META_KEYS", "ShapeReader", "ShapeWriter", "read_variation", "sh_name",
+           "to_term", "write_goal", "write_instance_variation", "write_variation"]
+
+BOUND_KEYS = BOUND_PARAMETERS
+META_KEYS = META_PARAMETERS
+# Keys of a property shape itself, and SPARQL constraints kgoal leaves to SHACL engines.
+SHAPE_KEYS = frozenset({SH.path, SH.minCount, SH.sparql})
 
 
 # --- writing ---------------------------------------------------------------------------------
@@ -72,161 +53,67 @@ def to_term(value) -> Identifier:
     raise GoalFormatError(f"{value!r} cannot be written as an RDF term")
 
 
-def _rdf_list(graph: Graph, items: Iterable[Identifier]) -> Identifier:
-    items = list(items)
-    if not items:
-        return RDF.nil
-    head = BNode()
-    Collection(graph, head, items)
-    return head
+class ShapeWriter:
+    """Adds variations to a shapes graph; each kind writes its own parameters through it."""
 
+    def __init__(self, graph: Graph, kinds: KindRegistry = KINDS):
+        self.graph = graph
+        self.kinds = kinds
 
-def sh_name(term: URIRef) -> str:
-    """`sh:in` rather than the bare local name in messages."""
-    text = str(term)
-    return "sh:" + text[len(str(SH)):] if text.startswith(str(SH)) else short(term)
+    def add(self, subject: Identifier, predicate: URIRef, obj: Identifier) -> None:
+        self.graph.add((subject, predicate, obj))
+
+    def term(self, value) -> Identifier:
+        return to_term(value)
+
+    def list(self, items: Iterable[Identifier]) -> Identifier:
+        items = list(items)
+        if not items:
+            return RDF.nil
+        head = BNode()
+        Collection(self.graph, head, items)
+        return head
+
+    def variation(self, variation: Variation, node: Identifier | None = None) -> Identifier:
+        """Add the SHACL constraints of `variation` to `node` (a new blank node by default)."""
+        if not self.kinds.knows(type(variation)):
+            raise GoalFormatError(f"{type(variation).__name__} is not a registered variation kind, "
+                                  "so its SHACL form could not be read back")
+        node = BNode() if node is None else node
+        self.add(node, RDF.type, variation.kind)
+        variation.write_shacl(self, node)
+        return node
+
+    def property_shape(self, owner: Identifier, path: tuple[URIRef, ...], variation: Variation,
+                       required: bool, comment: str | None = None) -> Identifier:
+        shape = BNode()
+        self.add(owner, SH.property, shape)
+        if comment:
+            self.add(shape, RDFS.comment, Literal(comment))
+        self.add(shape, SH.path, path[0] if len(path) == 1 else self.list(path))
+        if required:
+            self.add(shape, SH.minCount, Literal(1))
+        self.variation(variation, shape)
+        return shape
 
 
 def write_variation(graph: Graph, variation: Variation, node: Identifier | None = None
                     ) -> Identifier:
     """Add the SHACL constraints of `variation` to `node` (a new blank node by default)."""
-    node = BNode() if node is None else node
-    graph.add((node, RDF.type, variation.kind))
-    if isinstance(variation, Empty):
-        graph.add((node, SH["in"], RDF.nil))
-    elif isinstance(variation, WholeDomain):
-        pass
-    elif isinstance(variation, Fixed):
-        if isinstance(variation.value, Decimal):
-            graph.add((node, SH.minInclusive, to_term(variation.value)))
-            graph.add((node, SH.maxInclusive, to_term(variation.value)))
-        else:
-            graph.add((node, SH.hasValue, to_term(variation.value)))
-    elif isinstance(variation, Interval):
-        if variation.lower is not None:
-            key = SH.minInclusive if variation.lower_closed else SH.minExclusive
-            graph.add((node, key, to_term(variation.lower)))
-        if variation.upper is not None:
-            key = SH.maxInclusive if variation.upper_closed else SH.maxExclusive
-            graph.add((node, key, to_term(variation.upper)))
-    elif isinstance(variation, FiniteSet):
-        graph.add((node, SH["in"], _rdf_list(graph, (to_term(v) for v in _sorted(variation.values)))))
-    elif isinstance(variation, Union | Intersection):
-        key = SH["or"] if isinstance(variation, Union) else SH["and"]
-        graph.add((node, key, _rdf_list(graph, (write_variation(graph, p) for p in variation.parts))))
-    elif isinstance(variation, Negation):
-        graph.add((node, SH["not"], write_variation(graph, variation.part)))
-    elif isinstance(variation, ConceptVariation):
-        _write_concept(graph, variation, node)
-    elif isinstance(variation, BoxZone | BallZone):
-        _write_zone(graph, variation, node)
-    else:
-        raise GoalFormatError(f"{type(variation).__name__} has no SHACL form")
-    return node
-
-
-def _sorted(values):
-    return sorted(values, key=lambda v: (type(v).__name__, str(v)))
-
-
-def _write_concept(graph: Graph, variation: ConceptVariation, node: Identifier) -> None:
-    concepts = sorted(variation.concepts)
-    if not variation.include_subconcepts:
-        shape = BNode()
-        graph.add((node, SH.property, shape))
-        graph.add((shape, SH.path, RDF.type))
-        graph.add((shape, SH.minCount, Literal(1)))
-        graph.add((shape, SH["in"], _rdf_list(graph, concepts)))
-    elif len(concepts) == 1:
-        graph.add((node, SH["class"], concepts[0]))
-    else:
-        graph.add((node, SH["or"], _rdf_list(
-            graph, (write_variation(graph, ConceptVariation(c)) for c in concepts))))
-
-
-def _property_shape(graph: Graph, owner: Identifier, path: tuple[URIRef, ...], variation: Variation,
-                    required: bool, comment: str | None = None) -> Identifier:
-    shape = BNode()
-    graph.add((owner, SH.property, shape))
-    if comment:
-        graph.add((shape, RDFS.comment, Literal(comment)))
-    graph.add((shape, SH.path, path[0] if len(path) == 1 else _rdf_list(graph, path)))
-    if required:
-        graph.add((shape, SH.minCount, Literal(1)))
-    write_variation(graph, variation, shape)
-    return shape
-
-
-def _write_zone(graph: Graph, zone: BoxZone | BallZone, node: Identifier) -> None:
-    inner = BNode()
-    graph.add((node, SH.node, inner))
-    if zone.reference is not None:
-        ref = BNode()
-        graph.add((inner, SH.property, ref))
-        graph.add((ref, SH.path, KG.reference))
-        graph.add((ref, SH.hasValue, zone.reference))
-    if isinstance(zone, BoxZone):
-        for axis, variation in zone.axes():
-            _property_shape(graph, inner, (KG.pose, axis), variation, required=True)
-        return
-    center = BNode()
-    graph.add((node, KG.center, center))
-    for axis, c in zip(AXES, zone.center, strict=True):
-        graph.add((center, axis, to_term(c)))
-    graph.add((node, KG.radius, to_term(zone.radius)))
-    constraint = BNode()
-    graph.add((inner, SH.sparql, constraint))
-    graph.add((constraint, RDF.type, SH.SPARQLConstraint))
-    graph.add((constraint, SH.message, Literal(
-        f"position is farther than {zone.radius} m from ({', '.join(map(str, zone.center))})")))
-    graph.add((constraint, SH.select, Literal(_ball_query(zone))))
-
-
-def _ball_query(zone: BallZone) -> str:
-    coords = "".join(f" ?p <{axis}> ?{local(axis)} ." for axis in AXES)
-    squares = " + ".join(f"(?{local(a)} - {c}) * (?{local(a)} - {c})"
-                         for a, c in zip(AXES, zone.center, strict=True))
-    return (f"SELECT $this ?value WHERE {{ OPTIONAL {{ $this <{KG.pose}> ?p .{coords} "
-            f"BIND ({squares} AS ?value) }} FILTER (!bound(?value) || ?value > {zone.radius ** 2}) }}")
+    return ShapeWriter(graph).variation(variation, node)
 
 
 def write_instance_variation(graph: Graph, variation: InstanceVariation) -> Identifier:
     """An instance variation as a node shape (the contract's `ex:Bowlish`)."""
     node = variation.iri if variation.iri is not None else BNode()
-    graph.add((node, RDF.type, SH.NodeShape))
-    graph.add((node, RDF.type, KG.InstanceVariation))
-    if variation.comment:
-        graph.add((node, RDFS.comment, Literal(variation.comment)))
-    if variation.entity is not None:
-        graph.add((node, SH.hasValue, variation.entity))
-    concept = variation.concept
-    if isinstance(concept, ConceptVariation) and concept.include_subconcepts \
-            and len(concept.concepts) == 1:
-        graph.add((node, SH["class"], next(iter(concept.concepts))))
-    elif concept is not None:
-        graph.add((node, SH.node, write_variation(graph, concept)))
-    for prop in variation.properties:
-        _property_shape(graph, node, prop.path, prop.variation, prop.required, prop.comment)
-    return node
+    return ShapeWriter(graph).variation(variation, node)
 
 
 def write_goal(graph: Graph, goal) -> Identifier:
     """A goal (EnvironmentVariation) as the contract's `kg:Goal` node shape."""
-    node = goal.iri if goal.iri is not None else BNode()
     graph.bind("sh", str(SH))
     graph.bind("kg", str(KG._NS))
-    graph.add((node, RDF.type, SH.NodeShape))
-    graph.add((node, RDF.type, KG.Goal))
-    graph.add((node, SH.targetClass, KG.Environment))
-    if goal.comment:
-        graph.add((node, RDFS.comment, Literal(goal.comment)))
-    for element in goal.instance_variations:
-        shape = BNode()
-        graph.add((node, SH.property, shape))
-        graph.add((shape, SH.path, KG.hasEntity))
-        graph.add((shape, SH.qualifiedValueShape, write_instance_variation(graph, element)))
-        graph.add((shape, SH.qualifiedMinCount, Literal(1)))
-    return node
+    return ShapeWriter(graph).variation(goal, goal.iri if goal.iri is not None else BNode())
 
 
 # --- reading ---------------------------------------------------------------------------------
@@ -235,9 +122,10 @@ def write_goal(graph: Graph, goal) -> Identifier:
 class ShapeReader:
     """Reads variations from a shapes graph, naming the file and term in every error."""
 
-    def __init__(self, graph: Graph, source: str | None = None):
+    def __init__(self, graph: Graph, source: str | None = None, kinds: KindRegistry = KINDS):
         self.graph = graph
         self.source = source
+        self.kinds = kinds
 
     def fail(self, message: str, term=None):
         raise GoalFormatError(message, file=self.source, term=str(term) if term else None)
@@ -277,69 +165,8 @@ class ShapeReader:
             self.fail("sh:path must be a property or a sequence ( p1 p2 ... ) of properties")
         return tuple(steps)
 
-    def variation_types(self, node: Identifier) -> set[URIRef]:
-        return {t for t in self.graph.objects(node, RDF.type) if t in VARIATION_TYPES}
-
-    def variation(self, node: Identifier) -> Variation:
-        """The variation a shape node expresses (value-level constraints only)."""
-        g = self.graph
-        types = self.variation_types(node)
-        keys = {p for p in g.predicates(node, None) if str(p).startswith(str(SH))}
-        unknown = keys - VARIATION_KEYS - META_KEYS - {SH.path, SH.minCount}
-        if unknown:
-            names = ", ".join(sorted(sh_name(k) for k in unknown))
-            self.fail(f"uses {names}, which kgoal variations do not express", sorted(unknown)[0])
-        if KG.radius in set(g.predicates(node, None)) or KG.BallZoneVariation in types \
-                or KG.BoxZoneVariation in types:
-            return self.zone(node, types)
-        parts: list[Variation] = []
-        bounds = [self.number(node, k) for k in BOUND_KEYS]
-        if any(b is not None for b in bounds):
-            parts.append(self.bounds(node, bounds, types))
-        if SH["in"] in keys:
-            members = self.items(self.single(node, SH["in"]), SH["in"])
-            if not members and KG.FiniteSetVariation not in types:
-                parts.append(Empty())
-            else:
-                parts.append(FiniteSet(self.scalar(m) for m in members))
-        if SH.hasValue in keys:
-            parts.append(Fixed(self.scalar(self.single(node, SH.hasValue))))
-        for key, build in ((SH["or"], Union), (SH["and"], Intersection)):
-            for head in g.objects(node, key):
-                members = [self.variation(m) for m in self.items(head, key)]
-                if KG.ConceptSetVariation in types and all(
-                        isinstance(m, ConceptVariation) and m.include_subconcepts for m in members):
-                    parts.append(ConceptVariation(
-                        frozenset().union(*(m.concepts for m in members)), True))
-                else:
-                    parts.append(build(members))
-        for inner in g.objects(node, SH["not"]):
-            parts.append(Negation(self.variation(inner)))
-        for concept in sorted(g.objects(node, SH["class"])):
-            parts.append(ConceptVariation(concept, True))
-        for shape in g.objects(node, SH.property):
-            if self.path(shape) != (RDF.type,):
-                self.fail("a nested shape may constrain only rdf:type (exact concepts); "
-                          "put property variations on the instance variation")
-            concepts = self.items(self.single(shape, SH["in"]), SH["in"])
-            parts.append(ConceptVariation(concepts, include_subconcepts=False))
-        for inner in g.objects(node, SH.node):
-            parts.append(self.variation(inner))
-        if not parts:
-            return WholeDomain()
-        return parts[0] if len(parts) == 1 else Intersection(parts)
-
-    def bounds(self, node, bounds, types) -> Variation:
-        min_in, min_ex, max_in, max_ex = bounds
-        if min_in is not None and min_ex is not None:
-            self.fail("a shape has both sh:minInclusive and sh:minExclusive; give one lower bound")
-        if max_in is not None and max_ex is not None:
-            self.fail("a shape has both sh:maxInclusive and sh:maxExclusive; give one upper bound")
-        lower = min_in if min_in is not None else min_ex
-        upper = max_in if max_in is not None else max_ex
-        if min_in is not None and min_in == max_in and KG.ClosedIntervalVariation not in types:
-            return Fixed(min_in)
-        return Interval(lower, upper, min_in is not None, max_in is not None)
+    def types(self, node: Identifier) -> set[URIRef]:
+        return set(self.graph.objects(node, RDF.type))
 
     def scalar(self, term: Identifier):
         if isinstance(term, Literal):
@@ -355,90 +182,34 @@ class ShapeReader:
             self.fail("a blank node cannot be a fixed value")
         return term
 
-    def zone(self, node: Identifier, types: set[URIRef]) -> Variation:
-        inner = self.single(node, SH.node)
-        reference = None
-        axes: dict[URIRef, Variation] = {}
-        has_sparql = False
-        if inner is not None:
-            has_sparql = (inner, SH.sparql, None) in self.graph
-            for shape in self.graph.objects(inner, SH.property):
-                path = self.path(shape)
-                if path == (KG.reference,):
-                    value = self.single(shape, SH.hasValue)
-                    if not isinstance(value, URIRef):
-                        self.fail("a zone's reference must be sh:hasValue of an entity IRI")
-                    reference = value
-                elif len(path) == 2 and path[0] == KG.pose and path[1] in AXES:
-                    axes[path[1]] = self.variation(shape)
-                else:
-                    self.fail(f"a zone may constrain kg:reference and (kg:pose kg:x|y|z), "
-                              f"not {' / '.join(short(p) for p in path)}")
-        radius = self.number(node, KG.radius)
-        if radius is not None or KG.BallZoneVariation in types:
-            center = self.single(node, KG.center)
-            if radius is None or center is None or not has_sparql:
-                self.fail("a ball zone needs kg:center, kg:radius and its sh:sparql constraint")
-            coords = [self.number(center, axis) for axis in AXES]
-            if any(c is None for c in coords):
-                self.fail("a ball zone's kg:center needs kg:x, kg:y and kg:z")
-            return BallZone(reference, tuple(coords), radius)
-        return BoxZone(reference, axes.get(KG.x), axes.get(KG.y), axes.get(KG.z))
+    def parts(self, node: Identifier, only: frozenset[URIRef] | None = None) -> list[Variation]:
+        """The variations the node's parameters express, one or more per kind that reads them."""
+        present = {p for p in self.graph.predicates(node, None) if p in self.kinds.parameters}
+        if only is not None:
+            present &= only
+        found: list[Variation] = []
+        for form in self.kinds.forms_for(present, self.types(node)):
+            found += form.read(self, node)
+        return found
 
-    def property_variation(self, shape: Identifier) -> PropertyVariation:
-        path = self.path(shape)
-        min_count = self.single(shape, SH.minCount)
-        required = min_count is not None and int(min_count) >= 1
-        if min_count is not None and int(min_count) > 1:
-            self.fail(f"sh:minCount {min_count} on {short(path[-1])}: properties here take one "
-                      "value, so only sh:minCount 1 is meaningful", path[-1])
-        comment = self.graph.value(shape, RDFS.comment)
-        return PropertyVariation(path, self.variation(shape), required,
-                                 str(comment) if comment is not None else None)
-
-    def instance_variation(self, node: Identifier) -> InstanceVariation:
-        g = self.graph
-        keys = {p for p in g.predicates(node, None) if str(p).startswith(str(SH))}
-        unknown = keys - INSTANCE_KEYS - META_KEYS
+    def variation(self, node: Identifier) -> Variation:
+        """The variation a shape node expresses (value-level constraints only)."""
+        keys = {p for p in self.graph.predicates(node, None) if str(p).startswith(str(SH))}
+        unknown = keys - self.kinds.parameters - META_KEYS - SHAPE_KEYS
         if unknown:
             names = ", ".join(sorted(sh_name(k) for k in unknown))
-            self.fail(f"instance variation {short(node)} uses {names}, which kgoal does not "
-                      "express", sorted(unknown)[0])
-        entity = self.single(node, SH.hasValue)
-        if entity is not None and not isinstance(entity, URIRef):
-            self.fail(f"instance variation {short(node)}: sh:hasValue must name an entity IRI")
-        concept_parts: list[Variation] = [
-            ConceptVariation(c, True) for c in sorted(g.objects(node, SH["class"]))
-        ]
-        concept_parts += [self.variation(n) for n in g.objects(node, SH.node)]
-        for key, build in ((SH["or"], Union), (SH["and"], Intersection)):
-            for head in g.objects(node, key):
-                concept_parts.append(build(self.variation(m) for m in self.items(head, key)))
-        concept_parts += [Negation(self.variation(n)) for n in g.objects(node, SH["not"])]
-        concept = None
-        if concept_parts:
-            concept = concept_parts[0] if len(concept_parts) == 1 else Intersection(concept_parts)
-        properties = []
-        for shape in g.objects(node, SH.property):
-            prop = self.property_variation(shape)
-            if any(p.path == prop.path for p in properties):
-                self.fail(f"instance variation {short(node)} constrains "
-                          f"{' / '.join(short(p) for p in prop.path)} twice; combine the two with sh:and")
-            if prop.path == (RDF.type,):
-                concepts = self.items(self.single(shape, SH["in"]), SH["in"])
-                concept = ConceptVariation(concepts, include_subconcepts=False)
-                continue
-            properties.append(prop)
-        comment = g.value(node, RDFS.comment)
-        return InstanceVariation(
-            iri=node if isinstance(node, URIRef) else None,
-            concept=concept,
-            properties=tuple(properties),
-            entity=entity,
-            comment=str(comment) if comment is not None else None,
-        )
+            self.fail(f"uses {names}, which kgoal variations do not express", sorted(unknown)[0])
+        parts = self.parts(node)
+        if not parts:
+            return WholeDomain()
+        return parts[0] if len(parts) == 1 else Intersection(parts)
+
+    def property_variation(self, shape: Identifier) -> PropertyVariation:
+        return PropertyVariation.read_shacl(self, shape)
+
+    def instance_variation(self, node: Identifier) -> InstanceVariation:
+        return InstanceVariation.read_shacl(self, node)
 
 
 def read_variation(graph: Graph, node: Identifier) -> Variation:
     return ShapeReader(graph).variation(node)
-
