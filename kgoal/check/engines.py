@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass, field
-from decimal import Decimal
 from typing import Any, NamedTuple, Protocol
 
 from rdflib import RDF, Graph, Literal, URIRef
@@ -31,21 +30,9 @@ from kgoal.model.terms import KG
 from kgoal.model.values import exact_number
 from kgoal.rdf.goals import GoalDocument
 from kgoal.rdf.shacl import ShapeReader
-from kgoal.variations.algebra import (
-    BallZone,
-    BoxZone,
-    ConceptVariation,
-    Empty,
-    FiniteSet,
-    Fixed,
-    Intersection,
-    Interval,
-    Negation,
-    PropertyVariation,
-    Union,
-    Variation,
-    demands_a_value,
-)
+from kgoal.variations.base import Variation
+from kgoal.variations.concepts import concept_component
+from kgoal.variations.instances import PropertyVariation
 
 IDENTITY, CONCEPT, PROPERTY = "identity", "concept", "property"
 
@@ -116,40 +103,13 @@ def _component(name: str) -> URIRef:
 
 
 MIN_COUNT, HAS_VALUE, CLASS, NODE = (_component(n) for n in ("MinCount", "HasValue", "Class", "Node"))
-MIN_INCLUSIVE, MIN_EXCLUSIVE, MAX_INCLUSIVE, MAX_EXCLUSIVE = (
-    _component(n) for n in ("MinInclusive", "MinExclusive", "MaxInclusive", "MaxExclusive"))
 
 
 def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> list[URIRef]:
     """The SHACL components a non-member value violates, as the shape writer expresses them."""
     if variation.contains(value, knowledge):
         return []
-    if isinstance(variation, Fixed) and not demands_a_value(variation):
-        variation = Interval(variation.value, variation.value)  # written as min = max inclusive
-    if isinstance(variation, Interval):
-        number = isinstance(value, Decimal) and not isinstance(value, bool)
-        out = []
-        lower, upper = variation.lower, variation.upper
-        if lower is not None and (not number or value < lower
-                                  or (value == lower and not variation.lower_closed)):
-            out.append(MIN_INCLUSIVE if variation.lower_closed else MIN_EXCLUSIVE)
-        if upper is not None and (not number or value > upper
-                                  or (value == upper and not variation.upper_closed)):
-            out.append(MAX_INCLUSIVE if variation.upper_closed else MAX_EXCLUSIVE)
-        return out
-    if isinstance(variation, FiniteSet | Empty):
-        return [_component("In")]
-    if isinstance(variation, Union):
-        return [_component("Or")]
-    if isinstance(variation, Intersection):
-        return [_component("And")]
-    if isinstance(variation, Negation):
-        return [_component("Not")]
-    if isinstance(variation, ConceptVariation):
-        return [concept_component(variation)]
-    if isinstance(variation, BoxZone | BallZone):
-        return [NODE]
-    return []
+    return list(variation.components(value, knowledge))
 
 
 def property_violations(index: int, node: Node, prop: PropertyVariation, knowledge: Knowledge
@@ -158,7 +118,7 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
     out: list[Violation] = []
     if not values and prop.required:
         out.append(Violation(index, node.id, PROPERTY, MIN_COUNT, prop.path))
-    if demands_a_value(prop.variation):
+    if prop.variation.demands_a_value:
         if not any(prop.variation.contains(v, knowledge) for v in values):
             out.append(Violation(index, node.id, PROPERTY, HAS_VALUE, prop.path))
         return out
@@ -166,13 +126,6 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
         for component in value_components(value, prop.variation, knowledge):
             out.append(Violation(index, node.id, PROPERTY, component, prop.path, value))
     return out
-
-
-def concept_component(concept: Variation | None) -> URIRef:
-    """`sh:class` for one concept with subconcepts, else the `sh:node` the writer uses."""
-    single = isinstance(concept, ConceptVariation) and concept.include_subconcepts \
-        and len(concept.concepts) == 1
-    return CLASS if single else NODE
 
 
 class NativeEngine:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import ClassVar
 
 from rdflib import URIRef
 from rdflib.namespace import SH
@@ -26,72 +28,79 @@ def _read_nested(reader: ShapeSource, node) -> list[Variation]:
     return [reader.variation(inner) for inner in reader.graph.objects(node, SH.node)]
 
 
-@dataclass(frozen=True)
-class Union(Variation):
-    """kg:UnionVariation — a member of any part (SHACL `sh:or`)."""
+class _Combination(Variation):
+    """What union and intersection share: their parts, written as one SHACL list."""
 
     parts: tuple[Variation, ...]
-    kind = KG.UnionVariation
     compound = True
+    symbol: ClassVar[str]
+    nothing_to_combine: ClassVar[str]  # the description of no parts at all
+    no_parts: ClassVar[IntervalSet]  # the members of no parts at all
+    parameter: ClassVar[URIRef]
+    component: ClassVar[URIRef]
 
     def __init__(self, parts: Iterable[Variation]):
         object.__setattr__(self, "parts", tuple(parts))
 
-    def contains(self, value, knowledge=None) -> bool:
-        return any(part.contains(value, knowledge) for part in self.parts)
+    @abstractmethod
+    def combine(self, a: IntervalSet, b: IntervalSet) -> IntervalSet:
+        """The canonical form of two parts together."""
 
     def spans(self) -> IntervalSet:
-        result = NOTHING
+        result = self.no_parts
         for part in self.parts:
-            result = result.union(interval_set(part))
+            result = self.combine(result, interval_set(part))
         return result
 
     def describe(self) -> str:
-        return " ∪ ".join(p.grouped() for p in self.parts) if self.parts else "∅ (empty union)"
+        return f" {self.symbol} ".join(p.grouped() for p in self.parts) if self.parts \
+            else self.nothing_to_combine
+
+    def components(self, value, knowledge) -> tuple[URIRef, ...]:
+        return (self.component,)
+
+    def write_shacl(self, sink: ShapeSink, node) -> None:
+        sink.add(node, self.parameter, sink.list(sink.variation(p) for p in self.parts))
+
+
+@dataclass(frozen=True, init=False)
+class Union(_Combination):
+    """kg:UnionVariation — a member of any part (SHACL `sh:or`)."""
+
+    parts: tuple[Variation, ...]
+    kind = KG.UnionVariation
+    symbol, nothing_to_combine, no_parts = "∪", "∅ (empty union)", NOTHING
+    parameter, component = SH["or"], SH.OrConstraintComponent
+
+    def contains(self, value, knowledge=None) -> bool:
+        return any(part.contains(value, knowledge) for part in self.parts)
+
+    def combine(self, a: IntervalSet, b: IntervalSet) -> IntervalSet:
+        return a.union(b)
 
     def why(self, value, holds, knowledge) -> Why:
         reasons = tuple(p.explain(value, knowledge) for p in self.parts)
         return Why(reasons, "" if holds else "in none of the alternatives")
 
-    def components(self, value, knowledge) -> tuple[URIRef, ...]:
-        return (SH.OrConstraintComponent,)
 
-    def write_shacl(self, sink: ShapeSink, node) -> None:
-        sink.add(node, SH["or"], sink.list(sink.variation(p) for p in self.parts))
-
-
-@dataclass(frozen=True)
-class Intersection(Variation):
+@dataclass(frozen=True, init=False)
+class Intersection(_Combination):
     """kg:IntersectionVariation — a member of every part (SHACL `sh:and`; a nested `sh:node`
     shape is read as one more part)."""
 
     parts: tuple[Variation, ...]
     kind = KG.IntersectionVariation
-    compound = True
-
-    def __init__(self, parts: Iterable[Variation]):
-        object.__setattr__(self, "parts", tuple(parts))
+    symbol, nothing_to_combine, no_parts = "∩", "anything", EVERYTHING
+    parameter, component = SH["and"], SH.AndConstraintComponent
 
     def contains(self, value, knowledge=None) -> bool:
         return all(part.contains(value, knowledge) for part in self.parts)
 
-    def spans(self) -> IntervalSet:
-        result = EVERYTHING
-        for part in self.parts:
-            result = result.intersection(interval_set(part))
-        return result
-
-    def describe(self) -> str:
-        return " ∩ ".join(p.grouped() for p in self.parts) if self.parts else "anything"
+    def combine(self, a: IntervalSet, b: IntervalSet) -> IntervalSet:
+        return a.intersection(b)
 
     def why(self, value, holds, knowledge) -> Why:
         return Why(tuple(p.explain(value, knowledge) for p in self.parts))
-
-    def components(self, value, knowledge) -> tuple[URIRef, ...]:
-        return (SH.AndConstraintComponent,)
-
-    def write_shacl(self, sink: ShapeSink, node) -> None:
-        sink.add(node, SH["and"], sink.list(sink.variation(p) for p in self.parts))
 
 
 @dataclass(frozen=True)

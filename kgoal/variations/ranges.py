@@ -8,7 +8,6 @@ from functools import cached_property
 from typing import Any
 
 from rdflib import URIRef
-from rdflib.namespace import SH
 
 from kgoal.model.errors import VariationError
 from kgoal.model.terms import KG

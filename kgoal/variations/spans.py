@@ -11,13 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from decimal import Decimal
 from functools import cached_property, lru_cache
-from typing import TYPE_CHECKING
+from typing import Any
 
 from kgoal.model.errors import VariationError
 from kgoal.variations.bounds import Bound, admitted, bounds_of
-
-if TYPE_CHECKING:
-    from kgoal.variations.base import Variation
 
 
 @dataclass(frozen=True, order=True)
@@ -138,13 +135,14 @@ def _merge(a: Span, b: Span) -> Span:
 
 
 @lru_cache(maxsize=8192)
-def interval_set(variation: Variation) -> IntervalSet:
-    """The canonical form of a numeric variation; VariationError for non-numeric ones."""
+def interval_set(variation: Any) -> IntervalSet:
+    """The canonical form of a numeric variation (a `Variation`, which imports this module);
+    VariationError for non-numeric ones."""
     return variation.spans()
 
 
 @lru_cache(maxsize=8192)
-def is_numeric(variation: Variation) -> bool:
+def is_numeric(variation: Any) -> bool:
     try:
         interval_set(variation)
     except VariationError:
