@@ -16,7 +16,7 @@ from kgoal.model.environment import Environment
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.terms import KG
-from kgoal.variations.algebra import AXES, location_parts
+from kgoal.variations.values import AXES, location_parts
 
 
 @dataclass(frozen=True)

@@ -20,9 +20,10 @@ from kgoal.check.engines import CONCEPT, IDENTITY, MembershipReport, NativeEngin
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.rdf.goals import GoalDocument
-from kgoal.variations.algebra import Empty, InstanceVariation
-from kgoal.variations.intervals import interval_set, is_numeric
+from kgoal.variations.extremes import Empty
+from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import competing_group, maximum_matching
+from kgoal.variations.spans import interval_set, is_numeric
 
 
 class CheckStatus(Enum):
@@ -190,17 +191,11 @@ def unsatisfiable_because(variation: InstanceVariation, knowledge: Knowledge) ->
     if isinstance(variation.concept, Empty):
         return "its concept variation is empty"
     for prop in variation.properties:
-        if not prop.required:
+        if not prop.required or not is_numeric(prop.variation):
             continue
-        if isinstance(prop.variation, Empty):
-            empty = True
-        elif is_numeric(prop.variation):
-            members = interval_set(prop.variation)
-            domain = domain_set(prop.path[-1], knowledge)
-            empty = (members.intersection(domain) if domain is not None else members).is_empty
-        else:
-            empty = False
-        if empty:
+        members = interval_set(prop.variation)
+        domain = domain_set(prop.path[-1], knowledge)
+        if (members.intersection(domain) if domain is not None else members).is_empty:
             return f"{path_text(prop.path)} ∈ {describe(prop.variation)} is an empty set"
     return None
 

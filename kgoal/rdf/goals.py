@@ -19,7 +19,7 @@ from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG, KGOAL_NS
 from kgoal.rdf.shacl import ShapeReader, write_goal
 from kgoal.rdf.turtle import read_graph
-from kgoal.variations.algebra import CollectionTypeA, EnvironmentVariation, InstanceVariation
+from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ class Side(Enum):
     UPPER = "max"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Bound:
     """A lower or upper bound: its number and whether the number itself is admitted."""
 
@@ -30,9 +30,7 @@ class Bound:
 
     def admits(self, x: Decimal) -> bool:
         """Whether x is on the admitted side of this bound."""
-        if x == self.value:
-            return self.closed
-        return x > self.value if self.side is Side.LOWER else x < self.value
+        return admitted(x, (self,))
 
     @property
     def parameter(self) -> URIRef:
@@ -69,7 +67,17 @@ def bounds_of(lower: Decimal | None, upper: Decimal | None, lower_closed: bool,
 
 
 def admitted(x: Decimal, bounds: tuple[Bound, ...]) -> bool:
-    return all(b.admits(x) for b in bounds)
+    """Whether x is on the admitted side of every bound: the one place a number meets a bound.
+
+    Written as one loop without calls, since the planner asks it millions of times."""
+    for bound in bounds:
+        value = bound.value
+        if x == value:
+            if not bound.closed:
+                return False
+        elif (x < value) is (bound.side is Side.LOWER):
+            return False
+    return True
 
 
 BOUND_PARAMETERS = (SH.minInclusive, SH.minExclusive, SH.maxInclusive, SH.maxExclusive)
