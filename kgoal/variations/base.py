@@ -66,7 +66,6 @@ class ShapeSink(Protocol):
 META_PARAMETERS = frozenset({SH.name, SH.description, SH.message, SH.order, SH.group, SH.severity})
 
 
-
 def sh_name(term: URIRef) -> str:
     """`sh:in` rather than the bare local name in messages."""
     text = str(term)
@@ -81,8 +80,9 @@ class ShaclForm:
     """How some SHACL parameters read back into variations.
 
     A node using any of `parameters` is read by this form; so is a node typed `marker` (the
-    `rdf:type kg:<Kind>Variation` the writer adds), and then the form also takes `claims`
-    from their usual owner: a node typed kg:FixedVariation reads its bounds as one number.
+    `rdf:type kg:<Kind>Variation` the writer adds). A form reading a node also takes `claims`
+    from their usual owner: a node typed kg:ConceptSetVariation reads its `sh:or` as one set of
+    concepts, not as a union, and a ball zone's `kg:radius` brings its `sh:node` along.
     """
 
     parameters: tuple[URIRef, ...]
@@ -192,6 +192,8 @@ class KindRegistry:
         return kind
 
     def unregister(self, kind: type[Variation]) -> None:
+        if kind not in self._kinds:
+            raise VariationError(f"variation kind {kind.__name__} is not registered")
         self._kinds.remove(kind)
 
     @contextmanager
