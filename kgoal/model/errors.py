@@ -49,3 +49,16 @@ class VariationError(KGoalError):
 
 class OwlToolError(KGoalError):
     """An external OWL tool (Java, HermiT, the OWL API) is missing or failed."""
+
+
+class SkillDefinitionError(KGoalError):
+    """A skill in the ontology is described in a way kgoal cannot plan with."""
+
+
+class PlannerBugError(KGoalError):
+    """The planner broke its own promise (a plan that fails its own verification): a bug in
+    kgoal, not in the user's files, so the message says so and asks for a report."""
+
+    def __init__(self, message: str):
+        super().__init__(f"kgoal bug: {message}; this is not a problem with the environment or the "
+                         "goal, please report it with both files")

@@ -18,8 +18,8 @@ from kgoal.check.verdict import check
 from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
-from kgoal.planning.joint import aim_points, transfer_effects
-from kgoal.planning.skills import load_skills
+from kgoal.planning.results import PlanRequest, PlanResult, PlanStatus
+from kgoal.planning.skills import load_skills, transfer_effects
 from kgoal.planning.steps import (
     InfeasibleStep,
     Step,
@@ -29,10 +29,10 @@ from kgoal.planning.steps import (
     failed_preconditions,
     free_room,
 )
-from kgoal.planning.unreachable import admitted, level_set
-from kgoal.rdf.goals import GoalDocument
+from kgoal.planning.targets import admitted, aim_points, level_set
 from kgoal.variations.algebra import Fixed, InstanceVariation
 from kgoal.variations.intervals import is_numeric
+from kgoal.variations.matching import min_cost_assignment
 
 
 def _pair_plan(env: Environment, node: Node, variation: InstanceVariation, knowledge: Knowledge,
@@ -69,10 +69,10 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list
     target = min(points, key=lambda p: (abs(p - level), p))
     rising = level <= target
     pour = next((s for s in skills.values() if s.iri == KG.Pouring), None) or next(
-        (s for s in skills.values() if transfer_effects(s) and not transfer_effects(s)[3]), None)
+        (s for s in skills.values() if transfer_effects(s) and not transfer_effects(s).extra), None)
     if pour is None:
         return None
-    up, down, amount_name, _ = transfer_effects(pour)
+    transfer = transfer_effects(pour)
     others = sorted((n for n in env.entities.values()
                      if n.id != node.id and isinstance(n.value(KG.contentLevel), Decimal)),
                     key=lambda n: (n.value(KG.contentLevel), str(n.id)), reverse=not rising)
@@ -88,8 +88,9 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list
         amount = min(abs(gap), source.value(KG.contentLevel), free_room(sink))
         if amount <= 0:
             continue
-        step = Step(pour, tuple(sorted(((up.parameter, sink.id), (down.parameter, source.id),
-                                        (amount_name, amount)))))
+        step = Step(pour, tuple(sorted(((transfer.increase.parameter, sink.id),
+                                        (transfer.decrease.parameter, source.id),
+                                        (transfer.amount, amount)))))
         if failed_preconditions(state, step, knowledge):
             continue  # "if a skill can be executed with the two objects"
         state = apply_step(state, step)
@@ -106,29 +107,15 @@ def _assign_plan(env, node: Node, prop, knowledge, skills) -> list[Step] | None:
     return None
 
 
-def paper_plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str = "steps"):
-    from kgoal.planning.planner import PlanResult, PlanStatus
-
+def paper_plan(request: PlanRequest) -> PlanResult:
+    """The paper's plan: per variation and entity on their own, then a min-cost matching."""
+    env, doc, knowledge, metric = request.env, request.doc, request.knowledge, request.metric
     initial = check(env, doc, knowledge)
     if initial.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, strategy="paper",
                           assignment=initial.assignment)
-    skills = load_skills(knowledge)
-    variations = doc.goal.instance_variations
-    options: list[dict] = []
-    for variation in variations:
-        row = {}
-        for node in admitted(variation, env, knowledge):
-            try:
-                steps = _pair_plan(env, node, variation, knowledge, skills)
-            except InfeasibleStep:
-                steps = None
-            if steps is not None:
-                cost = Decimal(len(steps)) if metric == "steps" else sum(
-                    (s.duration(env) for s in steps), Decimal(0))
-                row[node.id] = (cost, steps)
-        options.append(row)
-    choice = _min_cost_matching(options)
+    options = _options(env, doc.goal.instance_variations, knowledge, metric)
+    choice = min_cost_assignment([{e: cost for e, (cost, _) in row.items()} for row in options])
     if choice is None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper",
                           explanation="the paper's procedure finds no plan for every variation")
@@ -147,23 +134,20 @@ def paper_plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric
                       assignment=assignment, strategy="paper", verified=verified)
 
 
-def _min_cost_matching(options: list[dict]) -> list | None:
-    """One entity per variation, distinct, with the least total cost (scipy's Hungarian)."""
-    if any(not row for row in options):
-        return None
-    import numpy as np
-    from scipy.optimize import linear_sum_assignment
-
-    entities = sorted({e for row in options for e in row}, key=str)
-    if len(entities) < len(options):
-        return None
-    big = 1e12
-    cost = np.full((len(options), len(entities)), big)
-    for i, row in enumerate(options):
-        for j, e in enumerate(entities):
-            if e in row:
-                cost[i, j] = float(row[e][0])
-    rows, cols = linear_sum_assignment(cost)
-    if any(cost[r, c] >= big for r, c in zip(rows, cols, strict=True)):
-        return None
-    return [entities[c] for c in cols]  # rows come back in order 0..n-1
+def _options(env: Environment, variations, knowledge: Knowledge, metric: str) -> list[dict]:
+    """Per variation, {entity: (cost, plan)} for every entity the paper's procedure plans for."""
+    skills = load_skills(knowledge)
+    options: list[dict] = []
+    for variation in variations:
+        row = {}
+        for node in admitted(variation, env, knowledge):
+            try:
+                steps = _pair_plan(env, node, variation, knowledge, skills)
+            except InfeasibleStep:
+                steps = None
+            if steps is not None:
+                cost = Decimal(len(steps)) if metric == "steps" else sum(
+                    (s.duration(env) for s in steps), Decimal(0))
+                row[node.id] = (cost, steps)
+        options.append(row)
+    return options

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from rdflib import Literal, URIRef
 
-from kgoal.model.errors import KGoalError
+from kgoal.model.errors import SkillDefinitionError
 from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.resources import data_dir, ontology_path
 from kgoal.model.terms import KG
@@ -23,10 +23,6 @@ from kgoal.rdf.queries import run_query
 from kgoal.rdf.shacl import ShapeReader
 from kgoal.rdf.turtle import read_graph
 from kgoal.variations.algebra import InstanceVariation
-
-
-class SkillDefinitionError(KGoalError):
-    """A skill in the ontology is described in a way kgoal cannot plan with."""
 
 
 @dataclass(frozen=True)
@@ -86,6 +82,27 @@ class SkillDefinition:
     def side_effects(self, action_effects: set[URIRef]) -> list[Effect]:
         """Effects beyond those of the action (scooping also dirties the spoon)."""
         return [e for e in self.effects if e.prop not in action_effects]
+
+
+@dataclass(frozen=True)
+class Transfer:
+    """How a skill moves a quantity: `increase` and `decrease` change the same property of two
+    parameters' entities by the amount parameter `amount`; `extra` are its other effects."""
+
+    increase: Effect
+    decrease: Effect
+    amount: str
+    extra: tuple[Effect, ...]
+
+
+def transfer_effects(skill: SkillDefinition) -> Transfer | None:
+    """The skill as a transfer of a quantity (pouring, scooping), or None if it is not one."""
+    ups = [e for e in skill.effects if e.direction == KG.Increase and e.by and e.parameter]
+    downs = [e for e in skill.effects if e.direction == KG.Decrease and e.by and e.parameter]
+    if len(ups) != 1 or len(downs) != 1 or ups[0].by != downs[0].by or ups[0].prop != downs[0].prop:
+        return None
+    extra = tuple(e for e in skill.effects if e not in (ups[0], downs[0]))
+    return Transfer(ups[0], downs[0], ups[0].by, extra)
 
 
 def _number(term) -> Decimal:

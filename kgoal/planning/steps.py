@@ -20,6 +20,9 @@ from kgoal.model.terms import KG
 from kgoal.planning.skills import SkillDefinition
 from kgoal.variations.algebra import AXES, location_parts, same_value
 
+POSITION_RESOLUTION = Decimal("0.001")  # metres: places and distances are kept to a millimetre
+SHOWN_DISTANCE = Decimal("0.01")  # metres: a distance out of reach is reported to a centimetre
+
 
 class InfeasibleStep(Exception):
     """Applying a step would leave an impossible state (an overfull or negative container)."""
@@ -56,7 +59,7 @@ class Step:
                 if start is not None and end is not None:
                     metres = sum(((a - b) ** 2 for a, b in zip(start, end, strict=True)),
                                  Decimal(0)).sqrt()
-                    seconds += self.skill.duration_per_metre * metres.quantize(Decimal("0.001"))
+                    seconds += self.skill.duration_per_metre * metres.quantize(POSITION_RESOLUTION)
         return seconds
 
     def describe(self) -> str:
@@ -216,7 +219,7 @@ def reach_failures(env: Environment, step: Step, robot=...) -> list[ReachFailure
         limit = reach * parameter.reach
         if distance > limit:
             failures.append(ReachFailure(step.skill.iri, parameter.name, value,
-                                         distance.quantize(Decimal("0.01")), limit.normalize(), iri))
+                                         distance.quantize(SHOWN_DISTANCE), limit.normalize(), iri))
     return failures
 
 

@@ -9,37 +9,16 @@ from __future__ import annotations
 
 from decimal import Decimal
 
-from kgoal.check.comparison import describe, domain_set, path_text
+from kgoal.check.comparison import describe, path_text
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.planning.steps import free_room
+from kgoal.planning.targets import admitted, level_set
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.algebra import InstanceVariation, PropertyVariation
-from kgoal.variations.intervals import IntervalSet, Span, interval_set, is_numeric
-
-
-def admitted(variation: InstanceVariation, env: Environment, knowledge: Knowledge) -> list:
-    """Entities whose identity and concept fit the variation (skills never change those)."""
-    return [
-        node for node in env.entities.values()
-        if (variation.entity is None or node.id == variation.entity)
-        and (variation.concept is None or variation.concept.contains(node.types, knowledge))
-    ]
-
-
-def level_set(prop: PropertyVariation, node, knowledge: Knowledge):
-    """The reachable members of a numeric property variation for this entity: the variation's
-    numbers within the property's domain and, for contentLevel, the entity's volume."""
-    members = interval_set(prop.variation)
-    domain = domain_set(prop.path[-1], knowledge)
-    if domain is not None:
-        members = members.intersection(domain)
-    if prop.path == (KG.contentLevel,):
-        volume = node.value(KG.contentVolume)
-        if isinstance(volume, Decimal):
-            members = members.intersection(IntervalSet.of([Span(Decimal(0), volume, True, True)]))
-    return members
+from kgoal.variations.intervals import interval_set, is_numeric
+from kgoal.variations.matching import min_cost_assignment
 
 
 def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
@@ -148,25 +127,16 @@ def _not_enough_liquid(env: Environment, doc: GoalDocument, needs) -> str | None
     if len(needs) == 1:
         least = min(level for _, level in needs[0])
     else:
-        import numpy as np
-        from scipy.optimize import linear_sum_assignment
-
         entities = sorted({node.id for row in needs for node, _ in row}, key=str)
-        column = {e: i for i, e in enumerate(entities)}
-        big = float(total) * 10 + 1e6
-        cost = np.full((len(needs), len(entities)), big)
-        for i, row in enumerate(needs):
-            for node, level in row:
-                cost[i, column[node.id]] = float(level)
         if len(entities) < len(needs):
             names = ", ".join(short(e) for e in entities)
             return (f"the goal needs {len(needs)} different entities but only {names} can satisfy "
                     "any of its variations")
-        rows, cols = linear_sum_assignment(cost)
-        if any(cost[r, c] >= big for r, c in zip(rows, cols, strict=True)):
+        levels = [{node.id: level for node, level in row} for row in needs]
+        choice = min_cost_assignment(levels)
+        if choice is None:
             return "no assignment gives every variation its own entity"
-        least = sum((min(level for node, level in needs[r] if node.id == entities[c])
-                     for r, c in zip(rows, cols, strict=True)), Decimal(0))
+        least = sum((row[e] for row, e in zip(levels, choice, strict=True)), Decimal(0))
     if least > total:
         return (f"{total} L in the whole environment, {least} L needed "
                 f"({'the lower bound' if len(needs) == 1 else 'the lower bounds together'})")

@@ -2,12 +2,16 @@
 
 A maximum bipartite matching decides membership; when it is not
 perfect, König's theorem gives the reason: a set of variations whose candidates are fewer than
-they are (Hall's condition fails), which is what "the variations compete" means.
+they are (Hall's condition fails), which is what "the variations compete" means. The planner
+also needs the cheapest such matching (`min_cost_assignment`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
+from decimal import Decimal
+
+NO_EDGE = float("inf")  # the cost of pairing a row with a column it has no edge to
 
 
 def maximum_matching(candidates: Mapping[Hashable, Sequence[Hashable]]) -> dict:
@@ -54,3 +58,31 @@ def competing_group(candidates: Mapping[Hashable, Sequence[Hashable]], matching:
                     variations.add(w)
                     frontier.append(w)
     return variations, entities
+
+
+def min_cost_assignment(costs: Sequence[Mapping[Hashable, Decimal | float | int]]) -> list | None:
+    """The least-cost choice of a distinct column per row, or None if no choice covers every row.
+
+    `costs[i]` maps the columns row i may take to the cost of taking it; a column a row does not
+    map is no edge (`NO_EDGE`), never merely expensive. Columns are ordered by their text, so ties
+    break the same way on every run. scipy's Hungarian method (imported here, as it costs the
+    CLI's start-up time when only checking).
+    """
+    if any(not row for row in costs):
+        return None
+    columns = sorted({c for row in costs for c in row}, key=str)
+    if len(columns) < len(costs):
+        return None
+    import numpy as np
+    from scipy.optimize import linear_sum_assignment
+
+    matrix = np.full((len(costs), len(columns)), NO_EDGE)
+    for i, row in enumerate(costs):
+        for j, column in enumerate(columns):
+            if column in row:
+                matrix[i, j] = float(row[column])
+    try:
+        rows, chosen = linear_sum_assignment(matrix)
+    except ValueError:  # scipy: "cost matrix is infeasible", only edges that do not exist remain
+        return None
+    return [columns[c] for c in chosen]  # rows come back in order 0..n-1

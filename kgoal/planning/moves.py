@@ -1,0 +1,323 @@
+"""The joint search's moves: skill calls generated from what the goal still lacks.
+
+For an entity that could meet a variation but misses a numeric property, the skills whose
+effects raise or lower that property (found through the ontology, not by name), with amounts
+that land exactly on the variation's boundaries (decimal arithmetic, open bounds by one
+millilitre), pour everything or fill up; for a missing fixed value, the skills that assign it;
+for a location outside a zone, the skills that carry an object to a destination inside it.
+A move whose skill precondition fails gets the sub-plan that fixes it prepended (a closed
+carton is opened first), recursively. Entities that differ only where neither the goal nor the
+metric looks (two cups holding the same) are interchangeable, so moves are generated for one
+of each kind.
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.model.environment import Environment, Node, location
+from kgoal.model.terms import KG
+from kgoal.planning.problem import JointProblem
+from kgoal.planning.steps import (
+    POSITION_RESOLUTION,
+    InfeasibleStep,
+    ReachFailure,
+    Step,
+    apply_plan,
+    assignment_steps,
+    failed_preconditions,
+    free_room,
+    reach_failures,
+    world_position,
+)
+from kgoal.planning.targets import aim_points, level_gap
+from kgoal.variations.algebra import AXES, BallZone, BoxZone, Fixed, closed, location_parts
+from kgoal.variations.intervals import IntervalSet, interval_set, is_numeric
+
+PRECONDITION_DEPTH = 3  # sub-plans for preconditions nest at most this deep
+REACH_MARGIN = Decimal("0.05")  # metres: how far inside a reach limit or a support's edge to place
+
+
+class MoveGenerator:
+    """Macro moves (precondition fixes, then the step) from a state, for one problem."""
+
+    def __init__(self, problem: JointProblem):
+        self.problem = problem
+        self.blocked: set[str] = set()  # why moves were dropped: what lay out of a robot's reach
+        self._representatives: list[list[Node]] = []
+
+    def signature(self, node: Node) -> tuple:
+        """What distinguishes an entity for the goal and the metric."""
+        problem = self.problem
+        if node.id in problem.pinned:
+            return (node.id,)
+        values = []
+        for prop, found in node.values.items():
+            if prop not in problem.knowledge.properties or (
+                    prop == KG.location and not problem.location_matters):
+                continue
+            values.append((prop, hashable_arguments(tuple((prop, v) for v in found))))
+        admitted = tuple(node.id in a for a in problem.admitted_sets)
+        return (node.types, admitted, frozenset(values))
+
+    def kinds(self, env: Environment) -> dict[tuple, list[Node]]:
+        groups: dict[tuple, list[Node]] = {}
+        for node in env.entities.values():
+            groups.setdefault(self.signature(node), []).append(node)
+        return groups
+
+    def moves(self, env: Environment):
+        """Useful macro moves, one at a time: each a list of steps (precondition fixes, then the
+        step). Lazily, so a search that finds an optimal plan early stops generating."""
+        problem = self.problem
+        seen: set[tuple] = set()
+        groups = list(self.kinds(env).values())
+        first = {id(group[0]) for group in groups}
+        self._representatives = groups
+        for i, variation in enumerate(problem.variations):
+            for iri in problem.admitted[i]:
+                node = env.entities[iri]
+                if id(node) not in first:
+                    continue  # an interchangeable twin of an entity already considered
+                for prop in variation.properties:
+                    if prop.contains(node, problem.knowledge):
+                        continue
+                    for step in self._steps_for(env, node, prop):
+                        key = (step.skill.iri, hashable_arguments(step.arguments))
+                        if key in seen:  # the same pour serves several variations' candidates
+                            continue
+                        seen.add(key)
+                        macro = self._with_preconditions(env, step, PRECONDITION_DEPTH)
+                        if macro is not None:
+                            yield macro
+
+    def _steps_for(self, env: Environment, node: Node, prop):
+        if len(prop.path) == 1 and is_numeric(prop.variation):
+            yield from self._transfers(env, node, prop)
+        elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
+            yield from assignment_steps(self.problem.skills, node.id, prop.path[0], prop.variation.value)
+        elif prop.path[0] == KG.location:
+            yield from self._relocations(node)
+
+    def _relocations(self, node: Node):
+        """Skills that assign an entity's location from a destination parameter (pick and
+        place), aimed at the middle of what every location variation of the entity allows."""
+        destination = self._destination(node)
+        if destination is not None:
+            yield from self._carrying(node.id, destination)
+
+    def _carrying(self, entity: URIRef, destination: Node):
+        """Calls of the skills whose effect sets an entity's location to a destination."""
+        for skill in self.problem.skills:
+            for effect in skill.changes(KG.location):
+                if effect.direction == KG.Assign and effect.to and effect.parameter \
+                        and len(skill.parameters) == 2:
+                    yield Step(skill, tuple(sorted(((effect.parameter, entity), (effect.to, destination)))))
+
+    def _destination(self, node: Node) -> Node | None:
+        reference, position = location_parts(node.value(KG.location))
+        coords = dict(position)
+        for i, variation in enumerate(self.problem.variations):
+            if node.id not in self.problem.admitted_sets[i]:
+                continue
+            for prop in variation.properties:
+                target = _location_target(prop)
+                if target is None:
+                    continue
+                wanted_reference, axes = target
+                reference = wanted_reference or reference
+                for axis, members in axes.items():
+                    points = aim_points(members)
+                    if members.contains(coords.get(axis, Decimal(0))):
+                        continue
+                    if not points:
+                        return None
+                    coords[axis] = (min(points) + max(points)) / 2
+        if reference is None:
+            return None
+        return location(reference, *(coords.get(a, Decimal(0)) for a in AXES))
+
+    def _transfers(self, env: Environment, node: Node, prop):
+        level = node.value(prop.path[0])
+        if not isinstance(level, Decimal):
+            return
+        members = self.problem.level_set(prop, node)
+        if members.is_empty:
+            return
+        raise_needed = level_gap(members, level) > 0
+        for skill, transfer in self.problem.transfers:
+            if transfer.increase.prop != prop.path[0] or transfer.extra:
+                continue
+            for group in self._representatives:
+                other = group[0] if group[0] is not node else (group[1] if len(group) > 1 else None)
+                if other is None:
+                    continue
+                source, target = (other, node) if raise_needed else (node, other)
+                if not _has_number(source, KG.contentLevel) or not _has_number(target, KG.contentVolume):
+                    continue
+                for amount in self._amounts(source, target, node, members):
+                    yield Step(skill, tuple(sorted(((transfer.increase.parameter, target.id),
+                                                    (transfer.decrease.parameter, source.id),
+                                                    (transfer.amount, amount)))))
+
+    def _amounts(self, source: Node, target: Node, focus: Node, members: IntervalSet):
+        available = source.value(KG.contentLevel)
+        room = free_room(target)
+        limit = min(available, room)
+        if limit <= 0:
+            return []
+        candidates = {available, room}
+        for point in aim_points(members):
+            delta = point - focus.value(KG.contentLevel)
+            candidates.add(delta if focus is target else -delta)
+        for other, sign in ((source, -1), (target, 1)):
+            if other is focus:
+                continue
+            for p in self.problem.aims.get(other.id, ()):
+                for point in aim_points(self.problem.level_set(p, other)):
+                    candidates.add((point - other.value(KG.contentLevel)) * sign)
+        return sorted(a for a in candidates if 0 < a <= limit)
+
+    def _with_preconditions(self, env: Environment, step: Step, depth: int) -> list[Step] | None:
+        """The step with the sub-plans its failed preconditions and reach need, or None."""
+        robot = self.problem.robot
+        failures = failed_preconditions(env, step, self.problem.knowledge)
+        too_far = reach_failures(env, step, robot)
+        if not failures and not too_far:
+            return [step]
+        if depth == 0:
+            return None
+        within = self._brought_within_reach(env, too_far, depth)
+        if within is None:
+            return None
+        state, prefix = within
+        fixed = self._preconditions_fixed(state, step, failures, depth)
+        if fixed is None:
+            return None
+        state, more = fixed
+        prefix += more
+        if failed_preconditions(state, step, self.problem.knowledge) or reach_failures(state, step, robot):
+            return None
+        return prefix + [step]
+
+    def _brought_within_reach(self, env: Environment, too_far: list[ReachFailure], depth: int
+                              ) -> tuple[Environment, list[Step]] | None:
+        """Carry each entity out of reach closer first (the carton towards the robot)."""
+        prefix: list[Step] = []
+        state = env
+        for failure in too_far:
+            fix = self._closer(state, failure)
+            if fix is None:
+                self.blocked.add(failure.describe())
+                return None
+            sub = self._with_preconditions(state, fix, depth - 1)
+            if sub is None:
+                self.blocked.add(failure.describe())
+                return None
+            state = _applied(state, sub)
+            if state is None:
+                return None
+            prefix.extend(sub)
+        return state, prefix
+
+    def _preconditions_fixed(self, env: Environment, step: Step, failures, depth: int
+                             ) -> tuple[Environment, list[Step]] | None:
+        """Sub-plans that give each failing parameter's entity the fixed values its shape asks."""
+        knowledge = self.problem.knowledge
+        prefix: list[Step] = []
+        state = env
+        for parameter, iri in failures:
+            shape = dict(step.skill.preconditions)[parameter]
+            node = state.entities.get(iri)
+            if node is None:
+                return None
+            for prop in shape.properties:
+                if prop.contains(node, knowledge):
+                    continue
+                if not (len(prop.path) == 1 and isinstance(prop.variation, Fixed)):
+                    return None  # only fixed values (open it, clean it) are fixed by sub-plans
+                fixes = list(assignment_steps(self.problem.skills, node.id, prop.path[0],
+                                              prop.variation.value))
+                if not fixes:
+                    return None
+                sub = self._with_preconditions(state, fixes[0], depth - 1)
+                state = _applied(state, sub) if sub is not None else None
+                if state is None:
+                    return None
+                prefix.extend(sub)
+                node = state.entities[iri]
+            if shape.concept is not None and not shape.concept.contains(node.types, knowledge):
+                return None
+        return state, prefix
+
+    def _closer(self, env: Environment, failure: ReachFailure) -> Step | None:
+        """A pick-and-place that brings the failing entity within reach: along the line to the
+        robot's base, on the support it stands on, 5 cm inside the limit; None if that place
+        is off its support or the entity is not something carried."""
+        if not isinstance(failure.value, URIRef):
+            return None  # a destination out of reach cannot be moved
+        node = env.entities[failure.value]
+        reference, position = location_parts(node.value(KG.location))
+        where = world_position(env, node.value(KG.location))
+        if reference is None or where is None or self.problem.robot is None:
+            return None
+        _, base, _ = self.problem.robot
+        horizontal = ((where[0] - base[0]) ** 2 + (where[1] - base[1]) ** 2).sqrt()
+        wanted = failure.limit - REACH_MARGIN
+        if horizontal <= 0 or wanted <= 0:
+            return None
+        share = min(Decimal(1), wanted / horizontal)
+        shift = [(base[i] - where[i]) * (1 - share) for i in (0, 1)]
+        local = {axis: position.get(axis, Decimal(0)) for axis in AXES}
+        local[KG.x] += shift[0]
+        local[KG.y] += shift[1]
+        support = env.entities.get(reference)
+        for axis, extent in ((KG.x, KG.width), (KG.y, KG.depth)):
+            size = support.value(extent) if support is not None else None
+            if isinstance(size, Decimal) and abs(local[axis]) > size / 2 - REACH_MARGIN:
+                return None
+        destination = location(reference, *(local[a].quantize(POSITION_RESOLUTION) for a in AXES))
+        return next(self._carrying(node.id, destination), None)
+
+
+def _applied(env: Environment, steps) -> Environment | None:
+    """The environment after the steps, or None if one of them is infeasible there."""
+    try:
+        return apply_plan(env, steps)
+    except InfeasibleStep:
+        return None
+
+
+def hashable_arguments(arguments) -> tuple:
+    """Step arguments as a dictionary key (a destination node by its reference and position)."""
+    if not any(isinstance(v, Node) for _, v in arguments):
+        return arguments
+    out = []
+    for k, v in arguments:
+        if isinstance(v, Node):
+            reference, position = location_parts(v)
+            v = (reference, tuple(sorted(position.items())))
+        out.append((k, v))
+    return tuple(out)
+
+
+def _location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | None:
+    """(reference, {axis: allowed coordinates}) that a location property variation asks for."""
+    variation, path = prop.variation, prop.path
+    if path == (KG.location,) and isinstance(variation, BoxZone):
+        return variation.reference, {a: interval_set(v) for a, v in variation.axes()}
+    if path == (KG.location,) and isinstance(variation, BallZone):
+        r = variation.radius / 2
+        return variation.reference, {a: interval_set(closed(c - r, c + r))
+                                     for a, c in zip(AXES, variation.center, strict=True)}
+    if path == (KG.location, KG.reference) and isinstance(variation, Fixed):
+        return variation.value, {}
+    if len(path) == 3 and path[:2] == (KG.location, KG.pose) and is_numeric(variation):
+        return None, {path[2]: interval_set(variation)}
+    return None
+
+
+def _has_number(node: Node, prop: URIRef) -> bool:
+    return isinstance(node.value(prop), Decimal)

@@ -1,0 +1,83 @@
+"""The joint planner's view of a goal: each variation's candidates, the skills, the metric.
+
+Computed once per plan and shared by the search, its moves and its heuristic, so that each of
+them reads the goal test, the step costs and the level sets the same way.
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.model.environment import Environment, Node
+from kgoal.model.knowledge import Knowledge
+from kgoal.model.terms import KG
+from kgoal.planning.skills import SkillDefinition, transfer_effects
+from kgoal.planning.steps import Step, robot_base
+from kgoal.planning.targets import admitted, level_set
+from kgoal.variations.algebra import InstanceVariation
+from kgoal.variations.intervals import IntervalSet, is_numeric
+from kgoal.variations.matching import maximum_matching
+
+
+class JointProblem:
+    """The variations with their admitted entities, the skills and the metric of one plan."""
+
+    def __init__(self, env: Environment, variations: tuple[InstanceVariation, ...],
+                 knowledge: Knowledge, skills: dict[URIRef, SkillDefinition], metric: str = "steps"):
+        self.knowledge = knowledge
+        self.variations = variations
+        self.skills = list(skills.values())
+        self.metric = metric
+        self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
+        self.admitted_sets = [frozenset(a) for a in self.admitted]
+        self.robot = robot_base(env)  # no skill moves a robot, so its base stays where it is
+        self.location_matters = metric == "duration" or self.robot is not None or any(
+            p.path[0] == KG.location for v in variations for p in v.properties)
+        self.pinned = {v.entity for v in variations if v.entity is not None}
+        # for each entity, the level sets of the variations it could meet (amounts aim at them)
+        self.aims: dict[URIRef, list] = {}
+        for i, variation in enumerate(variations):
+            for iri in self.admitted[i]:
+                for p in variation.properties:
+                    if p.path == (KG.contentLevel,) and is_numeric(p.variation):
+                        self.aims.setdefault(iri, []).append(p)
+        # skills that move a quantity from one parameter's entity to another's, with their effects
+        self.transfers = [(s, transfer_effects(s)) for s in self.skills if transfer_effects(s) is not None]
+        self.width = max((len({e.parameter for e in s.effects if e.parameter}) for s in self.skills),
+                         default=1) or 1
+        self.min_cost = min((self.unit_cost(s) for s in self.skills), default=Decimal(1))
+        self._level_sets: dict[tuple[int, URIRef], IntervalSet] = {}
+
+    def level_set(self, prop, node: Node) -> IntervalSet:
+        """`level_set` cached: it depends only on the variation and the entity's volume."""
+        key = (id(prop), node.id)
+        found = self._level_sets.get(key)
+        if found is None:
+            found = self._level_sets[key] = level_set(prop, node, self.knowledge)
+        return found
+
+    def unit_cost(self, skill: SkillDefinition) -> Decimal:
+        return Decimal(1) if self.metric == "steps" else skill.duration_base
+
+    def step_cost(self, env: Environment, step: Step) -> Decimal:
+        return Decimal(1) if self.metric == "steps" else step.duration(env)
+
+    def members(self, env: Environment) -> list[list[URIRef]]:
+        return [[e for e in self.admitted[i] if v.contains(env.entities[e], self.knowledge)]
+                for i, v in enumerate(self.variations)]
+
+    def satisfied(self, env: Environment) -> bool:
+        return self.matched(self.members(env))
+
+    def matched(self, members: list[list[URIRef]]) -> bool:
+        return len(maximum_matching(dict(enumerate(members)))) == len(self.variations)
+
+    def members_after(self, members: list[list[URIRef]], env: Environment, macro) -> list[list[URIRef]]:
+        """The members after a macro, from those before it: only the entities it names change."""
+        touched = {v for step in macro for _, v in step.arguments if isinstance(v, URIRef)}
+        return [[e for e in before if e not in touched]
+                + [e for e in touched if e in self.admitted_sets[i]
+                   and variation.contains(env.entities[e], self.knowledge)]
+                for i, (variation, before) in enumerate(zip(self.variations, members, strict=True))]

@@ -1,0 +1,53 @@
+"""What a planning strategy is asked and what it answers, shared by every strategy."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from decimal import Decimal
+from enum import Enum
+
+from kgoal.model.environment import Environment
+from kgoal.model.knowledge import Knowledge
+from kgoal.planning.steps import Step
+from kgoal.rdf.goals import GoalDocument
+
+METRICS = ("steps", "duration")
+MAX_EXPANSIONS = 20000  # states the joint search may expand before it gives up undecided
+
+
+class PlanStatus(Enum):
+    SATISFIED = "satisfied"
+    PLANNED = "planned"
+    UNREACHABLE = "unreachable"
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """One planning problem: plan `env` into the goal of `doc`, cheapest by `metric`."""
+
+    env: Environment
+    doc: GoalDocument
+    knowledge: Knowledge
+    metric: str = "steps"
+    max_expansions: int = MAX_EXPANSIONS
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    status: PlanStatus
+    steps: tuple[Step, ...] = ()
+    cost: Decimal = Decimal(0)
+    metric: str = "steps"
+    explanation: str | None = None
+    assignment: dict = field(default_factory=dict)
+    expanded: int = 0
+    strategy: str = "joint"
+    verified: bool = True
+
+    def to_json(self) -> dict:
+        out = {"status": self.status.value, "metric": self.metric, "strategy": self.strategy,
+               "cost": str(self.cost), "steps": [s.to_json() for s in self.steps],
+               "assignment": self.assignment, "verified": self.verified, "expanded": self.expanded}
+        if self.explanation is not None:
+            out["explanation"] = self.explanation
+        return out

@@ -1,0 +1,136 @@
+"""The joint search: A* over environment states, its goal test the type-A check.
+
+Solving one variation can therefore never silently break another (the paper's stated
+limitation). The heuristic is admissible, so the first plan found is optimal; it is evaluated
+lazily, only for states that reach the front of the queue. A state is keyed by its difference
+from the start in the properties skills change.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from dataclasses import dataclass
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.model.environment import Environment, Node
+from kgoal.model.terms import KG
+from kgoal.planning.heuristic import heuristic
+from kgoal.planning.moves import MoveGenerator, hashable_arguments
+from kgoal.planning.problem import JointProblem
+from kgoal.planning.results import MAX_EXPANSIONS
+from kgoal.planning.steps import InfeasibleStep, Step, apply_step
+
+
+@dataclass(frozen=True)
+class SearchOutcome:
+    steps: tuple[Step, ...] | None
+    cost: Decimal
+    expanded: int
+    exhausted: bool
+
+
+class JointSearch:
+    """One A* search over the states of one problem."""
+
+    def __init__(self, problem: JointProblem, max_expansions: int = MAX_EXPANSIONS):
+        self.problem = problem
+        self.moves = MoveGenerator(problem)
+        self.max_expansions = max_expansions
+        self._key_parts: dict[int, tuple[Node, tuple]] = {}
+        self._start_parts: dict[URIRef, tuple] = {}
+
+    @property
+    def blocked(self) -> set[str]:
+        """What lay out of a robot's reach when moves were dropped."""
+        return self.moves.blocked
+
+    def _part(self, node: Node) -> tuple:
+        """What tells an entity's states apart: the properties skills change. Entity nodes are
+        immutable and shared between states until a step replaces them, so each node's part is
+        computed once (the cache holds the node, which keeps its id unique)."""
+        cached = self._key_parts.get(id(node))
+        if cached is None or cached[0] is not node:
+            at = node.value(KG.location)
+            cached = self._key_parts[id(node)] = (node, (
+                node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
+                hashable_arguments((("at", at),)) if at is not None else None))
+        return cached[1]
+
+    def _delta(self, parent: dict, env: Environment, macro) -> dict:
+        """A state as its difference from the start: only the entities a step names can change,
+        so a child's difference is its parent's, updated for those (not a scan of every entity)."""
+        delta = dict(parent)
+        for step in macro:
+            for _, value in step.arguments:
+                if isinstance(value, URIRef) and value in env.entities:
+                    part = self._part(env.entities[value])
+                    if part == self._start_parts[value]:
+                        delta.pop(value, None)
+                    else:
+                        delta[value] = part
+        return delta
+
+    def search(self, env: Environment) -> SearchOutcome:
+        """A* with lazy heuristic evaluation: a child is queued under a bound inherited from its
+        parent and gets its own (costlier) heuristic only when it reaches the front; if that is
+        larger it goes back in line. Most children are never evaluated."""
+        problem = self.problem
+        counter = itertools.count()
+        self._start_parts = {iri: self._part(node) for iri, node in env.entities.items()}
+        frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False, {})]
+        best_cost: dict[frozenset, Decimal] = {frozenset(): Decimal(0)}
+        # no plan costs less than the start's admissible estimate: a child that reaches the goal
+        # at that cost is optimal, and the search can stop as soon as it is generated
+        floor = heuristic(problem, env)
+        expanded = 0
+        while frontier:
+            bound, negative_g, _, state, steps, evaluated, delta = heapq.heappop(frontier)
+            cost = -negative_g
+            if best_cost.get(frozenset(delta.items()), cost) < cost:
+                continue
+            if not evaluated:
+                estimate = cost + heuristic(problem, state)
+                if estimate > bound:
+                    heapq.heappush(frontier, (estimate, negative_g, next(counter), state, steps, True, delta))
+                    continue
+                bound = estimate
+            if problem.satisfied(state):
+                return SearchOutcome(tuple(steps), cost, expanded, False)
+            expanded += 1
+            if expanded > self.max_expansions:
+                return SearchOutcome(None, Decimal(0), expanded, False)
+            remaining = bound - cost
+            members = None  # the state's, computed once some child could be a cheapest plan
+            for macro in self.moves.moves(state):
+                applied = _apply_macro(problem, state, macro)
+                if applied is None:
+                    continue
+                nxt, added = applied
+                g = cost + added
+                if g <= floor:
+                    members = problem.members(state) if members is None else members
+                    if problem.matched(problem.members_after(members, nxt, macro)):
+                        return SearchOutcome((*steps, *macro), g, expanded, False)
+                child = self._delta(delta, nxt, macro)
+                key = frozenset(child.items())
+                if key in best_cost and best_cost[key] <= g:
+                    continue
+                best_cost[key] = g
+                inherited = g + max(remaining - added, Decimal(0))
+                heapq.heappush(frontier, (inherited, -g, next(counter), nxt, (*steps, *macro), False, child))
+        return SearchOutcome(None, Decimal(0), expanded, True)
+
+
+def _apply_macro(problem: JointProblem, env: Environment, macro) -> tuple[Environment, Decimal] | None:
+    """The state after the macro and what its steps cost, or None if one is infeasible."""
+    added = Decimal(0)
+    try:
+        for step in macro:
+            added += problem.step_cost(env, step)
+            env = apply_step(env, step)
+    except InfeasibleStep:
+        return None
+    return env, added
