@@ -9,12 +9,13 @@ from decimal import Decimal
 import pytest
 from brute_force import optimum_duration, optimum_steps
 from helpers import ENV_NS, GOALS, KITCHEN_ENV, run_cli
+from paper_expectations import expected_cells
 from rdflib import URIRef
 
 from kgoal.check.verdict import check
 from kgoal.model.environment import build_environment, entity, location
 from kgoal.model.terms import KG
-from kgoal.planning.experiment import kitchen, lower_table, upper_table
+from kgoal.planning.experiment import kitchen
 from kgoal.planning.planner import PlanStatus, plan
 from kgoal.planning.steps import apply_plan, reach_failures
 from kgoal.rdf.goals import goal_from_graph, goal_to_graph
@@ -27,7 +28,7 @@ from kgoal.variations.algebra import (
     closed,
 )
 
-CELLS = upper_table() + lower_table()
+CELLS = expected_cells()
 
 
 def _outcome(result):

@@ -5,14 +5,15 @@ Bowl B (0.5 L), milk carton M (1.0 L), cups C1 and C2 (0.3 L). Criteria: C1 the 
 volume cV (t < cL <= cV; cL < t < cV; cL < t containing cV; cL <= cV < t); C3 whether the
 environment can reach it (yes, no). C2.4 with C3 yes is impossible, so the upper table has 21
 cells. The lower table adds open intervals and two instance variations, where the paper's
-independent per-variation planning fails. `examples/paper_experiment.py` prints the table; the
-tests check every cell.
+independent per-variation planning fails. `examples/paper_experiment.py` prints the table;
+the outcomes each cell is expected to have are the tests' (`tests/paper_expectations.py`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from decimal import Decimal
+from itertools import product
 
 from rdflib import URIRef
 
@@ -60,14 +61,12 @@ def kitchen(name: str, knowledge: Knowledge) -> Environment:
 
 @dataclass(frozen=True)
 class Cell:
-    """One experiment: the environment, the goal's (concept, level variation) per instance
-    variation, and the expected outcome of each strategy: (status, plan length, verified)."""
+    """One experiment: the environment and the goal's (concept, level variation) per instance
+    variation."""
 
     name: str
     environment: str
     variations: tuple[tuple[URIRef, Variation], ...]
-    joint: tuple[str, int]
-    paper: tuple[str, int, bool]
 
     def goal(self, knowledge: Knowledge) -> GoalDocument:
         elements = [
@@ -96,51 +95,26 @@ TYPES = {"C1.1": FIXED, "C1.2": INTERVAL, "C1.3": UNION}
 REACHABLE = {"C2.1": ("enough", "full"), "C2.2": ("enough", "scarce"), "C2.3": ("enough", "scarce"),
              "C2.4": (None, "enough")}
 
-# expected outcomes: (C1, C2, C3) -> joint (status, steps), paper (status, steps, verified)
-EXPECTED = {
-    ("C1.1", "C2.1", "C3.1"): (("planned", 1), ("planned", 1, True)),
-    ("C1.1", "C2.1", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.1", "C2.2", "C3.1"): (("planned", 2), ("planned", 2, True)),
-    ("C1.1", "C2.2", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.1", "C2.3", "C3.1"): (("planned", 3), ("planned", 3, True)),
-    ("C1.1", "C2.3", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.1", "C2.4", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.2", "C2.1", "C3.1"): (("planned", 1), ("planned", 1, True)),
-    ("C1.2", "C2.1", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.2", "C2.2", "C3.1"): (("planned", 1), ("planned", 1, True)),
-    ("C1.2", "C2.2", "C3.2"): (("planned", 2), ("planned", 2, True)),
-    ("C1.2", "C2.3", "C3.1"): (("planned", 3), ("planned", 3, True)),
-    ("C1.2", "C2.3", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.2", "C2.4", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.3", "C2.1", "C3.1"): (("planned", 1), ("planned", 1, True)),
-    ("C1.3", "C2.1", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.3", "C2.2", "C3.1"): (("planned", 1), ("planned", 1, True)),
-    ("C1.3", "C2.2", "C3.2"): (("planned", 2), ("planned", 2, True)),
-    ("C1.3", "C2.3", "C3.1"): (("planned", 3), ("planned", 3, True)),
-    ("C1.3", "C2.3", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-    ("C1.3", "C2.4", "C3.2"): (("unreachable", 0), ("unreachable", 0, False)),
-}
+C3 = ("C3.1", "C3.2")  # reachable, unreachable
 
 
 def upper_table() -> list[Cell]:
+    """The 21 cells of C1 x C2 x C3 (C2.4 cannot be reachable)."""
     cells = []
-    for (c1, c2, c3), (joint, paper) in EXPECTED.items():
-        env = REACHABLE[c2][0 if c3 == "C3.1" else 1]
-        cells.append(Cell(f"{c1} {c2} {c3}", env, ((KG.Bowl, TYPES[c1][c2]),), joint, paper))
+    for c1, c2, c3 in product(TYPES, REACHABLE, C3):
+        env = REACHABLE[c2][C3.index(c3)]
+        if env is not None:
+            cells.append(Cell(f"{c1} {c2} {c3}", env, ((KG.Bowl, TYPES[c1][c2]),)))
     return cells
 
 
 def lower_table() -> list[Cell]:
     """Open intervals, and two instance variations whose independent plans interfere."""
     return [
-        Cell("open interval", "enough", ((KG.Bowl, open_interval("0.28", "0.32")),),
-             ("planned", 1), ("planned", 1, True)),
-        Cell("half-open at the volume", "enough", ((KG.Bowl, Interval("0.45", "0.5", False, True)),),
-             ("planned", 3), ("planned", 3, True)),
+        Cell("open interval", "enough", ((KG.Bowl, open_interval("0.28", "0.32")),)),
+        Cell("half-open at the volume", "enough", ((KG.Bowl, Interval("0.45", "0.5", False, True)),)),
         Cell("two variations, shared source", "enough",
-             ((KG.Bowl, closed("0.30", "0.32")), (KG.Cup, closed("0.18", "0.20"))),
-             ("planned", 2), ("planned", 2, False)),
+             ((KG.Bowl, closed("0.30", "0.32")), (KG.Cup, closed("0.18", "0.20")))),
         Cell("two variations, one pour serves both", "enough",
-             ((KG.Bowl, closed("0.05", "0.10")), (KG.Cup, closed("0.18", "0.22"))),
-             ("planned", 1), ("planned", 2, True)),
+             ((KG.Bowl, closed("0.05", "0.10")), (KG.Cup, closed("0.18", "0.22")))),
     ]
