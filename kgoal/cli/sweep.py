@@ -24,21 +24,26 @@ def add_arguments(parser) -> None:
     parser.add_argument("-o", "--output", metavar="DIR", default="kgoal-sweep",
                         help="folder for results.jsonl and report.html; a sweep started again with the "
                              "same folder goes on where it stopped (default: kgoal-sweep)")
-    parser.add_argument("--variants", type=int, default=100, metavar="N", help="variants to draw (default 100)")
+    parser.add_argument("--variants", type=int, default=100, metavar="N",
+                        help="variants to draw (default 100)")
     parser.add_argument("--seed", type=int, default=0, metavar="S",
                         help="the same seed gives the same variants and results (default 0)")
     parser.add_argument("--vary", metavar="FILE",
-                        help="YAML or JSON spec of what varies and how much (default: kgoal/sweep/default_vary.yaml)")
-    parser.add_argument("--mode", choices=MODES, default="run", help="how far each episode goes (default run)")
+                        help="YAML or JSON spec of what varies and how much "
+                             "(default: kgoal/sweep/default_vary.yaml)")
+    parser.add_argument("--mode", choices=MODES, default="run",
+                        help="how far each episode goes (default run)")
     parser.add_argument("--environments", metavar="GLOB", help="check or plan these recorded states instead")
     parser.add_argument("--store", metavar="STORE", help="check or plan every named graph of this store")
     parser.add_argument("--prefix", default="", help="with --store: only the graphs whose names start so")
     parser.add_argument("--workers", type=int, default=2, metavar="N",
                         help="local Dask worker processes; 0 runs in this process (default 2)")
-    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="send the sweep to this Dask scheduler")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="send the sweep to this Dask scheduler")
     parser.add_argument("--batch", type=int, metavar="N", help="episodes per task (default: by mode)")
     parser.add_argument("--particles", action="store_true", help="run: liquid as spheres (slower)")
-    parser.add_argument("--max-replans", type=int, default=3, metavar="N", help="run: replans after a failure")
+    parser.add_argument("--max-replans", type=int, default=3, metavar="N",
+                        help="run: plans made again after a failure (default 3)")
     options.add_ontology_option(parser, "concepts and skills")
     parser.add_argument("--goal", dest="goal_iri", metavar="IRI",
                         help="the kg:Goal to use when the file holds several")

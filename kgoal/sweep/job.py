@@ -31,7 +31,8 @@ class SweepJob:
     workers: Workers = field(default_factory=Workers)
     batch: int | None = None
 
-    def run(self, progress: Callable[[int, int, dict], None] | None = None) -> tuple[list[dict], Summary, int]:
+    def run(self, progress: Callable[[int, int, dict], None] | None = None
+            ) -> tuple[list[dict], Summary, int]:
         """Evaluate what is not done yet; (all results in item order, summary, how many were
         already done)."""
         self.output.mkdir(parents=True, exist_ok=True)

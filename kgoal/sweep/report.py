@@ -36,7 +36,8 @@ def write_report(folder: Path, context: SweepContext, results: list[dict], summa
     sections = "".join(f'<section><h2>{html.escape(title)}</h2><img class="plot" alt="{html.escape(title)}" '
                        f'src="data:image/png;base64,{png}"></section>' for title, png in plots if png)
     page = _PAGE.format(title=html.escape(f"kgoal sweep of {Path(context.goal[0]).name}"),
-                        headline=html.escape(summary.lines()[0]), facts=_facts(context, summary, wall, workers),
+                        headline=html.escape(summary.lines()[0]),
+                        facts=_facts(context, summary, wall, workers),
                         causes=_cause_table(summary, links), sections=sections)
     path = folder / REPORT_FILE
     write_text_atomically(path, page)

@@ -157,7 +157,8 @@ def world_frames(env: Environment) -> dict[URIRef, tuple[np.ndarray, Rotation]]:
         pose = loc.value(KG.pose)
         quaternion = [float(pose.value(a, 0 if a != KG.qw else 1)) for a in (KG.qx, KG.qy, KG.qz, KG.qw)] \
             if isinstance(pose, Node) else [0, 0, 0, 1]
-        base, turn = frame(reference, (*trail, iri)) if reference is not None else (np.zeros(3), Rotation.identity())
+        base, turn = frame(reference, (*trail, iri)) if reference is not None \
+            else (np.zeros(3), Rotation.identity())
         frames[iri] = (base + turn.apply(own), turn * Rotation.from_quat(quaternion))
         return frames[iri]
 
@@ -205,7 +206,7 @@ class _Placer:
         node = self.env.entities[iri]
         support, _ = location_parts(node.value(KG.location))
         if support not in self.env.entities:
-            raise VariantError(f"{short(iri)} stands on nothing the environment holds, so it cannot be placed")
+            raise VariantError(f"{short(iri)} stands on nothing the environment holds: it cannot be placed")
         top = self.env.entities[support]
         radius = footprint_radius(node, self.knowledge)
         half_x = float(top.value(KG.width, Decimal("1.2"))) / 2 - self.placement.margin - radius
@@ -218,7 +219,8 @@ class _Placer:
         reachable = self._reaches_some_of(origin, turn, half_x, half_y)
         for _ in range(PLACEMENT_TRIES):
             x, y = self.rng.uniform(-half_x, half_x), self.rng.uniform(-half_y, half_y)
-            if self._fits(x, y, radius, neighbours) and self._clear_of_robot(origin, turn, x, y, radius, reachable):
+            if self._fits(x, y, radius, neighbours) \
+                    and self._clear_of_robot(origin, turn, x, y, radius, reachable):
                 return Placed(iri, support, float(x), float(y), radius)
         raise VariantError(f"no free spot for {short(iri)} on {short(support)} after {PLACEMENT_TRIES} "
                            "tries: lower the spacing, the margin or the base clearance")
