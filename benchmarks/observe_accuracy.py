@@ -34,9 +34,9 @@ from kgoal.model.knowledge import short  # noqa: E402
 from kgoal.perception.camera import look_at, read_camera  # noqa: E402
 from kgoal.perception.markers import marker_map  # noqa: E402
 from kgoal.perception.observe import observe  # noqa: E402
-from kgoal.perception.render import move_script, pose_errors, pour_script, render  # noqa: E402
 from kgoal.rdf.environment_file import read_environment  # noqa: E402
 from kgoal.rdf.ontology import load_knowledge  # noqa: E402
+from kgoal.simulation.render import move_script, pose_errors, pour_script, render  # noqa: E402
 from kgoal.simulation.scene import build_scene  # noqa: E402
 
 DEMO = ROOT / "examples" / "demonstrations" / "camera"

@@ -18,7 +18,7 @@ BELOW = {
     "world": {"variations"},
     "check": {"rdf"},
     "planning": {"check", "world"},
-    "simulation": {"planning"},
+    "simulation": {"planning", "perception"},
     "perception": {"planning"},
     "learning": {"check"},
     "sweep": {"simulation"},

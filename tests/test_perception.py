@@ -17,9 +17,9 @@ from kgoal.model.terms import KG
 from kgoal.perception.camera import look_at, read_camera
 from kgoal.perception.markers import marker_map, tag_image
 from kgoal.perception.observe import observe
-from kgoal.perception.render import move_script, pose_errors, pour_script, render
 from kgoal.rdf.environment_file import read_environment
 from kgoal.rdf.ontology import load_knowledge
+from kgoal.simulation.render import move_script, pose_errors, pour_script, render
 from kgoal.simulation.scene import build_scene
 from kgoal.variations.algebra import location_parts
 

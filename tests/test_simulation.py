@@ -50,7 +50,7 @@ def test_a_reference_outside_the_environment_is_an_error(knowledge, kitchen):
 
 
 def test_with_particles_containers_are_hollow_and_hold_their_contents_as_spheres(knowledge, kitchen):
-    from kgoal.simulation.particles import PARTICLE_LITRES
+    from kgoal.simulation.liquid.particles import PARTICLE_LITRES
 
     with build_scene(kitchen, knowledge, particles=True) as scene:
         expected = sum(n.value(KG.contentLevel) or 0 for n in kitchen.entities.values())

@@ -47,8 +47,8 @@ def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = 
     from kgoal.perception.camera import read_camera
     from kgoal.perception.markers import marker_map
     from kgoal.perception.observe import observe
-    from kgoal.perception.render import pose_errors, pour_script, render
     from kgoal.simulation.recording import Recorder
+    from kgoal.simulation.render import pose_errors, pour_script, render
     from kgoal.simulation.run import run
     from kgoal.simulation.scene import build_scene
 

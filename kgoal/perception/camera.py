@@ -16,10 +16,12 @@ import numpy as np
 
 from kgoal.model.errors import InputFileError
 from kgoal.model.files import write_text_atomically
+from kgoal.world.rotations import from_matrix
 
 FIELDS = ("width", "height", "fx", "fy", "cx", "cy", "distortion", "position", "orientation")
 # OpenGL's camera looks along -z with y up; OpenCV's along +z with y down: a half turn about x
 GL_TO_CV = (1.0, 0.0, 0.0, 0.0)
+UNIT_TOLERANCE = 1e-3  # how far from 1 an orientation's norm may be
 
 
 @dataclass(frozen=True)
@@ -83,54 +85,19 @@ def read_camera(path: str | Path) -> Camera:
     if camera.width <= 0 or camera.height <= 0 or camera.fx <= 0 or camera.fy <= 0:
         raise InputFileError("camera width, height, fx and fy must be positive", file=path)
     norm = math.sqrt(sum(c * c for c in camera.orientation))
-    if abs(norm - 1) > 1e-3:
+    if abs(norm - 1) > UNIT_TOLERANCE:
         raise InputFileError(f"camera orientation is not a unit quaternion (norm {norm:.4f})", file=path)
     return camera
 
 
 def look_at(eye, target, width: int = 640, height: int = 480, fov: float = 50.0) -> Camera:
     """A distortion-free camera at `eye` looking at `target` (world z up)."""
-    import pybullet as p
-
-    view = p.computeViewMatrix(eye, target, (0, 0, 1))
-    # the view matrix maps world to the OpenGL camera frame; invert it for the camera's pose
-    m = np.array(view, dtype=np.float64).reshape(4, 4).T
-    world_from_gl = np.linalg.inv(m)
-    rotation = world_from_gl[:3, :3]
-    gl_quaternion = quaternion_from_matrix(rotation)
-    orientation = p.multiplyTransforms((0, 0, 0), gl_quaternion, (0, 0, 0), GL_TO_CV)[1]
+    forward = np.subtract(target, eye).astype(np.float64)
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    orientation = from_matrix(np.column_stack((right, down, forward)))  # OpenCV: x right, y down
     f = height / 2 / math.tan(math.radians(fov) / 2)
     return Camera(width, height, f, f, width / 2, height / 2, (0.0, 0.0, 0.0, 0.0, 0.0),
-                  tuple(float(c) for c in eye), tuple(float(c) for c in orientation))
-
-
-def quaternion_from_matrix(r: np.ndarray) -> tuple[float, float, float, float]:
-    """The (x, y, z, w) quaternion of a 3 x 3 rotation matrix."""
-    trace = r[0, 0] + r[1, 1] + r[2, 2]
-    if trace > 0:
-        s = math.sqrt(trace + 1.0) * 2
-        return ((r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s)
-    i = int(np.argmax([r[0, 0], r[1, 1], r[2, 2]]))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = math.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k]) * 2
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = 0.25 * s
-    q[j] = (r[j, i] + r[i, j]) / s
-    q[k] = (r[k, i] + r[i, k]) / s
-    q[3] = (r[k, j] - r[j, k]) / s
-    return tuple(q)
-
-
-def view_matrices(camera: Camera):
-    """PyBullet's (view, projection) for rendering what this camera sees."""
-    import pybullet as p
-
-    cv_to_gl = p.invertTransform((0, 0, 0), GL_TO_CV)[1]
-    gl = p.multiplyTransforms((0, 0, 0), camera.orientation, (0, 0, 0), cv_to_gl)[1]
-    matrix = np.array(p.getMatrixFromQuaternion(gl)).reshape(3, 3)
-    world_from_gl = np.eye(4)
-    world_from_gl[:3, :3] = matrix
-    world_from_gl[:3, 3] = camera.position
-    view = np.linalg.inv(world_from_gl).T.reshape(-1)
-    projection = p.computeProjectionMatrixFOV(camera.fov, camera.width / camera.height, 0.05, 10.0)
-    return tuple(view), projection
+                  tuple(float(c) for c in eye), orientation)

@@ -18,13 +18,14 @@ from kgoal.model.errors import InputFileError, KGoalError
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.perception.camera import Camera
-from kgoal.perception.markers import Detector, entity_pose, marker_map
+from kgoal.perception.detectors import DEFAULT, detector
+from kgoal.perception.markers import entity_pose, marker_map
 from kgoal.perception.recognition import Geometry, RecognisedSkill, recognise, rest_location
 from kgoal.perception.recording import frames
 from kgoal.perception.tracks import Rest, Sample, Track
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step
-from kgoal.simulation.scene import build_scene
+from kgoal.world.layout import layout
 
 
 @dataclass(frozen=True)
@@ -44,9 +45,9 @@ class Observation:
 
 
 def observe(recording: str | Path, camera: Camera, env: Environment, knowledge: Knowledge,
-            map_file: str | Path, fps: float = 10.0) -> Observation:
+            map_file: str | Path, fps: float = 10.0, detector_name: str = DEFAULT) -> Observation:
     markers = marker_map(env, map_file)
-    detector = Detector(camera, markers)
+    finder = detector(detector_name, camera, markers)
     raw: dict[URIRef, Track] = {}
     seen = {m: 0 for m in markers}
     count = 0
@@ -55,12 +56,14 @@ def observe(recording: str | Path, camera: Camera, env: Environment, knowledge: 
         if frame.image.shape[:2] != (camera.height, camera.width):
             raise InputFileError(f"frame is {frame.image.shape[1]}x{frame.image.shape[0]} pixels but the "
                                  f"camera file says {camera.width}x{camera.height}", file=frame.source)
-        for detection in detector.detect(frame.image, frame.depth):
+        for detection in finder.detect(frame.image, frame.depth):
             marker = markers.get(detection.id)
             if marker is None:
                 raise InputFileError(f"marker id {detection.id} is seen but the marker map ({map_file}) "
                                      "has no entity with that kg:markerId", file=frame.source)
             seen[detection.id] += 1
+            if not detection.posed:
+                continue
             position, orientation = entity_pose(detection, marker)
             raw.setdefault(marker.entity, Track(marker.entity)).samples.append(
                 Sample(frame.time, position, orientation))
@@ -68,18 +71,17 @@ def observe(recording: str | Path, camera: Camera, env: Environment, knowledge: 
         raise InputFileError("no marker of the map is ever seen in the recording", file=recording)
     tracks = {iri: track.smoothed() for iri, track in raw.items()}
     skills = load_skills(knowledge)
-    with build_scene(env, knowledge, robots=False) as scene:
-        geometry = Geometry(scene)
-        recognised = recognise(tracks, geometry, env, knowledge, skills)
-        before, after = env, env
-        for iri, track in tracks.items():
-            rests = track.rests() or [_as_rest(track.samples[0]), _as_rest(track.samples[-1])]
-            first = rest_location(rests[0], geometry, knowledge, env)
-            last = rest_location(rests[-1], geometry, knowledge, env)
-            if first is not None:
-                before = before.with_value(iri, KG.location, first)
-            if last is not None:
-                after = after.with_value(iri, KG.location, last)
+    geometry = Geometry(layout(env, knowledge))
+    recognised = recognise(tracks, geometry, env, knowledge, skills)
+    before, after = env, env
+    for iri, track in tracks.items():
+        rests = track.rests() or [_as_rest(track.samples[0]), _as_rest(track.samples[-1])]
+        first = rest_location(rests[0], geometry, knowledge, env)
+        last = rest_location(rests[-1], geometry, knowledge, env)
+        if first is not None:
+            before = before.with_value(iri, KG.location, first)
+        if last is not None:
+            after = after.with_value(iri, KG.location, last)
     after = _with_effects(after, recognised, skills)
     unseen = tuple(m.entity for m in markers.values() if m.entity not in tracks)
     return Observation(before, after, tuple(recognised), tracks, count, seen, unseen)

@@ -19,16 +19,23 @@ from decimal import ROUND_HALF_EVEN, Decimal
 from rdflib import URIRef
 
 from kgoal.model.environment import Environment, Node, location
+from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.perception.tracks import MAX_GAP, Rest, Track
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import json_value
-from kgoal.simulation.scene import IDENTITY, Scene, canonical_quaternion, decimals
 from kgoal.variations.algebra import location_parts
+from kgoal.world.frames import Pose, decimals, point_in, relative
+from kgoal.world.layout import Layout
+from kgoal.world.rotations import about_vertical, canonical, up_axis, yaw
 
 MOVED = 0.03  # metres: a rest further than this from the previous one is a new place
 ON_TOP = 0.03  # metres: how far above a table top a resting object's bottom may be measured
+OVER_OPENING = 0.02  # metres beyond a target's rim a pouring mouth may be and still count
+UPRIGHT = math.radians(5)  # an entity leaning less than this stands upright
+LOCATION_PLACES = 3  # a recognised location is given in millimetres
+AMOUNT_STEP = Decimal("0.01")  # litres a recognised pour's amount is rounded to
 
 
 @dataclass(frozen=True)
@@ -57,28 +64,33 @@ class RecognisedSkill:
 
 @dataclass(frozen=True)
 class Geometry:
-    """What recognition needs of the scene: the entities' sizes, where the furniture is."""
+    """What recognition needs of the world: the entities' sizes, where the furniture is
+    (from the marker map's layout, before anything moved)."""
 
-    scene: Scene
+    layout: Layout
+
+    def has(self, iri: URIRef) -> bool:
+        return iri in self.layout.solids
 
     def height(self, iri: URIRef) -> float:
-        return self.scene.bodies[iri].size[2]
+        return self.layout.solids[iri].size[2]
 
     def radius(self, iri: URIRef) -> float:
-        return self.scene.bodies[iri].size[0] / 2
+        return self.layout.solids[iri].size[0] / 2
+
+    def frame(self, iri: URIRef) -> Pose:
+        return self.layout.frames[iri]
 
 
-def mouth(pose, height: float):
-    import pybullet as p
-
-    return p.multiplyTransforms(*pose, (0, 0, height), IDENTITY)[0]
+def mouth(pose: Pose, height: float):
+    return point_in(pose, (0, 0, height))
 
 
 def recognise(tracks: dict[URIRef, Track], geometry: Geometry, env: Environment, knowledge: Knowledge,
               skills: dict[URIRef, SkillDefinition]) -> list[RecognisedSkill]:
     found = []
     pouring = skills.get(KG.Pouring)
-    containers = [i for i, n in env.entities.items() if i in geometry.scene.bodies
+    containers = [i for i, n in env.entities.items() if geometry.has(i)
                   and KG.Container in knowledge.ancestors_of_all(n.types)]
     if pouring is not None and pouring.recognition_tilt is not None:
         for source in containers:
@@ -121,10 +133,13 @@ def _pours(tracks, source: URIRef, containers, geometry: Geometry, env: Environm
             current = None
     if current is not None:
         pours.append(current)
-    per_litre = float(pouring.duration_per_litre or 10)
+    if not pouring.duration_per_litre:
+        raise KGoalError(f"{short(pouring.iri)} declares no kg:durationPerLitre, so a pour's amount "
+                         "cannot be read from its duration")
+    per_litre = float(pouring.duration_per_litre)
     out = []
     for target, start, end, seconds in pours:
-        amount = Decimal(repr(seconds / per_litre)).quantize(Decimal("0.01"), ROUND_HALF_EVEN)
+        amount = Decimal(repr(seconds / per_litre)).quantize(AMOUNT_STEP, ROUND_HALF_EVEN)
         if amount <= 0:
             continue
         out.append(RecognisedSkill(
@@ -140,10 +155,10 @@ def _under(point, source: URIRef, containers, tracks, geometry: Geometry, env: E
     for other in containers:
         if other == source or env.entities[other].value(KG.isOpen) is False:
             continue
-        pose = _pose_at(tracks.get(other), time) or geometry.scene.world_frame(other)
+        pose = _pose_at(tracks.get(other), time) or geometry.frame(other)
         opening = mouth(pose, geometry.height(other))
         across = math.dist(point[:2], opening[:2])
-        if across < geometry.radius(other) + 0.02 and point[2] > opening[2] \
+        if across < geometry.radius(other) + OVER_OPENING and point[2] > opening[2] \
                 and (best_distance is None or across < best_distance):
             best, best_distance = other, across
     return best
@@ -181,14 +196,11 @@ def _moves(track: Track, geometry: Geometry, env: Environment, knowledge: Knowle
 
 def support_of(position, geometry: Geometry, knowledge: Knowledge, env: Environment) -> URIRef | None:
     """The furniture whose top lies just under a resting position (its bottom)."""
-    import pybullet as p
-
     best, gap = None, None
-    for iri, body in geometry.scene.bodies.items():
+    for iri, body in geometry.layout.solids.items():
         if KG.Furniture not in knowledge.ancestors_of_all(env.entities[iri].types):
             continue
-        frame = geometry.scene.world_frame(iri)
-        local = p.multiplyTransforms(*p.invertTransform(*frame), position, IDENTITY)[0]
+        local = relative(geometry.frame(iri), (position, (0.0, 0.0, 0.0, 1.0)))[0]
         if abs(local[0]) > body.size[0] / 2 or abs(local[1]) > body.size[1] / 2:
             continue
         if -ON_TOP <= local[2] <= ON_TOP and (gap is None or abs(local[2]) < gap):
@@ -199,17 +211,12 @@ def support_of(position, geometry: Geometry, knowledge: Knowledge, env: Environm
 def rest_location(rest: Rest, geometry: Geometry, knowledge: Knowledge, env: Environment) -> Node | None:
     """Where a rest is, as a location relative to the furniture under it: millimetres, and an
     upright entity's orientation reduced to its turn about the vertical, in whole degrees."""
-    import pybullet as p
-
     support = support_of(rest.position, geometry, knowledge, env)
     if support is None:
         return None
-    frame = geometry.scene.world_frame(support)
-    local, turn = p.multiplyTransforms(*p.invertTransform(*frame), rest.position, rest.orientation)
-    x, y, z, w = turn
-    if 1 - 2 * (x * x + y * y) > math.cos(math.radians(5)):  # upright
-        yaw = round(math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))))
-        turn = p.getQuaternionFromEuler((0, 0, math.radians(yaw)))
-    xyz = list(decimals(local, 3))
+    local, turn = relative(geometry.frame(support), (rest.position, rest.orientation))
+    if up_axis(turn)[2] > math.cos(UPRIGHT):
+        turn = about_vertical(math.radians(round(math.degrees(yaw(turn)))))
+    xyz = list(decimals(local, LOCATION_PLACES))
     xyz[2] = Decimal(0) if abs(xyz[2]) <= Decimal(ON_TOP) else xyz[2]  # standing on it
-    return location(support, *xyz, *decimals(canonical_quaternion(turn)))
+    return location(support, *xyz, *decimals(canonical(turn)))

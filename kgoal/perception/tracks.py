@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from rdflib import URIRef
 
-Vector = tuple[float, float, float]
-Quaternion = tuple[float, float, float, float]
+from kgoal.world.rotations import Quaternion, Vector, mean, tilt
+
 MAX_GAP = 0.5  # seconds without a detection before the track is taken as broken
 REST_SPEED = 0.03  # m/s: slower than this counts as resting
 REST_SECONDS = 0.5
@@ -49,14 +49,12 @@ class Track:
             near = [s for s in self.samples[max(0, i - half):i + half + 1]
                     if abs(s.time - sample.time) <= MAX_GAP]
             position = tuple(float(np.median([s.position[k] for s in near])) for k in range(3))
-            out.append(Sample(sample.time, position, _mean_orientation([s.orientation for s in near])))
+            out.append(Sample(sample.time, position, mean([s.orientation for s in near])))
         return Track(self.entity, out)
 
     def tilt(self, sample: Sample) -> float:
         """Degrees between the entity's up axis and the world's."""
-        x, y, z, w = sample.orientation
-        up_z = 1 - 2 * (x * x + y * y)
-        return math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
+        return math.degrees(tilt(sample.orientation))
 
     def rests(self) -> list[Rest]:
         """Stretches of at least REST_SECONDS slower than REST_SPEED, in time order."""
@@ -79,14 +77,4 @@ class Track:
 def _rest(samples: list[Sample]) -> Rest:
     position = tuple(float(np.median([s.position[k] for s in samples])) for k in range(3))
     return Rest(samples[0].time, samples[-1].time, position,
-                _mean_orientation([s.orientation for s in samples]))
-
-
-def _mean_orientation(quaternions: list[Quaternion]) -> Quaternion:
-    first = np.array(quaternions[0])
-    aligned = [np.array(q) if np.dot(q, first) >= 0 else -np.array(q) for q in quaternions]
-    mean = np.mean(aligned, axis=0)
-    mean /= np.linalg.norm(mean)
-    if mean[3] < 0:
-        mean = -mean
-    return tuple(float(c) for c in mean)
+                mean([s.orientation for s in samples]))

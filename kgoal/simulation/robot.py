@@ -18,15 +18,27 @@ import math
 from dataclasses import dataclass
 
 from kgoal.model.errors import KGoalError
-from kgoal.simulation.scene import IDENTITY, Quaternion, Scene, Vector
+from kgoal.simulation.scene import PHYSICS_RATE, Scene
+from kgoal.simulation.transforms import chain, compose, invert, relative, slerp
+from kgoal.world.rotations import IDENTITY, Quaternion, Vector, about_vertical, angle_between
 
 ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)
 TOOL_LINK = 11  # panda_grasptarget: between the fingertips
 HAND_LINKS = (7, 8, 9, 10)  # flange, hand, fingers
 FINGER_TRAVEL = 0.04  # each finger opens 4 cm: 8 cm between the fingers
+FINGER_GAP_MARGIN = 0.008  # an object must be this much narrower than the open fingers
+FINGER_FORCE = 40.0  # newtons each finger closes with
+ARM_GAIN = 0.3  # position gain of the arm's joint controllers
+GRASP_FORCE = 300  # newtons the grasp constraint holds with before it slips
+IK_ITERATIONS, IK_RESIDUAL, IK_RESTARTS = 40, 1e-4, 4
+SETTLED = 0.002  # radians: joints nearer their targets than this have arrived
+GRIPPER_SECONDS = 0.4  # opening the gripper
+CLOSING_SECONDS = 0.8  # at most, closing it
+STILL = 1e-5  # metres the fingers move in a control update once they are closed on something
+HELD_WITHIN = 0.5  # metres: a grasped body further from the tool than this is lost
 READY = (0.0, -0.6, 0.0, -2.3, 0.0, 1.7, 0.785)
-CONTROL_STEPS = 8  # physics steps per control update (240 Hz physics, 30 Hz control)
+CONTROL_STEPS = 8  # physics steps per control update (30 Hz control)
 LINEAR_SPEED = 0.4  # m/s
 ANGULAR_SPEED = 1.5  # rad/s
 POSITION_TOLERANCE = 0.004  # m, for the inverse kinematics check
@@ -46,15 +58,7 @@ class Grasp:
 
 def yaw_down(yaw: float) -> Quaternion:
     """Tool pointing down, turned by `yaw` about the vertical (the fingers close across it)."""
-    import pybullet as p
-
-    turn = p.getQuaternionFromEuler((0.0, 0.0, yaw))
-    return p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), DOWN)[1]
-
-
-def angle_between(a: Quaternion, b: Quaternion) -> float:
-    dot = abs(sum(x * y for x, y in zip(a, b, strict=True)))
-    return 2.0 * math.acos(min(1.0, dot))
+    return compose(about_vertical(yaw), DOWN)
 
 
 class Panda:
@@ -74,7 +78,7 @@ class Panda:
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self._shadow)
         com = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
         inertial = p.getDynamicsInfo(body, -1, physicsClientId=self.client)[3:5]
-        base = p.multiplyTransforms(*com, *p.invertTransform(*inertial))  # the URDF frame
+        base = chain(com, invert(inertial))  # the URDF frame
         self._shadow_body = p.loadURDF(urdf, *base, useFixedBase=True, physicsClientId=self._shadow)
         for joint, angle in zip(ARM_JOINTS, READY, strict=True):
             p.resetJointState(body, joint, angle, physicsClientId=self.client)
@@ -105,9 +109,7 @@ class Panda:
 
     def point_pose(self, point: Vector) -> tuple[Vector, Quaternion]:
         """Where a point fixed to the tool (given in the tool's frame) is in the world."""
-        import pybullet as p
-
-        return p.multiplyTransforms(*self.tool_pose(), point, IDENTITY)
+        return chain(self.tool_pose(), (point, IDENTITY))
 
     def solve(self, position: Vector, orientation: Quaternion,
               seed: tuple[float, ...] | None = None) -> tuple[float, ...] | None:
@@ -119,13 +121,14 @@ class Panda:
         for start in (seed, READY):
             for joint, angle in zip(ARM_JOINTS, start, strict=True):
                 p.resetJointState(body, joint, angle, physicsClientId=shadow)
-            for _ in range(4):
+            for _ in range(IK_RESTARTS):
+                fingers = [FINGER_TRAVEL] * len(FINGER_JOINTS)
                 solution = p.calculateInverseKinematics(
                     body, TOOL_LINK, position, orientation,
-                    lowerLimits=[*self.lower, 0, 0], upperLimits=[*self.upper, 0.04, 0.04],
-                    jointRanges=[u - lo for lo, u in zip(self.lower, self.upper, strict=True)] + [0.04] * 2,
-                    restPoses=[*READY, 0.04, 0.04], maxNumIterations=40, residualThreshold=1e-4,
-                    physicsClientId=shadow)[:7]
+                    lowerLimits=[*self.lower, 0, 0], upperLimits=[*self.upper, *fingers],
+                    jointRanges=[u - lo for lo, u in zip(self.lower, self.upper, strict=True)] + fingers,
+                    restPoses=[*READY, *fingers], maxNumIterations=IK_ITERATIONS,
+                    residualThreshold=IK_RESIDUAL, physicsClientId=shadow)[:7]
                 solution = tuple(min(max(a, lo), u) for a, lo, u in
                                  zip(solution, self.lower, self.upper, strict=True))
                 for joint, angle in zip(ARM_JOINTS, solution, strict=True):
@@ -157,11 +160,12 @@ class Panda:
         import pybullet as p
 
         p.setJointMotorControlArray(self.body, ARM_JOINTS, p.POSITION_CONTROL, targetPositions=arm,
-                                    forces=self.forces, positionGains=[0.3] * 7,
+                                    forces=self.forces, positionGains=[ARM_GAIN] * len(ARM_JOINTS),
                                     physicsClientId=self.client)
         if fingers is not None:
             p.setJointMotorControlArray(self.body, FINGER_JOINTS, p.POSITION_CONTROL,
-                                        targetPositions=[fingers] * 2, forces=[40.0] * 2,
+                                        targetPositions=[fingers] * len(FINGER_JOINTS),
+                                        forces=[FINGER_FORCE] * len(FINGER_JOINTS),
                                         physicsClientId=self.client)
 
     def trajectory(self, position: Vector, orientation: Quaternion, point: Vector = (0.0, 0.0, 0.0),
@@ -172,21 +176,20 @@ class Panda:
         the tool turns to `orientation`. Turning about a held container's mouth keeps the
         mouth on its line. MotionError, before anything moves, if any point is out of reach;
         `every` > 1 checks only every n-th point (a quick feasibility test)."""
-        import pybullet as p
 
         start_pos, start_orn = start or self.point_pose(point)
         turn = angle_between(start_orn, orientation)
         seconds = max(math.dist(start_pos, position) / LINEAR_SPEED, turn / ANGULAR_SPEED, 0.1)
-        updates = max(1, math.ceil(seconds * 240 / CONTROL_STEPS))
-        back = p.invertTransform(point, IDENTITY)
+        updates = max(1, math.ceil(seconds * PHYSICS_RATE / CONTROL_STEPS))
+        back = invert((point, IDENTITY))
         seed = seed or self.joints()
         solutions = []
         for i in [*range(every, updates, every), updates]:
             t = i / updates
             t = t * t * (3 - 2 * t)  # ease in and out
             waypoint = tuple(a + (b - a) * t for a, b in zip(start_pos, position, strict=True))
-            orn = p.getQuaternionSlerp(start_orn, orientation, t)
-            solution = self.solve(p.multiplyTransforms(waypoint, orn, *back)[0], orn, seed)
+            orn = slerp(start_orn, orientation, t)
+            solution = self.solve(chain((waypoint, orn), back)[0], orn, seed)
             if solution is None:
                 raise MotionError(f"the Panda cannot reach {what} at "
                                   f"({', '.join(f'{c:.2f}' for c in waypoint)}) m within its joint limits")
@@ -196,10 +199,7 @@ class Panda:
     def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0)) -> bool:
         """Whether the tool can go through `poses` (of `point`) one after another, checked
         coarsely, starting from the first."""
-        import pybullet as p
-
-        first = self.solve(p.multiplyTransforms(*poses[0], *p.invertTransform(point, IDENTITY))[0],
-                           poses[0][1])
+        first = self.solve(chain(poses[0], invert((point, IDENTITY)))[0], poses[0][1])
         if first is None:
             return False
         seed = first
@@ -220,8 +220,8 @@ class Panda:
         self._settle(solutions[-1])
 
     def _settle(self, target: tuple[float, ...], seconds: float = 0.5) -> None:
-        for _ in range(int(seconds * 240 / CONTROL_STEPS)):
-            if max(abs(a - b) for a, b in zip(self.joints(), target, strict=True)) < 0.002:
+        for _ in range(int(seconds * PHYSICS_RATE / CONTROL_STEPS)):
+            if max(abs(a - b) for a, b in zip(self.joints(), target, strict=True)) < SETTLED:
                 return
             self.scene.step(CONTROL_STEPS)
 
@@ -238,7 +238,7 @@ class Panda:
 
     def open_gripper(self) -> None:
         self._command(self.joints(), FINGER_TRAVEL)
-        self.scene.step(int(0.4 * 240))
+        self.scene.step(int(GRIPPER_SECONDS * PHYSICS_RATE))
 
     def close_on(self, body: int) -> Grasp | None:
         """Close the fingers; attach and return the grasp if both fingers touch `body`."""
@@ -246,10 +246,10 @@ class Panda:
 
         self._command(self.joints(), 0.0)
         last = self.finger_width()
-        for _ in range(int(0.8 * 240 / CONTROL_STEPS)):
+        for _ in range(int(CLOSING_SECONDS * PHYSICS_RATE / CONTROL_STEPS)):
             self.scene.step(CONTROL_STEPS)
             width = self.finger_width()
-            if abs(width - last) < 1e-5:
+            if abs(width - last) < STILL:
                 break
             last = width
         touching = all(p.getContactPoints(self.body, body, linkIndexA=f, physicsClientId=self.client)
@@ -259,12 +259,11 @@ class Panda:
         tool = p.getLinkState(self.body, TOOL_LINK, computeForwardKinematics=True,
                               physicsClientId=self.client)
         held = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
-        inv_pos, inv_orn = p.invertTransform(tool[0], tool[1])
-        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, held[0], held[1])
+        rel_pos, rel_orn = relative((tool[0], tool[1]), held)
         constraint = p.createConstraint(self.body, TOOL_LINK, body, -1, p.JOINT_FIXED, (0, 0, 0),
                                         rel_pos, (0, 0, 0), rel_orn, IDENTITY,
                                         physicsClientId=self.client)
-        p.changeConstraint(constraint, maxForce=300, physicsClientId=self.client)
+        p.changeConstraint(constraint, maxForce=GRASP_FORCE, physicsClientId=self.client)
         self.grasp = Grasp(body, constraint)
         return self.grasp
 
@@ -278,7 +277,7 @@ class Panda:
         held, _ = p.getBasePositionAndOrientation(self.grasp.body, physicsClientId=self.client)
         attached = any(p.getConstraintUniqueId(i, physicsClientId=self.client) == self.grasp.constraint
                        for i in range(p.getNumConstraints(physicsClientId=self.client)))
-        return attached and math.dist(tool_pos, held) < 0.5
+        return attached and math.dist(tool_pos, held) < HELD_WITHIN
 
     def slip(self) -> None:
         """The grasp lets go, as a slipping object would (used to test recovery)."""

@@ -23,7 +23,6 @@ from kgoal.planning.planner import PlanResult, PlanStatus, plan
 from kgoal.planning.steps import Step
 from kgoal.rdf.goals import GoalDocument
 from kgoal.simulation.execution import Disturbance, Execution, SkillFailure, execute
-from kgoal.simulation.flow import Spillage
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import Scene, SimulationError, build_scene
 from kgoal.simulation.trace import DONE, FAILED, START, TraceEntry, trace_graph
@@ -113,8 +112,7 @@ def run(env: Environment, doc: GoalDocument, knowledge: Knowledge, *, metric: st
             raise SimulationError("the environment has no kg:Robot to carry out the plan")
         panda = Panda(scene, next(iter(scene.robots.values())))
         try:
-            if not particles:
-                scene.observers.append(Spillage())
+            scene.observers.extend(scene.liquid.observers())
             scene.observers.extend(observers)
             if realtime or gui:
                 scene.observers.append(_RealTime())

@@ -17,10 +17,27 @@ from fractions import Fraction
 
 from rdflib import URIRef
 
-from kgoal.simulation.scene import Scene
+from kgoal.simulation.liquid.model import LiquidModel
 
 POURING_ANGLE = math.radians(90.0)  # tipped past horizontal, the liquid runs out
 MICROLITRE = Decimal("0.000001")
+OVER_TARGET = 0.9  # the mouth must be within this share of the target's radius of its middle
+SPILL_PER_STEP = Decimal("0.01")  # litres a fallen open container loses per physics step
+
+
+class FlowModel(LiquidModel):
+    """Contents as numbers the flow observers change (the abstract model; the default)."""
+
+    name = "flow"
+
+    def fill(self, scene, container: URIRef, litres: Decimal) -> None:
+        """Nothing to build: the contents are the numbers in scene.contents."""
+
+    def measured(self, scene) -> dict[URIRef, Decimal]:
+        return scene.contents
+
+    def observers(self) -> list:
+        return [Spillage()]
 
 
 def _decimal(value: Fraction) -> Decimal:
@@ -44,7 +61,7 @@ class Flow:
     def poured(self) -> Fraction:
         return self.into_target + self.spilled
 
-    def __call__(self, scene: Scene) -> None:
+    def __call__(self, scene) -> None:
         if not self._start:
             self._start = {e: Fraction(scene.contents[e]) for e in (self.source, self.target)}
             self._start[None] = Fraction(scene.spilled)
@@ -60,11 +77,11 @@ class Flow:
         scene.contents[self.target] = _decimal(self._start[self.target] + self.into_target)
         scene.spilled = _decimal(self._start[None] + self.spilled)
 
-    def over_target(self, scene: Scene) -> bool:
+    def over_target(self, scene) -> bool:
         mouth = scene.top_centre(self.source)
         opening = scene.top_centre(self.target)
         radius = scene.bodies[self.target].size[0] / 2
-        return math.dist(mouth[:2], opening[:2]) < radius * 0.9 and mouth[2] > opening[2]
+        return math.dist(mouth[:2], opening[:2]) < radius * OVER_TARGET and mouth[2] > opening[2]
 
     @property
     def arrived(self) -> Decimal:
@@ -81,10 +98,10 @@ class Spillage:
     that fell over), except the source of a pour in progress, which its Flow accounts for.
     They empty fast: 10 mL per physics step (2.4 L/s), which also keeps the decimals exact."""
 
-    per_step: Decimal = Decimal("0.01")
+    per_step: Decimal = SPILL_PER_STEP
     spilled: dict = field(default_factory=dict)  # container -> litres lost
 
-    def __call__(self, scene: Scene) -> None:
+    def __call__(self, scene) -> None:
         pouring = {o.source for o in scene.observers if isinstance(o, Flow)}
         for iri, litres in scene.contents.items():
             if litres <= 0 or iri in pouring or scene.tilt(iri) < POURING_ANGLE or not scene.is_open(iri):

@@ -1,9 +1,10 @@
 """Pouring with the Panda: the source grasped from the side, held upright over the target,
 tipped by a roll of the wrist about its mouth (or lip), held while the liquid runs, put back.
 
-Without particles the flow model decides what arrives (`kgoal.simulation.flow`: 10 s per
-litre tipped); with particles the source is tipped a little further at a time until enough
-spheres have left it, and what lands in the target is counted.
+How the liquid leaves depends on the scene's liquid model, so each model has its pour phase
+here (`PHASES`, by model name): with the flow model (`kgoal.simulation.liquid.flow`: 10 s per
+litre tipped) the source is tipped fully and held; with particles it is tipped a little further
+at a time until enough spheres have left it, and what lands in the target is counted.
 """
 
 from __future__ import annotations
@@ -14,11 +15,13 @@ from fractions import Fraction
 from rdflib import URIRef
 
 from kgoal.model.knowledge import short
-from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
-from kgoal.simulation.execution import Execution, SkillFailure, register
-from kgoal.simulation.flow import Flow
-from kgoal.simulation.grasping import (
+from kgoal.simulation.liquid.flow import Flow, FlowModel
+from kgoal.simulation.liquid.particles import PARTICLE_LITRES, ParticleModel, count_inside, count_left
+from kgoal.simulation.robot import Panda
+from kgoal.simulation.scene import Scene
+from kgoal.simulation.skills.base import Execution, SkillFailure
+from kgoal.simulation.skills.grasping import (
     PREFERRED_HEADINGS,
     Hold,
     arrived,
@@ -29,34 +32,38 @@ from kgoal.simulation.grasping import (
     place,
     safe_height,
 )
-from kgoal.simulation.robot import Panda
-from kgoal.simulation.scene import IDENTITY, Scene, Vector
+from kgoal.simulation.transforms import about_axis, chain, compose, invert, point_in, rotate
+from kgoal.world.rotations import IDENTITY, Vector, about_vertical
 
 POUR_TILT = math.radians(110.0)
 POUR_HEIGHT = 0.05  # the mouth above the target's rim while pouring
 PARTICLE_START_TILT = 50.0  # degrees: tipped this far, nothing runs out yet
 PARTICLE_TILT_STEP = math.radians(3.0)
 PARTICLE_MAX_TILT = math.radians(150.0)
+ABOVE_TARGET = 0.04  # metres the held source's bottom clears the target's rim on its way over
+FLOW_GRACE = 2.0  # seconds a pour may take beyond its planned duration
+FLOW_STEPS = 4  # physics steps between checks while the liquid flows
+LANDED_BELOW = 0.05  # metres under the carrying height a sphere counts as poured out
+LIP_RISES = 20  # centimetre steps tried upwards for a lip pose the hand can take
+HAND_MARGIN = 0.01  # metres the hand keeps from the target while tipping
+BOTTOM_CLEARANCE = 0.03  # metres a tipped source's bottom keeps above the target's rim
+COARSE_STEPS, FINE_STEPS = 12, 48  # physics steps after each tilt, before and after the first sphere
+LANDING_STEPS = 120  # physics steps to let poured spheres land
 
 
-@register(KG.Pouring, carries=("source",))
 def pour(run: Execution, step: Step) -> None:
-    import pybullet as p
-
     scene, panda = run.scene, run.panda
     source, target = step.argument("source"), step.argument("target")
     for iri in (source, target):
         if not scene.is_open(iri):
             raise SkillFailure(f"{short(iri)} is closed, so nothing can be poured")
     home, _ = scene.world_frame(source)
-    pour_phase = _pour_particles if scene.particles is not None else _pour_flow
+    pour_phase = PHASES[scene.liquid.name]
     hold = pick(run, source, side=True)
-    tool_pos, tool_orn = panda.tool_pose()
-    inv_pos, inv_orn = p.invertTransform(tool_pos, tool_orn)
-    mouth = p.multiplyTransforms(inv_pos, inv_orn, scene.top_centre(source), IDENTITY)[0]
+    mouth = point_in(invert(panda.tool_pose()), scene.top_centre(source))
     opening = scene.top_centre(target)
     height = scene.bodies[source].size[2]
-    above = (opening[0], opening[1], max(safe_height(scene, 0.0, source), opening[2] + height + 0.04))
+    above = (opening[0], opening[1], max(safe_height(scene, 0.0, source), opening[2] + height + ABOVE_TARGET))
     over, sign = _pouring_pose(scene, panda, source, target, hold, mouth, above)
     panda.move_to(above, over.orientation, f"the place above {short(target)}", point=mouth)
     check_holding(run, source)
@@ -71,7 +78,10 @@ def _pour_flow(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector,
     skill's rate (10 s/L): the flow model decides what arrives."""
     scene, panda = run.scene, run.panda
     source, target, amount = (step.argument(n) for n in ("source", "target", "amount"))
-    rate = 1 / Fraction(step.skill.duration_per_litre or 10)
+    if not step.skill.duration_per_litre:
+        raise SkillFailure(f"{short(step.skill.iri)} declares no kg:durationPerLitre, so how fast it "
+                           "pours is unknown")
+    rate = 1 / Fraction(step.skill.duration_per_litre)
     flow = Flow(source, target, Fraction(amount), rate)
     tipped = _tipped(over, sign, POUR_TILT)
     low = _pouring_mouth(scene, target)
@@ -82,9 +92,9 @@ def _pour_flow(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector,
         panda.move_to(above, tipped, what, point=mouth)
         panda.move_to(low, tipped, what, point=mouth)
         run.moment("tipped")
-        deadline = scene.time + float(Fraction(amount) / rate) + 2.0
+        deadline = scene.time + float(Fraction(amount) / rate) + FLOW_GRACE
         while flow.poured < flow.limit and scene.time < deadline:
-            scene.step(4)
+            scene.step(FLOW_STEPS)
             check_holding(run, source)
             if scene.contents[source] <= 0 and flow.poured < flow.limit:
                 raise SkillFailure(f"{short(source)} ran dry after {flow.arrived} L")
@@ -105,13 +115,11 @@ def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Ve
     it, turn it upright, and count what landed in the target."""
     import pybullet as p
 
-    from kgoal.simulation.particles import PARTICLE_LITRES, count_inside, count_left
-
     scene, panda = run.scene, run.panda
     source, target, amount = (step.argument(n) for n in ("source", "target", "amount"))
     wanted = int((amount / PARTICLE_LITRES).to_integral_value())
     in_target = count_inside(scene, target)
-    left_before = count_left(scene, source, above[2] - 0.05)
+    left_before = count_left(scene, source, above[2] - LANDED_BELOW)
     what = f"the pouring pose over {short(target)}"
     lip = _lip(scene, panda, source, over, sign, mouth)
     height = scene.bodies[source].size[2]
@@ -122,12 +130,12 @@ def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Ve
     def lip_at(angle: float) -> Vector:
         """Over the target's middle, as low as the tipped container's bottom and the hand allow."""
         orientation = _tipped(over, sign, angle)
-        lowest = opening[2] + max(POUR_HEIGHT, height * math.cos(angle) + 0.03)
-        for rise in range(0, 20):
+        lowest = opening[2] + max(POUR_HEIGHT, height * math.cos(angle) + BOTTOM_CLEARANCE)
+        for rise in range(0, LIP_RISES):
             point = (opening[0], opening[1], lowest + 0.01 * rise)
-            tool = p.multiplyTransforms(point, orientation, *p.invertTransform(lip, IDENTITY))[0]
+            tool = chain((point, orientation), invert((lip, IDENTITY)))[0]
             hand = panda.hand_box(tool, orientation)
-            if hand is not None and not overlap(hand, target_box, 0.01):
+            if hand is not None and not overlap(hand, target_box, HAND_MARGIN):
                 return point
         return (opening[0], opening[1], lowest + 0.2)
 
@@ -140,13 +148,13 @@ def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Ve
         # coarse steps until the first sphere runs out, then fine ones: they come in a rush
         angle = min(angle + (PARTICLE_TILT_STEP if left == 0 else PARTICLE_TILT_STEP / 3), PARTICLE_MAX_TILT)
         panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
-        scene.step(12 if left == 0 else 48)
+        scene.step(COARSE_STEPS if left == 0 else FINE_STEPS)
         check_holding(run, source)
-        left = count_left(scene, source, above[2] - 0.05) - left_before
+        left = count_left(scene, source, above[2] - LANDED_BELOW) - left_before
     start = math.radians(PARTICLE_START_TILT)
     panda.move_to(lip_at(start), _tipped(over, sign, start), what, point=lip)
     panda.move_to(above, over.orientation, what, point=mouth)
-    scene.step(120)  # let what is in the air land
+    scene.step(LANDING_STEPS)
     arrived = (count_inside(scene, target) - in_target) * PARTICLE_LITRES
     run.measured[run.step_index] = arrived
     if arrived <= 0:
@@ -156,16 +164,13 @@ def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Ve
 def _lip(scene: Scene, panda: Panda, source: URIRef, over: Hold, sign: int, mouth: Vector) -> Vector:
     """The point of the held container's rim that is lowest once tipped (where it pours from),
     in the tool's frame."""
-    import pybullet as p
-
-    tool_pos, tool_orn = panda.tool_pose()
-    up = p.multiplyTransforms((0, 0, 0), p.invertTransform(tool_pos, tool_orn)[1], (0, 0, 1), IDENTITY)[0]
+    up = rotate(invert(panda.tool_pose())[1], (0, 0, 1))
     side = (-up[1], up[0], 0.0)  # across the roll axis (the tool's z) and the container's axis
     norm = math.hypot(*side) or 1.0
     half = scene.bodies[source].size[0] / 2
     candidates = [tuple(m + k * half * c / norm for m, c in zip(mouth, side, strict=True)) for k in (1, -1)]
     tipped = _tipped(over, sign, math.pi / 2)
-    return min(candidates, key=lambda c: p.multiplyTransforms((0, 0, 0), tipped, c, IDENTITY)[0][2])
+    return min(candidates, key=lambda c: rotate(tipped, c)[2])
 
 
 def _pouring_mouth(scene: Scene, target: URIRef) -> Vector:
@@ -175,10 +180,7 @@ def _pouring_mouth(scene: Scene, target: URIRef) -> Vector:
 
 def _tipped(over: Hold, sign: int, angle: float):
     """The tool orientation that rolls the upright hold by `angle` one way (sign) or the other."""
-    import pybullet as p
-
-    turn = p.getQuaternionFromAxisAngle(over.approach(), sign * angle)
-    return p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), over.orientation)[1]
+    return compose(about_axis(over.approach(), sign * angle), over.orientation)
 
 
 def _pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
@@ -186,16 +188,13 @@ def _pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, ho
     """How to hold the container upright over the target, and which way to roll the wrist
     (+1 or -1) to tip it by POUR_TILT with its mouth over the target's opening, from
     whichever side the arm reaches."""
-    import pybullet as p
-
     low = _pouring_mouth(scene, target)
     pointing = hold.approach()
     now = math.atan2(pointing[1], pointing[0])
     radial = heading(scene, panda, low)
     for delta in PREFERRED_HEADINGS:
         # turned about the vertical only: the container stays upright in the same grasp
-        turn = p.getQuaternionFromEuler((0.0, 0.0, radial + math.radians(delta) - now))
-        upright = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), hold.orientation)[1]
+        upright = compose(about_vertical(radial + math.radians(delta) - now), hold.orientation)
         over = Hold(upright, hold.grip_height)
         for sign in (1, -1):
             tipped = _tipped(over, sign, POUR_TILT)
@@ -203,3 +202,7 @@ def _pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, ho
                 return over, sign
     raise SkillFailure(f"the Panda cannot hold {short(source)} tipped over {short(target)} within its "
                        "joint limits")
+
+
+# liquid model name -> how the held source is tipped and what decides the amount
+PHASES = {FlowModel.name: _pour_flow, ParticleModel.name: _pour_particles}

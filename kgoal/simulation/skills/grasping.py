@@ -14,14 +14,24 @@ from rdflib import URIRef
 from kgoal.model.environment import Node
 from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
-from kgoal.simulation.execution import TIPPED, Execution, SkillFailure, movable
-from kgoal.simulation.robot import FINGER_TRAVEL, Panda, yaw_down
-from kgoal.simulation.scene import IDENTITY, Scene, Vector
+from kgoal.simulation.robot import FINGER_GAP_MARGIN, FINGER_TRAVEL, Panda, yaw_down
+from kgoal.simulation.scene import Scene
+from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movable
+from kgoal.simulation.transforms import compose, point_in, up_axis
 from kgoal.variations.algebra import location_parts
+from kgoal.world import rotations
+from kgoal.world.layout import Shape
+from kgoal.world.rotations import Vector, about_vertical, from_euler
 
 GRIP_DEPTH = 0.025  # the fingertips close this far below an object's top
 APPROACH = 0.10  # metres travelled along the tool's axis onto and off an object
 CLEARANCE = 0.06  # above everything while carrying
+SIDE_GRIP = 0.62  # a grasp from the side holds this share of the object's height up
+LIFT_OFF = 0.03  # metres lifted off the support before the grasp is checked
+SET_DOWN = 0.002  # metres above the support an object is let go
+SETTLE_STEPS = 60  # physics steps to let a released object come to rest
+HAND_MARGIN = 0.005  # metres the hand keeps from everything it does not take
+ARRIVED = 0.015  # metres: an object set down further than this from its place did not arrive
 # degrees from the line out of the robot's base: a Panda reaches across better than straight out
 PREFERRED_HEADINGS = (60, -60, 90, -90, 30, -30, 0, 120, -120)
 
@@ -29,13 +39,11 @@ PREFERRED_HEADINGS = (60, -60, 90, -90, 30, -30, 0, 120, -120)
 def grip_yaw(scene: Scene, panda: Panda, iri: URIRef) -> float:
     """The hand points radially from the robot's base, turned to the nearest face for boxes,
     so the fingers close across the object."""
-    import pybullet as p
-
     position, orientation = scene.world_frame(iri)
     radial = heading(scene, panda, position)
-    if scene.bodies[iri].shape != "box":
+    if scene.bodies[iri].shape is not Shape.BOX:
         return radial
-    own = p.getEulerFromQuaternion(orientation)[2]
+    own = rotations.yaw(orientation)
     quarter = math.pi / 2
     return own + round((radial - own) / quarter) * quarter
 
@@ -60,10 +68,7 @@ class Hold:
 
     def approach(self) -> Vector:
         """The tool's pointing direction (its z axis) in the world."""
-        import pybullet as p
-
-        matrix = p.getMatrixFromQuaternion(self.orientation)
-        return (matrix[2], matrix[5], matrix[8])
+        return up_axis(self.orientation)
 
     def back_off(self, point: Vector, distance: float = APPROACH) -> Vector:
         return tuple(c - distance * a for c, a in zip(point, self.approach(), strict=True))
@@ -91,7 +96,7 @@ def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approa
     if not side_only:
         top = height - min(GRIP_DEPTH, height / 2)
         candidates.append(Hold(yaw_down(grip_yaw(scene, panda, iri)), top))
-    side = height * 0.62
+    side = height * SIDE_GRIP
     candidates += [Hold(tool, side) for tool in
                    side_orientations(heading(scene, panda, bottom), face_yaws(scene, iri))]
     for hold in candidates:
@@ -109,28 +114,21 @@ def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approa
 
 def side(yaw: float, roll: float = 0.0):
     """Tool horizontal, pointing along `yaw`, fingers closing horizontally (rolled by 0 or pi)."""
-    import pybullet as p
-
-    pointing = p.getQuaternionFromEuler((0.0, math.pi / 2, 0.0))
-    turned = p.multiplyTransforms((0, 0, 0), p.getQuaternionFromEuler((0, 0, yaw)), (0, 0, 0), pointing)[1]
-    return p.multiplyTransforms((0, 0, 0), turned, (0, 0, 0), p.getQuaternionFromEuler((0, 0, roll)))[1]
+    pointing = from_euler(0.0, math.pi / 2, 0.0)
+    return compose(compose(about_vertical(yaw), pointing), about_vertical(roll))
 
 
 def heading(scene: Scene, panda: Panda, point: Vector) -> float:
     """The direction of a point seen from the robot's base, about the vertical."""
-    import pybullet as p
-
-    base, _ = p.getBasePositionAndOrientation(panda.body, physicsClientId=scene.client)
+    base, _ = scene.base_pose(panda.body)
     return math.atan2(point[1] - base[1], point[0] - base[0])
 
 
 def face_yaws(scene: Scene, iri: URIRef) -> tuple[float, ...] | None:
     """The directions from which fingers close across a box's faces (None: any, a cylinder)."""
-    import pybullet as p
-
-    if scene.bodies[iri].shape != "box":
+    if scene.bodies[iri].shape is not Shape.BOX:
         return None
-    own = p.getEulerFromQuaternion(scene.world_frame(iri)[1])[2]
+    own = rotations.yaw(scene.world_frame(iri)[1])
     return tuple(own + k * math.pi / 2 for k in range(4))
 
 
@@ -151,7 +149,7 @@ def pick(run: Execution, iri: URIRef, side: bool = False) -> Hold:
     """Grasp an object (from the side only, if `side`) and lift it above everything else."""
     scene, panda = run.scene, run.panda
     width = width_across(scene, iri)
-    if width > 2 * FINGER_TRAVEL - 0.008:
+    if width > 2 * FINGER_TRAVEL - FINGER_GAP_MARGIN:
         raise SkillFailure(f"{short(iri)} is {width * 100:.1f} cm wide, too wide for the gripper "
                            f"({2 * FINGER_TRAVEL * 100:.0f} cm)")
     if scene.tilt(iri) > TIPPED:
@@ -165,7 +163,7 @@ def pick(run: Execution, iri: URIRef, side: bool = False) -> Hold:
     run.moment("approached")
     if panda.close_on(scene.bodies[iri].body) is None:
         raise SkillFailure(f"the gripper closed on nothing: {short(iri)} was not where it was seen")
-    panda.move_to((way.grip[0], way.grip[1], way.grip[2] + 0.03), orientation, short(iri))
+    panda.move_to((way.grip[0], way.grip[1], way.grip[2] + LIFT_OFF), orientation, short(iri))
     run.moment("lifted")  # just off its support: where a poor grasp slips
     check_holding(run, iri)
     panda.move_to(way.lifted, orientation, short(iri))
@@ -185,11 +183,11 @@ def place(run: Execution, iri: URIRef, bottom: Vector, hold: Hold) -> None:
     what = f"the place for {short(iri)}"
     panda.move_to((bottom[0], bottom[1], carry), hold.orientation, what)
     check_holding(run, iri)
-    grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height + 0.002)
+    grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height + SET_DOWN)
     panda.move_to(grip, hold.orientation, what)
     check_holding(run, iri)
     panda.release()
-    run.scene.step(60)
+    run.scene.step(SETTLE_STEPS)
     away = hold.back_off(grip)
     panda.move_to(away, hold.orientation, "the retreat")
     panda.move_to((away[0], away[1], carry), hold.orientation, "the retreat")
@@ -203,7 +201,7 @@ def clear(scene: Scene, panda: Panda, iri: URIRef, poses) -> bool:
               for o in scene.bodies if o != iri and movable(scene, o)]
     for position, orientation in poses:
         hand = panda.hand_box(position, orientation)
-        if hand is None or any(overlap(hand, box, 0.005) for box in others):
+        if hand is None or any(overlap(hand, box, HAND_MARGIN) for box in others):
             return False
     return True
 
@@ -213,18 +211,16 @@ def overlap(a, b, margin: float) -> bool:
 
 
 def world_point(scene: Scene, destination: Node) -> Vector:
-    import pybullet as p
-
     reference, position = location_parts(destination)
     if reference not in scene.bodies:
         raise SkillFailure(f"the destination's reference {short(reference)} is not in the simulation")
     frame = scene.world_frame(reference)
     local = tuple(float(position.get(a, Decimal(0))) for a in (KG.x, KG.y, KG.z))
-    return p.multiplyTransforms(*frame, local, IDENTITY)[0]
+    return point_in(frame, local)
 
 
 def arrived(scene: Scene, iri: URIRef, bottom: Vector, what: str) -> None:
     now, _ = scene.world_frame(iri)
     error = math.dist(now, bottom)
-    if error > 0.015 or scene.tilt(iri) > TIPPED:
+    if error > ARRIVED or scene.tilt(iri) > TIPPED:
         raise SkillFailure(f"{short(iri)} did not arrive at {what}: it is {error * 100:.1f} cm away")

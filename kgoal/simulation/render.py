@@ -22,13 +22,16 @@ from rdflib import URIRef
 
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
-from kgoal.perception.camera import Camera, view_matrices
+from kgoal.perception.camera import GL_TO_CV, Camera
 from kgoal.perception.markers import QUIET_ZONE, Marker, tag_image
-from kgoal.simulation.scene import IDENTITY, Scene, build_scene
+from kgoal.simulation.scene import Scene, build_scene
+from kgoal.simulation.transforms import about_axis, chain, compose, invert, point_in, slerp
+from kgoal.world.rotations import IDENTITY, Quaternion, Vector, angle_between, inverse, matrix
 
-Vector = tuple[float, float, float]
-Quaternion = tuple[float, float, float, float]
-NEAR, FAR = 0.05, 10.0
+NEAR, FAR = 0.05, 10.0  # metres: the rendering's clipping planes
+PLATE_LIFT = 0.001  # metres a tag's plate stands off its entity's face
+CARRY_SPEED = 0.3  # m/s of a scripted carry
+LIFT_SECONDS = 0.8  # a scripted lift or set-down
 
 
 @dataclass(frozen=True)
@@ -47,8 +50,6 @@ class Script:
     skills: list[dict] = field(default_factory=list)
 
     def pose(self, entity: URIRef, time: float) -> tuple[Vector, Quaternion] | None:
-        import pybullet as p
-
         frames = self.keyframes.get(entity)
         if not frames:
             return None
@@ -58,7 +59,7 @@ class Script:
             if a.time <= time <= b.time:
                 t = (time - a.time) / (b.time - a.time) if b.time > a.time else 1.0
                 position = tuple(x + (y - x) * t for x, y in zip(a.position, b.position, strict=True))
-                return position, p.getQuaternionSlerp(a.orientation, b.orientation, t)
+                return position, slerp(a.orientation, b.orientation, t)
         return frames[-1].position, frames[-1].orientation
 
 
@@ -69,8 +70,8 @@ def _carry(script: Script, scene: Scene, entity: URIRef, start: float, to: Vecto
     up = (home[0], home[1], home[2] + lift)
     over = (to[0], to[1], max(to[2], home[2]) + lift)
     frames = script.keyframes.setdefault(entity, [Keyframe(0.0, home, orientation)])
-    travel = max(1.0, math.dist(up, over) / 0.3)
-    times = (start, start + 0.8, start + 0.8 + travel, start + 1.6 + travel)
+    travel = max(1.0, math.dist(up, over) / CARRY_SPEED)
+    times = (start, start + LIFT_SECONDS, start + LIFT_SECONDS + travel, start + 2 * LIFT_SECONDS + travel)
     for time, where in zip(times, (home, up, over, to), strict=True):
         frames.append(Keyframe(time, where, orientation))
     return times[-1]
@@ -80,8 +81,6 @@ def pour_script(scene: Scene, source: URIRef, target: URIRef, litres: Decimal,
                 seconds_per_litre: float = 10.0, tilt: float = 115.0, start: float = 1.0) -> Script:
     """Someone lifts the source, tips it over the target past 90 degrees for litres x 10 s, puts it
     back where it was (the paper's convention for reading the amount from the tilt's duration)."""
-    import pybullet as p
-
     script = Script(0.0)
     home, upright = scene.world_frame(source)
     height = scene.bodies[source].size[2]
@@ -102,9 +101,8 @@ def pour_script(scene: Scene, source: URIRef, target: URIRef, litres: Decimal,
     mouth_top = (mouth_at[0], mouth_at[1], mouth_at[2] + 0.2)
 
     def tipped(angle: float, mouth: Vector) -> tuple[Vector, Quaternion]:
-        turn = p.getQuaternionFromAxisAngle((0, 1, 0), math.radians(angle))
-        orientation = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), upright)[1]
-        bottom = p.multiplyTransforms(mouth, orientation, (0, 0, -height), IDENTITY)[0]
+        orientation = compose(about_axis((0, 1, 0), math.radians(angle)), upright)
+        bottom = point_in((mouth, orientation), (0, 0, -height))
         return bottom, orientation
 
     for k in range(1, steps + 1):
@@ -150,12 +148,12 @@ def render(env: Environment, knowledge: Knowledge, markers: dict[int, Marker], s
             for iri, body in scene.bodies.items():
                 pose = script.pose(iri, time) or scene.world_frame(iri)
                 poses[iri] = pose
-                centre = p.multiplyTransforms(*pose, tuple(-c for c in body.offset), IDENTITY)
+                centre = chain(pose, invert((body.offset, IDENTITY)))
                 p.resetBasePositionAndOrientation(body.body, *centre, physicsClientId=scene.client)
             for marker in markers.values():
                 if marker.entity in poses:
-                    where = p.multiplyTransforms(*poses[marker.entity], marker.position, marker.orientation)
-                    lifted = p.multiplyTransforms(*where, (0, 0, 0.001), IDENTITY)  # off the face
+                    where = chain(poses[marker.entity], (marker.position, marker.orientation))
+                    lifted = chain(where, ((0, 0, PLATE_LIFT), IDENTITY))
                     p.resetBasePositionAndOrientation(plates[marker.id], *lifted,
                                                       physicsClientId=scene.client)
             _, _, rgba, buffer, _ = p.getCameraImage(camera.width, camera.height, view, projection,
@@ -217,6 +215,17 @@ def pose_errors(tracks, recording: str | Path) -> tuple[list[float], list[float]
         for sample in track.samples:
             true_position, true_orientation = frames[round(sample.time / period)]["poses"][str(iri)]
             positions.append(math.dist(sample.position, true_position) * 1000)
-            dot = abs(sum(a * b for a, b in zip(sample.orientation, true_orientation, strict=True)))
-            angles.append(math.degrees(2 * math.acos(min(1.0, dot))))
+            angles.append(math.degrees(angle_between(sample.orientation, true_orientation)))
     return positions, angles
+
+
+def view_matrices(camera: Camera):
+    """PyBullet's (view, projection) for rendering what this camera sees."""
+    import pybullet as p
+
+    world_from_gl = np.eye(4)
+    world_from_gl[:3, :3] = matrix(compose(camera.orientation, inverse(GL_TO_CV)))
+    world_from_gl[:3, 3] = camera.position
+    view = np.linalg.inv(world_from_gl).T.reshape(-1)
+    projection = p.computeProjectionMatrixFOV(camera.fov, camera.width / camera.height, NEAR, FAR)
+    return tuple(view), projection

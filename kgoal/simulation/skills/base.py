@@ -1,0 +1,49 @@
+"""What every executor is given (`Execution`) and how it says it failed (`SkillFailure`)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.model.errors import KGoalError
+from kgoal.model.knowledge import Knowledge
+from kgoal.simulation.robot import Panda
+from kgoal.simulation.scene import Scene
+
+MOVED = 0.01  # metres: an object displaced further than this was knocked
+TIPPED = math.radians(8.0)  # an object leaning further than this was knocked over
+
+
+class SkillFailure(KGoalError):
+    """A skill did not achieve what it should have; the message says what happened."""
+
+
+# called at named moments of a skill ("approached", "lifted", "tipped") so a test (or a
+# demonstration of recovery) can interfere with the world the way a person would
+Disturbance = Callable[[str, "Execution"], None]
+
+
+@dataclass
+class Execution:
+    """What every executor needs: the world, the arm, and who may interfere."""
+
+    scene: Scene
+    panda: Panda
+    knowledge: Knowledge
+    disturb: Disturbance | None = None
+    step_index: int = 0
+    measured: dict[int, Decimal] = field(default_factory=dict)  # step index -> litres that arrived
+
+    def moment(self, name: str) -> None:
+        if self.disturb is not None:
+            self.disturb(name, self)
+
+
+def movable(scene: Scene, iri: URIRef) -> bool:
+    import pybullet as p
+
+    return p.getDynamicsInfo(scene.bodies[iri].body, -1, physicsClientId=scene.client)[0] > 0

@@ -1,0 +1,91 @@
+"""Rotations as (x, y, z, w) quaternions, computed by `scipy.spatial.transform.Rotation`: the one
+place quaternion maths is done (composing, inverting, angles, yaw, tilt, averaging)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+Vector = tuple[float, float, float]
+Quaternion = tuple[float, float, float, float]
+IDENTITY: Quaternion = (0.0, 0.0, 0.0, 1.0)
+UP: Vector = (0.0, 0.0, 1.0)
+
+
+def _quaternion(rotation: Rotation, canonical: bool = False) -> Quaternion:
+    return tuple(float(c) for c in rotation.as_quat(canonical=canonical))
+
+
+def canonical(q: Sequence[float]) -> Quaternion:
+    """The same rotation normalised, with qw >= 0 (how read-back states write orientations)."""
+    return _quaternion(Rotation.from_quat(q), canonical=True)
+
+
+def compose(outer: Sequence[float], inner: Sequence[float]) -> Quaternion:
+    """`inner` applied first, then `outer` (as matrices: outer @ inner)."""
+    return _quaternion(Rotation.from_quat(outer) * Rotation.from_quat(inner))
+
+
+def inverse(q: Sequence[float]) -> Quaternion:
+    return _quaternion(Rotation.from_quat(q).inv())
+
+
+def rotate(q: Sequence[float], vector: Sequence[float]) -> Vector:
+    return tuple(float(c) for c in Rotation.from_quat(q).apply(vector))
+
+
+def about_axis(axis: Sequence[float], angle: float) -> Quaternion:
+    """A turn by `angle` radians about `axis` (any length)."""
+    unit = np.asarray(axis, dtype=np.float64)
+    return _quaternion(Rotation.from_rotvec(unit / np.linalg.norm(unit) * angle))
+
+
+def about_vertical(yaw: float) -> Quaternion:
+    return _quaternion(Rotation.from_euler("z", yaw))
+
+
+def from_euler(roll: float, pitch: float, yaw: float) -> Quaternion:
+    """Extrinsic x, y, z angles (roll about x first, yaw about z last)."""
+    return _quaternion(Rotation.from_euler("xyz", (roll, pitch, yaw)))
+
+
+def from_matrix(matrix) -> Quaternion:
+    return _quaternion(Rotation.from_matrix(np.asarray(matrix, dtype=np.float64)))
+
+
+def matrix(q: Sequence[float]) -> np.ndarray:
+    return Rotation.from_quat(q).as_matrix()
+
+
+def yaw(q: Sequence[float]) -> float:
+    """The turn about the vertical, in radians (extrinsic x, y, z angles' last)."""
+    return float(Rotation.from_quat(q).as_euler("xyz")[2])
+
+
+def up_axis(q: Sequence[float]) -> Vector:
+    """Where the rotated frame's z axis points."""
+    return rotate(q, UP)
+
+
+def tilt(q: Sequence[float]) -> float:
+    """Radians between the rotated frame's up axis and the world's."""
+    return math.acos(max(-1.0, min(1.0, up_axis(q)[2])))
+
+
+def angle_between(a: Sequence[float], b: Sequence[float]) -> float:
+    """Radians of the smallest turn from one orientation to the other."""
+    return float((Rotation.from_quat(a).inv() * Rotation.from_quat(b)).magnitude())
+
+
+def slerp(a: Sequence[float], b: Sequence[float], t: float) -> Quaternion:
+    """The orientation a share `t` of the way from `a` to `b`, along the shorter arc."""
+    ends = Rotation.from_quat([a, b])
+    return _quaternion(Slerp([0.0, 1.0], ends)([t])[0])
+
+
+def mean(quaternions: Sequence[Sequence[float]]) -> Quaternion:
+    """The average orientation (qw >= 0)."""
+    return _quaternion(Rotation.from_quat(quaternions).mean(), canonical=True)
