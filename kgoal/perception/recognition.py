@@ -28,7 +28,7 @@ from kgoal.planning.steps import json_value
 from kgoal.variations.algebra import location_parts
 from kgoal.world.frames import Pose, decimals, point_in, relative
 from kgoal.world.layout import Layout
-from kgoal.world.rotations import about_vertical, canonical, up_axis, yaw
+from kgoal.world.rotations import IDENTITY, about_vertical, canonical, up_axis, yaw
 
 MOVED = 0.03  # metres: a rest further than this from the previous one is a new place
 ON_TOP = 0.03  # metres: how far above a table top a resting object's bottom may be measured
@@ -200,7 +200,7 @@ def support_of(position, geometry: Geometry, knowledge: Knowledge, env: Environm
     for iri, body in geometry.layout.solids.items():
         if KG.Furniture not in knowledge.ancestors_of_all(env.entities[iri].types):
             continue
-        local = relative(geometry.frame(iri), (position, (0.0, 0.0, 0.0, 1.0)))[0]
+        local = relative(geometry.frame(iri), (position, IDENTITY))[0]
         if abs(local[0]) > body.size[0] / 2 or abs(local[1]) > body.size[1] / 2:
             continue
         if -ON_TOP <= local[2] <= ON_TOP and (gap is None or abs(local[2]) < gap):

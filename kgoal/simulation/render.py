@@ -32,6 +32,13 @@ NEAR, FAR = 0.05, 10.0  # metres: the rendering's clipping planes
 PLATE_LIFT = 0.001  # metres a tag's plate stands off its entity's face
 CARRY_SPEED = 0.3  # m/s of a scripted carry
 LIFT_SECONDS = 0.8  # a scripted lift or set-down
+MIN_MOVE_SECONDS = 1.0  # the shortest scripted carry
+LINGER_SECONDS = 1.0  # a script runs on this long after its last keyframe
+POUR_LIFT = 0.12  # metres the source is lifted before it is carried over the target
+MOUTH_OVER_TARGET = 0.06  # metres above the target's rim the tipped mouth pours from
+SWING = 0.2  # metres higher the mouth comes in above the target before it is lowered
+RIM_CLEARANCE = 0.02  # metres the upright source's bottom clears the target's rim by
+TIP_STEPS, TIP_SECONDS = 12, 1.2  # keyframes and seconds of tipping one way
 
 
 @dataclass(frozen=True)
@@ -70,7 +77,7 @@ def _carry(script: Script, scene: Scene, entity: URIRef, start: float, to: Vecto
     up = (home[0], home[1], home[2] + lift)
     over = (to[0], to[1], max(to[2], home[2]) + lift)
     frames = script.keyframes.setdefault(entity, [Keyframe(0.0, home, orientation)])
-    travel = max(1.0, math.dist(up, over) / CARRY_SPEED)
+    travel = max(MIN_MOVE_SECONDS, math.dist(up, over) / CARRY_SPEED)
     times = (start, start + LIFT_SECONDS, start + LIFT_SECONDS + travel, start + 2 * LIFT_SECONDS + travel)
     for time, where in zip(times, (home, up, over, to), strict=True):
         frames.append(Keyframe(time, where, orientation))
@@ -85,20 +92,21 @@ def pour_script(scene: Scene, source: URIRef, target: URIRef, litres: Decimal,
     home, upright = scene.world_frame(source)
     height = scene.bodies[source].size[2]
     opening = scene.top_centre(target)
-    mouth_at = (opening[0], opening[1], opening[2] + 0.06)
+    mouth_at = (opening[0], opening[1], opening[2] + MOUTH_OVER_TARGET)
     frames = script.keyframes.setdefault(source, [Keyframe(0.0, home, upright)])
     t = start
-    lifted = (home[0], home[1], home[2] + 0.12)
-    frames.append(Keyframe(t := t + 0.8, lifted, upright))
-    above = (mouth_at[0], mouth_at[1], mouth_at[2] - height + 0.02 + 0.2)
-    frames.append(Keyframe(t := t + max(1.0, math.dist(lifted, above) / 0.3), above, upright))
+    lifted = (home[0], home[1], home[2] + POUR_LIFT)
+    frames.append(Keyframe(t := t + LIFT_SECONDS, lifted, upright))
+    above = (mouth_at[0], mouth_at[1], mouth_at[2] - height + RIM_CLEARANCE + SWING)
+    travel = max(MIN_MOVE_SECONDS, math.dist(lifted, above) / CARRY_SPEED)
+    frames.append(Keyframe(t := t + travel, above, upright))
     # tip about the mouth, bottom swinging away from the target's middle along +x
-    steps, tip_time = 12, 1.2
+    steps, tip_time = TIP_STEPS, TIP_SECONDS
     over_threshold = tip_time * (tilt - 90) / tilt  # seconds above 90 degrees while tipping one way
     hold = float(litres) * seconds_per_litre - 2 * over_threshold
     if hold < 0:
         raise ValueError(f"{litres} L is too little to show with a {tilt} degree tilt")
-    mouth_top = (mouth_at[0], mouth_at[1], mouth_at[2] + 0.2)
+    mouth_top = (mouth_at[0], mouth_at[1], mouth_at[2] + SWING)
 
     def tipped(angle: float, mouth: Vector) -> tuple[Vector, Quaternion]:
         orientation = compose(about_axis((0, 1, 0), math.radians(angle)), upright)
@@ -112,9 +120,9 @@ def pour_script(scene: Scene, source: URIRef, target: URIRef, litres: Decimal,
     for k in range(steps - 1, -1, -1):
         mouth = tuple(a + (b - a) * k / steps for a, b in zip(mouth_top, mouth_at, strict=True))
         frames.append(Keyframe(t := t + tip_time / steps, *tipped(tilt * k / steps, mouth)))
-    frames.append(Keyframe(t := t + max(1.0, math.dist(above, lifted) / 0.3), lifted, upright))
-    frames.append(Keyframe(t := t + 0.8, home, upright))
-    script.duration = t + 1.0
+    frames.append(Keyframe(t := t + travel, lifted, upright))  # the same way back
+    frames.append(Keyframe(t := t + LIFT_SECONDS, home, upright))
+    script.duration = t + LINGER_SECONDS
     script.skills.append({"skill": "Pouring", "source": str(source), "target": str(target),
                           "amount": str(litres)})
     return script
@@ -124,7 +132,7 @@ def move_script(scene: Scene, entity: URIRef, to: Vector, start: float = 1.0) ->
     """Someone carries the entity to `to` (its bottom centre in the world)."""
     script = Script(0.0)
     end = _carry(script, scene, entity, start, to)
-    script.duration = end + 1.0
+    script.duration = end + LINGER_SECONDS
     script.skills.append({"skill": "PickAndPlace", "object": str(entity), "destination": list(to)})
     return script
 

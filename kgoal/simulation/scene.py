@@ -18,7 +18,8 @@ from kgoal.model.environment import Environment, location
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
-from kgoal.simulation.liquid.model import LiquidModel, liquid_model
+from kgoal.simulation.liquid.model import LiquidModel
+from kgoal.simulation.liquid.registry import liquid_model
 from kgoal.simulation.transforms import chain, point_in, relative
 from kgoal.variations.algebra import location_parts
 from kgoal.world.frames import Pose, decimals

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from kgoal.perception.camera import Camera
-from kgoal.perception.detectors import Detector
+from kgoal.perception.detectors.base import Detector
 from kgoal.perception.markers import Detection, Marker, dictionary
 from kgoal.world.frames import chain
 from kgoal.world.rotations import compose, from_matrix, inverse, up_axis
@@ -42,7 +42,7 @@ class AprilTagDetector(Detector):
         for quad, marker_id in zip(corners, ids.ravel() if ids is not None else (), strict=False):
             marker = self.markers.get(int(marker_id))
             if marker is None:
-                found.append(Detection(int(marker_id), quad[0], (0, 0, 0), (0, 0, 0, 1), float("inf")))
+                found.append(Detection(int(marker_id), quad[0], None, None, float("inf")))
                 continue
             found.append(self._pose(marker, quad[0].astype(np.float64), depth))
         return found

@@ -44,7 +44,8 @@ ABOVE_TARGET = 0.04  # metres the held source's bottom clears the target's rim o
 FLOW_GRACE = 2.0  # seconds a pour may take beyond its planned duration
 FLOW_STEPS = 4  # physics steps between checks while the liquid flows
 LANDED_BELOW = 0.05  # metres under the carrying height a sphere counts as poured out
-LIP_RISES = 20  # centimetre steps tried upwards for a lip pose the hand can take
+LIP_RISES, LIP_RISE = 20, 0.01  # steps (metres each) tried upwards for a lip pose the hand can take
+LIP_OUT_OF_THE_WAY = 0.2  # metres above the lowest lip pose when no step suits the hand
 HAND_MARGIN = 0.01  # metres the hand keeps from the target while tipping
 BOTTOM_CLEARANCE = 0.03  # metres a tipped source's bottom keeps above the target's rim
 COARSE_STEPS, FINE_STEPS = 12, 48  # physics steps after each tilt, before and after the first sphere
@@ -132,12 +133,12 @@ def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Ve
         orientation = _tipped(over, sign, angle)
         lowest = opening[2] + max(POUR_HEIGHT, height * math.cos(angle) + BOTTOM_CLEARANCE)
         for rise in range(0, LIP_RISES):
-            point = (opening[0], opening[1], lowest + 0.01 * rise)
+            point = (opening[0], opening[1], lowest + LIP_RISE * rise)
             tool = chain((point, orientation), invert((lip, IDENTITY)))[0]
             hand = panda.hand_box(tool, orientation)
             if hand is not None and not overlap(hand, target_box, HAND_MARGIN):
                 return point
-        return (opening[0], opening[1], lowest + 0.2)
+        return (opening[0], opening[1], lowest + LIP_OUT_OF_THE_WAY)
 
     angle = math.radians(PARTICLE_START_TILT)
     panda.move_to(above, _tipped(over, sign, angle), what, point=mouth)
