@@ -20,11 +20,11 @@ from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
 from kgoal.simulation.liquid.model import LiquidModel
 from kgoal.simulation.liquid.registry import liquid_model
-from kgoal.simulation.transforms import chain, point_in, relative
+from kgoal.simulation.transforms import chain, point_in, relative, tilt
 from kgoal.variations.algebra import location_parts
 from kgoal.world.frames import Pose, decimals
 from kgoal.world.layout import Kind, Layout, LayoutError, Shape, Solid, layout
-from kgoal.world.rotations import IDENTITY, Quaternion, Vector, canonical, tilt
+from kgoal.world.rotations import IDENTITY, Quaternion, Vector, canonical
 
 PHYSICS_RATE = 240  # physics steps per simulated second
 TIMESTEP = 1.0 / PHYSICS_RATE

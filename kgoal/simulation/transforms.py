@@ -10,6 +10,7 @@ Angles, yaw, tilt and the orientations a state records are kgoal.world.rotations
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from kgoal.world.frames import Pose
@@ -61,6 +62,12 @@ def up_axis(q: Quaternion) -> Vector:
 
     matrix = p.getMatrixFromQuaternion(q)
     return (matrix[2], matrix[5], matrix[8])
+
+
+def tilt(q: Quaternion) -> float:
+    """Radians between the rotated frame's up axis and the world's (asked every physics step,
+    so without scipy's per-call cost)."""
+    return math.acos(max(-1.0, min(1.0, up_axis(q)[2])))
 
 
 def slerp(a: Quaternion, b: Quaternion, t: float) -> Quaternion:
