@@ -18,7 +18,9 @@ from kgoal.model.environment import Environment, location
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
+from kgoal.simulation.liquid.flow import FlowModel
 from kgoal.simulation.liquid.model import LiquidModel
+from kgoal.simulation.liquid.particles import ParticleModel
 from kgoal.simulation.liquid.registry import liquid_model
 from kgoal.simulation.transforms import chain, point_in, relative, tilt
 from kgoal.variations.algebra import location_parts
@@ -214,7 +216,7 @@ def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
     p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
     p.setGravity(0, 0, GRAVITY, physicsClientId=client)
     p.loadURDF("plane.urdf", physicsClientId=client)
-    scene = Scene(env, client, liquid_model(liquid or ("particles" if particles else "flow")))
+    scene = Scene(env, client, liquid_model(liquid or (ParticleModel.name if particles else FlowModel.name)))
     try:
         _populate(scene, placed, robot_urdf if robots else None)
         for iri, litres in scene.contents.items():
