@@ -95,8 +95,8 @@ def _watch(setting: _Setting) -> _Watched:
     from kgoal.perception.camera import read_camera
     from kgoal.perception.markers import marker_map
     from kgoal.perception.observe import observe
-    from kgoal.perception.render import pose_errors, pour_script, render
     from kgoal.rdf.environment_file import read_environment
+    from kgoal.simulation.render import pose_errors, pour_script, render
     from kgoal.simulation.scene import build_scene
 
     knowledge, folder = setting.knowledge, setting.folder

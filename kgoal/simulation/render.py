@@ -22,13 +22,23 @@ from rdflib import URIRef
 
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
-from kgoal.perception.camera import Camera, view_matrices
+from kgoal.perception.camera import GL_TO_CV, Camera
 from kgoal.perception.markers import QUIET_ZONE, Marker, tag_image
-from kgoal.simulation.scene import IDENTITY, Scene, build_scene
+from kgoal.simulation.scene import Scene, build_scene
+from kgoal.simulation.transforms import about_axis, chain, compose, invert, point_in, slerp
+from kgoal.world.rotations import IDENTITY, Quaternion, Vector, angle_between, inverse, matrix
 
-Vector = tuple[float, float, float]
-Quaternion = tuple[float, float, float, float]
-NEAR, FAR = 0.05, 10.0
+NEAR, FAR = 0.05, 10.0  # metres: the rendering's clipping planes
+PLATE_LIFT = 0.001  # metres a tag's plate stands off its entity's face
+CARRY_SPEED = 0.3  # m/s of a scripted carry
+LIFT_SECONDS = 0.8  # a scripted lift or set-down
+MIN_MOVE_SECONDS = 1.0  # the shortest scripted carry
+LINGER_SECONDS = 1.0  # a script runs on this long after its last keyframe
+POUR_LIFT = 0.12  # metres the source is lifted before it is carried over the target
+MOUTH_OVER_TARGET = 0.06  # metres above the target's rim the tipped mouth pours from
+SWING = 0.2  # metres higher the mouth comes in above the target before it is lowered
+RIM_CLEARANCE = 0.02  # metres the upright source's bottom clears the target's rim by
+TIP_STEPS, TIP_SECONDS = 12, 1.2  # keyframes and seconds of tipping one way
 
 
 @dataclass(frozen=True)
@@ -47,8 +57,6 @@ class Script:
     skills: list[dict] = field(default_factory=list)
 
     def pose(self, entity: URIRef, time: float) -> tuple[Vector, Quaternion] | None:
-        import pybullet as p
-
         frames = self.keyframes.get(entity)
         if not frames:
             return None
@@ -58,7 +66,7 @@ class Script:
             if a.time <= time <= b.time:
                 t = (time - a.time) / (b.time - a.time) if b.time > a.time else 1.0
                 position = tuple(x + (y - x) * t for x, y in zip(a.position, b.position, strict=True))
-                return position, p.getQuaternionSlerp(a.orientation, b.orientation, t)
+                return position, slerp(a.orientation, b.orientation, t)
         return frames[-1].position, frames[-1].orientation
 
 
@@ -69,8 +77,8 @@ def _carry(script: Script, scene: Scene, entity: URIRef, start: float, to: Vecto
     up = (home[0], home[1], home[2] + lift)
     over = (to[0], to[1], max(to[2], home[2]) + lift)
     frames = script.keyframes.setdefault(entity, [Keyframe(0.0, home, orientation)])
-    travel = max(1.0, math.dist(up, over) / 0.3)
-    times = (start, start + 0.8, start + 0.8 + travel, start + 1.6 + travel)
+    travel = max(MIN_MOVE_SECONDS, math.dist(up, over) / CARRY_SPEED)
+    times = (start, start + LIFT_SECONDS, start + LIFT_SECONDS + travel, start + 2 * LIFT_SECONDS + travel)
     for time, where in zip(times, (home, up, over, to), strict=True):
         frames.append(Keyframe(time, where, orientation))
     return times[-1]
@@ -80,31 +88,29 @@ def pour_script(scene: Scene, source: URIRef, target: URIRef, litres: Decimal,
                 seconds_per_litre: float = 10.0, tilt: float = 115.0, start: float = 1.0) -> Script:
     """Someone lifts the source, tips it over the target past 90 degrees for litres x 10 s, puts it
     back where it was (the paper's convention for reading the amount from the tilt's duration)."""
-    import pybullet as p
-
     script = Script(0.0)
     home, upright = scene.world_frame(source)
     height = scene.bodies[source].size[2]
     opening = scene.top_centre(target)
-    mouth_at = (opening[0], opening[1], opening[2] + 0.06)
+    mouth_at = (opening[0], opening[1], opening[2] + MOUTH_OVER_TARGET)
     frames = script.keyframes.setdefault(source, [Keyframe(0.0, home, upright)])
     t = start
-    lifted = (home[0], home[1], home[2] + 0.12)
-    frames.append(Keyframe(t := t + 0.8, lifted, upright))
-    above = (mouth_at[0], mouth_at[1], mouth_at[2] - height + 0.02 + 0.2)
-    frames.append(Keyframe(t := t + max(1.0, math.dist(lifted, above) / 0.3), above, upright))
+    lifted = (home[0], home[1], home[2] + POUR_LIFT)
+    frames.append(Keyframe(t := t + LIFT_SECONDS, lifted, upright))
+    above = (mouth_at[0], mouth_at[1], mouth_at[2] - height + RIM_CLEARANCE + SWING)
+    travel = max(MIN_MOVE_SECONDS, math.dist(lifted, above) / CARRY_SPEED)
+    frames.append(Keyframe(t := t + travel, above, upright))
     # tip about the mouth, bottom swinging away from the target's middle along +x
-    steps, tip_time = 12, 1.2
+    steps, tip_time = TIP_STEPS, TIP_SECONDS
     over_threshold = tip_time * (tilt - 90) / tilt  # seconds above 90 degrees while tipping one way
     hold = float(litres) * seconds_per_litre - 2 * over_threshold
     if hold < 0:
         raise ValueError(f"{litres} L is too little to show with a {tilt} degree tilt")
-    mouth_top = (mouth_at[0], mouth_at[1], mouth_at[2] + 0.2)
+    mouth_top = (mouth_at[0], mouth_at[1], mouth_at[2] + SWING)
 
     def tipped(angle: float, mouth: Vector) -> tuple[Vector, Quaternion]:
-        turn = p.getQuaternionFromAxisAngle((0, 1, 0), math.radians(angle))
-        orientation = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), upright)[1]
-        bottom = p.multiplyTransforms(mouth, orientation, (0, 0, -height), IDENTITY)[0]
+        orientation = compose(about_axis((0, 1, 0), math.radians(angle)), upright)
+        bottom = point_in((mouth, orientation), (0, 0, -height))
         return bottom, orientation
 
     for k in range(1, steps + 1):
@@ -114,9 +120,9 @@ def pour_script(scene: Scene, source: URIRef, target: URIRef, litres: Decimal,
     for k in range(steps - 1, -1, -1):
         mouth = tuple(a + (b - a) * k / steps for a, b in zip(mouth_top, mouth_at, strict=True))
         frames.append(Keyframe(t := t + tip_time / steps, *tipped(tilt * k / steps, mouth)))
-    frames.append(Keyframe(t := t + max(1.0, math.dist(above, lifted) / 0.3), lifted, upright))
-    frames.append(Keyframe(t := t + 0.8, home, upright))
-    script.duration = t + 1.0
+    frames.append(Keyframe(t := t + travel, lifted, upright))  # the same way back
+    frames.append(Keyframe(t := t + LIFT_SECONDS, home, upright))
+    script.duration = t + LINGER_SECONDS
     script.skills.append({"skill": "Pouring", "source": str(source), "target": str(target),
                           "amount": str(litres)})
     return script
@@ -126,7 +132,7 @@ def move_script(scene: Scene, entity: URIRef, to: Vector, start: float = 1.0) ->
     """Someone carries the entity to `to` (its bottom centre in the world)."""
     script = Script(0.0)
     end = _carry(script, scene, entity, start, to)
-    script.duration = end + 1.0
+    script.duration = end + LINGER_SECONDS
     script.skills.append({"skill": "PickAndPlace", "object": str(entity), "destination": list(to)})
     return script
 
@@ -150,12 +156,12 @@ def render(env: Environment, knowledge: Knowledge, markers: dict[int, Marker], s
             for iri, body in scene.bodies.items():
                 pose = script.pose(iri, time) or scene.world_frame(iri)
                 poses[iri] = pose
-                centre = p.multiplyTransforms(*pose, tuple(-c for c in body.offset), IDENTITY)
+                centre = chain(pose, invert((body.offset, IDENTITY)))
                 p.resetBasePositionAndOrientation(body.body, *centre, physicsClientId=scene.client)
             for marker in markers.values():
                 if marker.entity in poses:
-                    where = p.multiplyTransforms(*poses[marker.entity], marker.position, marker.orientation)
-                    lifted = p.multiplyTransforms(*where, (0, 0, 0.001), IDENTITY)  # off the face
+                    where = chain(poses[marker.entity], (marker.position, marker.orientation))
+                    lifted = chain(where, ((0, 0, PLATE_LIFT), IDENTITY))
                     p.resetBasePositionAndOrientation(plates[marker.id], *lifted,
                                                       physicsClientId=scene.client)
             _, _, rgba, buffer, _ = p.getCameraImage(camera.width, camera.height, view, projection,
@@ -217,6 +223,17 @@ def pose_errors(tracks, recording: str | Path) -> tuple[list[float], list[float]
         for sample in track.samples:
             true_position, true_orientation = frames[round(sample.time / period)]["poses"][str(iri)]
             positions.append(math.dist(sample.position, true_position) * 1000)
-            dot = abs(sum(a * b for a, b in zip(sample.orientation, true_orientation, strict=True)))
-            angles.append(math.degrees(2 * math.acos(min(1.0, dot))))
+            angles.append(math.degrees(angle_between(sample.orientation, true_orientation)))
     return positions, angles
+
+
+def view_matrices(camera: Camera):
+    """PyBullet's (view, projection) for rendering what this camera sees."""
+    import pybullet as p
+
+    world_from_gl = np.eye(4)
+    world_from_gl[:3, :3] = matrix(compose(camera.orientation, inverse(GL_TO_CV)))
+    world_from_gl[:3, 3] = camera.position
+    view = np.linalg.inv(world_from_gl).T.reshape(-1)
+    projection = p.computeProjectionMatrixFOV(camera.fov, camera.width / camera.height, NEAR, FAR)
+    return tuple(view), projection
