@@ -15,6 +15,7 @@ import time
 from decimal import Decimal
 from pathlib import Path
 
+import numpy as np
 import pytest
 from helpers import free_port, run_cli
 
@@ -27,7 +28,8 @@ from kgoal.sweep.fanout import Workers
 from kgoal.sweep.job import variant_job
 from kgoal.sweep.results import comparable, wilson_interval
 from kgoal.sweep.spec import read_spec
-from kgoal.sweep.variants import draw_variant, footprint_radius, movable_entities, world_frames
+from kgoal.sweep.variants import draw_variant, footprint_radius, movable_entities
+from kgoal.world.layout import layout
 
 ROOT = Path(__file__).resolve().parents[1]
 KITCHEN = ROOT / "examples" / "kitchen" / "kitchen.ttl"
@@ -55,13 +57,14 @@ def test_variants_stand_inside_their_tops_apart_and_within_reach(kitchen):
     for index in range(60):
         variant = draw_variant(env, knowledge, spec, 11, index)
         validate_environment(variant.environment, knowledge)  # levels within volumes, unit quaternions
-        frames = world_frames(variant.environment)
-        base = frames[next(iter(k for k in env.entities if str(k).endswith("Panda")))][0]
+        world = layout(variant.environment, knowledge)
+        frames = {iri: np.array(pose[0]) for iri, pose in world.frames.items()}
+        base = frames[world.robots[0]]
         for spot in variant.placed:
             top = variant.environment.entities[spot.support]
             assert abs(spot.x) + spot.radius <= float(top.value(KG.width)) / 2 - placement.margin + 1e-9
             assert abs(spot.y) + spot.radius <= float(top.value(KG.depth)) / 2 - placement.margin + 1e-9
-            where = frames[spot.entity][0]
+            where = frames[spot.entity]
             assert math.hypot(*(where - base)[:2]) >= placement.base_clearance + spot.radius - 1e-3
             if str(spot.support).endswith("FrontTable"):  # the back table is beyond reach anyway
                 assert math.dist(where, base) <= placement.reach_share * 0.855 + 1e-3
@@ -73,7 +76,7 @@ def test_variants_stand_inside_their_tops_apart_and_within_reach(kitchen):
             node = variant.environment.entities[iri]
             if node.value(KG.contentVolume) is not None:
                 assert Decimal(0) <= node.value(KG.contentLevel) <= node.value(KG.contentVolume)
-                assert footprint_radius(node, knowledge) > 0
+                assert footprint_radius(world.solids[iri]) > 0
 
 
 def test_every_quantity_the_spec_names_varies(kitchen):

@@ -13,15 +13,16 @@ from decimal import Decimal
 
 import numpy as np
 from rdflib import URIRef
-from scipy.spatial.transform import Rotation
 
 from kgoal.model.environment import Environment, Node
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
-from kgoal.simulation.scene import container_size
 from kgoal.sweep.spec import Contents, Physics, Placement, VarySpec, share_of
 from kgoal.variations.algebra import location_parts
+from kgoal.world.frames import Pose, point_in, relative
+from kgoal.world.layout import Shape, Solid, layout
+from kgoal.world.rotations import IDENTITY, about_vertical
 
 PLACEMENT_TRIES = 400
 MILLIMETRE = Decimal("0.001")
@@ -140,41 +141,11 @@ def _vary_physics(env, knowledge, physics: Physics, rng, quantities) -> Environm
     return env
 
 
-def world_frames(env: Environment) -> dict[URIRef, tuple[np.ndarray, Rotation]]:
-    """Each located entity's frame in the world (the frame of its outermost reference)."""
-    frames: dict[URIRef, tuple[np.ndarray, Rotation]] = {}
-
-    def frame(iri: URIRef, trail: tuple = ()) -> tuple[np.ndarray, Rotation]:
-        if iri in frames:
-            return frames[iri]
-        node = env.entities.get(iri)
-        loc = node.value(KG.location) if node is not None else None
-        if not isinstance(loc, Node) or iri in trail:
-            frames[iri] = (np.zeros(3), Rotation.identity())
-            return frames[iri]
-        reference, position = location_parts(loc)
-        own = np.array([float(position.get(a, 0)) for a in (KG.x, KG.y, KG.z)])
-        pose = loc.value(KG.pose)
-        quaternion = [float(pose.value(a, 0 if a != KG.qw else 1)) for a in (KG.qx, KG.qy, KG.qz, KG.qw)] \
-            if isinstance(pose, Node) else [0, 0, 0, 1]
-        base, turn = frame(reference, (*trail, iri)) if reference is not None \
-            else (np.zeros(3), Rotation.identity())
-        frames[iri] = (base + turn.apply(own), turn * Rotation.from_quat(quaternion))
-        return frames[iri]
-
-    for iri in env.entities:
-        frame(iri)
-    return frames
-
-
-def footprint_radius(node: Node, knowledge: Knowledge) -> float:
-    """Half the largest horizontal extent of the entity: what keeps two of them apart."""
-    if KG.Container in knowledge.ancestors_of_all(node.types):
-        shape, size = container_size(node, knowledge)
-        return size[0] / 2 if shape == "cylinder" else math.hypot(size[0], size[1]) / 2
-    width = float(node.value(KG.width, Decimal("0.05")))
-    depth = float(node.value(KG.depth, Decimal("0.05")))
-    return math.hypot(width, depth) / 2
+def footprint_radius(solid: Solid) -> float:
+    """Half the largest horizontal extent of an entity's solid (its diagonal for a box, which
+    may stand at any yaw): what keeps two entities apart."""
+    width, depth = solid.size[0], solid.size[1]
+    return width / 2 if solid.shape is Shape.CYLINDER else math.hypot(width, depth) / 2
 
 
 class _Placer:
@@ -183,15 +154,15 @@ class _Placer:
     def __init__(self, env: Environment, knowledge: Knowledge, placement: Placement, rng, quantities):
         self.env, self.knowledge, self.placement = env, knowledge, placement
         self.rng, self.quantities = rng, quantities
-        self.frames = world_frames(env)
+        self.world = layout(env, knowledge)
         self.robot = self._robot()
 
     def _robot(self) -> tuple[np.ndarray, float] | None:
-        for iri, node in self.env.entities.items():
-            reach = node.value(KG.reach)
-            if KG.Robot in self.knowledge.ancestors_of_all(node.types) and iri in self.frames:
-                return self.frames[iri][0], float(reach) if isinstance(reach, Decimal) else math.inf
-        return None
+        if not self.world.robots:
+            return None
+        robot = self.world.robots[0]
+        reach = self.env.entities[robot].value(KG.reach)
+        return np.array(self.world.frames[robot][0]), float(reach) if isinstance(reach, Decimal) else math.inf
 
     def place_all(self) -> tuple[Environment, tuple[Placed, ...]]:
         chosen = self.placement.entities or movable_entities(self.env, self.knowledge)
@@ -208,19 +179,19 @@ class _Placer:
         if support not in self.env.entities:
             raise VariantError(f"{short(iri)} stands on nothing the environment holds: it cannot be placed")
         top = self.env.entities[support]
-        radius = footprint_radius(node, self.knowledge)
+        radius = footprint_radius(self.world.solids[iri])
         half_x = float(top.value(KG.width, Decimal("1.2"))) / 2 - self.placement.margin - radius
         half_y = float(top.value(KG.depth, Decimal("0.8"))) / 2 - self.placement.margin - radius
         if half_x < 0 or half_y < 0:
             raise VariantError(f"{short(support)} is too small for {short(iri)} with a margin of "
                                f"{self.placement.margin} m")
         neighbours = [p for p in placed if p.support == support]
-        origin, turn = self.frames[support]
-        reachable = self._reaches_some_of(origin, turn, half_x, half_y)
+        top_frame = self.world.frames[support]
+        reachable = self._reaches_some_of(top_frame, half_x, half_y)
         for _ in range(PLACEMENT_TRIES):
             x, y = self.rng.uniform(-half_x, half_x), self.rng.uniform(-half_y, half_y)
             if self._fits(x, y, radius, neighbours) \
-                    and self._clear_of_robot(origin, turn, x, y, radius, reachable):
+                    and self._clear_of_robot(top_frame, x, y, radius, reachable):
                 return Placed(iri, support, float(x), float(y), radius)
         raise VariantError(f"no free spot for {short(iri)} on {short(support)} after {PLACEMENT_TRIES} "
                            "tries: lower the spacing, the margin or the base clearance")
@@ -229,25 +200,22 @@ class _Placer:
         gap = self.placement.spacing
         return all(math.hypot(x - p.x, y - p.y) >= radius + p.radius + gap for p in neighbours)
 
-    def _world(self, origin, turn, x, y) -> np.ndarray:
-        return origin + turn.apply([x, y, 0.0])
-
-    def _clear_of_robot(self, origin, turn, x, y, radius, reachable: bool) -> bool:
+    def _clear_of_robot(self, top_frame: Pose, x, y, radius, reachable: bool) -> bool:
         if self.robot is None:
             return True
         base, reach = self.robot
-        where = self._world(origin, turn, x, y)
+        where = np.array(point_in(top_frame, (x, y, 0.0)))
         if math.hypot(*(where - base)[:2]) < self.placement.base_clearance + radius:
             return False
         return not reachable or float(np.linalg.norm(where - base)) <= self.placement.reach_share * reach
 
-    def _reaches_some_of(self, origin, turn, half_x, half_y) -> bool:
+    def _reaches_some_of(self, top_frame: Pose, half_x, half_y) -> bool:
         """Whether any spot of the support's usable top lies within the reach share (where none
         does, as for a back table across the room, the entity stays on it, anywhere)."""
         if self.robot is None:
             return False
         base, reach = self.robot
-        local = turn.inv().apply(base - origin)
+        local = np.array(relative(top_frame, (tuple(base), IDENTITY))[0])
         nearest = np.array([np.clip(local[0], -half_x, half_x), np.clip(local[1], -half_y, half_y), 0.0])
         return float(np.linalg.norm(nearest - local)) <= self.placement.reach_share * reach
 
@@ -262,7 +230,7 @@ class _Placer:
         pose = pose.with_value(KG.y, Decimal(repr(spot.y)).quantize(MILLIMETRE))
         if yaw is not None:
             self.quantities[f"{name} yaw"] = yaw
-            q = Rotation.from_euler("z", yaw, degrees=True).as_quat(canonical=True)
-            for axis, value in zip((KG.qx, KG.qy, KG.qz, KG.qw), q, strict=True):
+            quaternion = about_vertical(math.radians(yaw))
+            for axis, value in zip((KG.qx, KG.qy, KG.qz, KG.qw), quaternion, strict=True):
                 pose = pose.with_value(axis, Decimal(repr(float(value))).quantize(QUATERNION_PLACES))
         return node.with_value(KG.location, loc.with_value(KG.pose, pose))
