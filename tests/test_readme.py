@@ -42,3 +42,14 @@ def test_test_command_is_what_ci_runs():
 
 def test_console_script_is_declared():
     assert 'kgoal = "kgoal.cli:main"' in (ROOT / "pyproject.toml").read_text()
+
+
+def test_python_example_runs(monkeypatch):
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"## Python\n.*?```python\n(.+?)\n```", text, re.S)
+    assert block, "README has no Python example"
+    monkeypatch.chdir(ROOT)
+    names: dict = {}
+    exec(compile(block.group(1), "README.md", "exec"), names)
+    result = names["result"]
+    assert result.satisfied is True and len(result.assignment) == 2 and result.reasons.holds

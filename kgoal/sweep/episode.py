@@ -28,13 +28,18 @@ from kgoal.sweep.results import EpisodeResult, EpisodeStatus
 from kgoal.sweep.spec import VarySpec, read_spec
 from kgoal.sweep.variants import VariantError, draw_variant
 
-REDRAWS = 20  # variants redrawn at most this often to keep the goal reachable
-
 
 class Mode(Enum):
+    """How far an episode goes: as far as `kgoal check`, `kgoal plan` or `kgoal run` would."""
+
     CHECK = "check"
     PLAN = "plan"
     RUN = "run"
+
+    @property
+    def typical_seconds(self) -> float:
+        """About how long one episode takes on one core (the kitchen: 2 ms, 50 ms, 5 s)."""
+        return {Mode.CHECK: 0.002, Mode.PLAN: 0.05, Mode.RUN: 5.0}[self]
 
 
 @dataclass(frozen=True)
@@ -121,6 +126,9 @@ def evaluate(context: SweepContext, loaded: _Loaded, item) -> EpisodeResult:
     except KGoalError as exc:
         result = EpisodeResult(EpisodeStatus.ERROR, reason=str(exc))
     return result.with_context(key, quantities, placed, time.perf_counter() - started)
+
+
+REDRAWS = 20  # variants redrawn at most this often to keep the goal reachable
 
 
 def _variant(context: SweepContext, loaded: _Loaded, index: int):

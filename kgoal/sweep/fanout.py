@@ -18,7 +18,6 @@ from kgoal.sweep.results import EpisodeResult, EpisodeStatus
 
 RESENDS = 2  # a batch whose worker died this often more is reported, not sent again
 BATCH_SECONDS = 2.0  # aim for batches of about this much work
-SECONDS_PER_EPISODE = {Mode.CHECK: 0.002, Mode.PLAN: 0.05, Mode.RUN: 5.0}
 
 
 class ClusterError(KGoalError):
@@ -41,7 +40,7 @@ class Workers:
 def batch_size(mode: Mode, items: int, workers: int) -> int:
     """Items per batch: about BATCH_SECONDS of work, and at least a few batches per worker so
     that the load evens out."""
-    by_time = max(1, int(BATCH_SECONDS / SECONDS_PER_EPISODE[mode]))
+    by_time = max(1, int(BATCH_SECONDS / mode.typical_seconds))
     by_spread = max(1, -(-items // max(1, 4 * workers)))
     return min(by_time, by_spread)
 
