@@ -95,8 +95,8 @@ def test_wilson_interval_is_honest_at_the_ends():
     assert low < 6 / 16 < high
 
 
-def _sweep(tmp_path, name, mode="plan", variants=12, workers=0, **extra):
-    job = variant_job(str(KITCHEN), str(INTERVAL), str(tmp_path / name), variants=variants, seed=4,
+def _sweep(tmp_path, name, mode="plan", variants=12, workers=0, seed=4, **extra):
+    job = variant_job(str(KITCHEN), str(INTERVAL), str(tmp_path / name), variants=variants, seed=seed,
                       mode=Mode(mode), workers=Workers(workers, extra.pop("scheduler", None)), **extra)
     results, summary, already = job.run()
     return results, summary, already
@@ -251,3 +251,17 @@ def test_the_report_draws_its_plots_in_a_browser(tmp_path):
                           (out / "report.html").as_uri()], capture_output=True, text=True, timeout=120).stdout
     drawn = int(dom.split('data-plots-drawn="', 1)[1].split('"', 1)[0])
     assert drawn == dom.count('<img class="plot"') >= 4
+
+
+def test_keep_goal_reachable_redraws_only_the_unreachable_variants(tmp_path):
+    spec = tmp_path / "reachable.yaml"
+    spec.write_text("contents:\n  level_share: [0.0, 0.9]\n  open_probability: {kg:Carton: 0.5}\n"
+                    "  keep_goal_reachable: true\n")
+    plain, _, _ = _sweep(tmp_path, "plain", variants=60, seed=3)
+    kept, _, _ = _sweep(tmp_path, "kept", variants=60, seed=3, spec_file=str(spec))
+    unreachable = {r["variant"] for r in plain if r["status"] == "unreachable"}
+    assert unreachable, "seed 3 draws some variants the planner cannot reach"
+    assert not any(r["status"] == "unreachable" for r in kept)
+    for before, after in zip(plain, kept, strict=True):
+        if before["variant"] not in unreachable:
+            assert comparable(before) == comparable(after)  # a reachable draw is kept as it was

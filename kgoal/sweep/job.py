@@ -9,9 +9,8 @@ from __future__ import annotations
 
 import glob
 import json
-import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from kgoal.model.errors import InputFileError, KGoalError
@@ -127,13 +126,3 @@ def _graphs(store: str, prefix: str) -> list[tuple[str, bytes]]:
     if not names:
         raise InputFileError(f"has no named graph{f' starting with {prefix}' if prefix else ''}", file=store)
     return [(name, opened.get(name)) for name in names]
-
-
-def with_workers(job: SweepJob, count: int, scheduler: str | None) -> SweepJob:
-    return replace(job, workers=Workers(count, scheduler))
-
-
-def timed(job: SweepJob, progress=None) -> tuple[list[dict], Summary, int, float]:
-    started = time.perf_counter()
-    results, summary, already = job.run(progress)
-    return results, summary, already, time.perf_counter() - started
