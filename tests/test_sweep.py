@@ -158,6 +158,7 @@ def test_the_command_writes_results_and_a_report(tmp_path):
     ("physics: {friction: [0.5, .nan]}", "two finite numbers"),
     ("colours: {}", "unknown block 'colours'"),
     ("placement: [1, 2", "is not valid YAML"),
+    ("placement: {margin: 0.7}", "too small for B"),
 ])
 def test_bad_specs_are_refused_in_one_sentence(tmp_path, spec, words):
     path = tmp_path / "vary.yaml"
@@ -167,6 +168,16 @@ def test_bad_specs_are_refused_in_one_sentence(tmp_path, spec, words):
     assert code == 2 and stdout == ""
     assert words in err and str(path) in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out" / "results.jsonl").exists()
+
+
+def test_a_block_set_to_null_varies_nothing_of_its_kind(tmp_path, kitchen):
+    knowledge, env, _ = kitchen
+    path = tmp_path / "still.yaml"
+    path.write_text("placement: null\ncontents: null\nvolumes: null\nphysics: null\n")
+    spec = read_spec(path, env, knowledge)
+    assert draw_variant(env, knowledge, spec, 1, 1).environment == env
+    results, _, _ = _sweep(tmp_path, "still", variants=2, spec_file=str(path))
+    assert [r["status"] for r in results] == ["planned", "planned"]
 
 
 def test_recorded_states_from_files_and_from_a_store(tmp_path):

@@ -26,7 +26,7 @@ from kgoal.rdf.goals import GoalDocument, read_goal
 from kgoal.rdf.ontology import load_knowledge
 from kgoal.sweep.results import EpisodeResult, EpisodeStatus
 from kgoal.sweep.spec import VarySpec, read_spec
-from kgoal.sweep.variants import VariantError, draw_variant
+from kgoal.sweep.variants import draw_variant
 
 
 class Mode(Enum):
@@ -125,6 +125,8 @@ def evaluate(context: SweepContext, loaded: _Loaded, item) -> EpisodeResult:
         result = _episode(context, loaded, env)
     except KGoalError as exc:
         result = EpisodeResult(EpisodeStatus.ERROR, reason=str(exc))
+    except Exception as exc:  # one episode's bug must not end a sweep of thousands: report it
+        result = EpisodeResult(EpisodeStatus.ERROR, reason=f"internal error: {type(exc).__name__}: {exc}")
     return result.with_context(key, quantities, placed, time.perf_counter() - started)
 
 
@@ -132,15 +134,16 @@ REDRAWS = 20  # variants redrawn at most this often to keep the goal reachable
 
 
 def _variant(context: SweepContext, loaded: _Loaded, index: int):
-    for attempt in range(REDRAWS if loaded.spec.contents and loaded.spec.contents.keep_goal_reachable else 1):
+    """Variant `index`; with keep_goal_reachable, drawn again (up to REDRAWS times) while the
+    planner proves the goal unreachable from it, the last draw kept whatever it is."""
+    keep = loaded.spec.contents is not None and loaded.spec.contents.keep_goal_reachable
+    for attempt in range(REDRAWS if keep else 1):
         variant = draw_variant(loaded.base, loaded.knowledge, loaded.spec, context.seed, index, attempt)
         validate_environment(variant.environment, loaded.knowledge)
-        if attempt + 1 == REDRAWS or not loaded.spec.contents.keep_goal_reachable:
-            return variant
-        if plan(variant.environment, loaded.doc, loaded.knowledge, context.metric).status \
+        if not keep or plan(variant.environment, loaded.doc, loaded.knowledge, context.metric).status \
                 is not PlanStatus.UNREACHABLE:
             return variant
-    raise VariantError(f"no variant {index} keeps the goal reachable after {REDRAWS} draws")
+    return variant
 
 
 def _episode(context: SweepContext, loaded: _Loaded, env: Environment) -> EpisodeResult:

@@ -18,6 +18,8 @@ from kgoal.model.files import read_bytes, write_text_atomically
 from kgoal.sweep.episode import Mode, SweepContext, load_context
 from kgoal.sweep.fanout import Workers, fan_out
 from kgoal.sweep.results import ResultsFile, Summary, summarise
+from kgoal.sweep.spec import SweepSpecError
+from kgoal.sweep.variants import VariantError, draw_variant
 
 SETTINGS_FILE = "sweep.json"
 
@@ -82,7 +84,12 @@ def variant_job(env_file: str, goal_file: str, output: str, *, variants: int, se
                            ontology=tuple(_named(f) for f in ontology),
                            spec=_named(spec_file) if spec_file else None, seed=seed, mode=mode,
                            **_context_options(options))
-    load_context(context)  # bad input stops the sweep here, with the user's file named
+    loaded = load_context(context)  # bad input stops the sweep here, with the user's file named
+    # a spec asking for more room than the supports have fails every variant: say so once
+    try:
+        draw_variant(loaded.base, loaded.knowledge, loaded.spec, seed, 0)
+    except VariantError as exc:
+        raise SweepSpecError(f"cannot be drawn: {exc.detail}", file=loaded.spec.source) from None
     return SweepJob(context, list(range(variants)), Path(output), **_job_options(options))
 
 
