@@ -104,6 +104,12 @@ PROPERTIES = {
     "unmetVariations": ("TraceStep", XSD.nonNegativeInteger, "Integer", None),
     "failingChecks": ("TraceStep", XSD.nonNegativeInteger, "Integer", None),
     "goalGap": ("TraceStep", XSD.decimal, "NonNegativeNumber", None),
+    "litresInContainers": ("TraceStep", XSD.decimal, "NonNegativeNumber", "litre"),
+    "litresInHand": ("TraceStep", XSD.decimal, "NonNegativeNumber", "litre"),
+    "litresSpilled": ("TraceStep", XSD.decimal, "NonNegativeNumber", "litre"),
+    "hasSpill": ("TraceStep", KG.LiquidSpill, "Collection", None),
+    "spillLitres": ("LiquidSpill", XSD.decimal, "NonNegativeNumber", "litre"),
+    "spilledOnto": ("LiquidSpill", KG.PhysicalEntity, "InstanceValue", None),
     "simulatedTime": ("TraceStep", XSD.decimal, "NonNegativeNumber", 'second'),
 }
 

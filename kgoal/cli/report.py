@@ -119,8 +119,13 @@ def plan_text(result) -> str:
 
 
 def run_text(result) -> str:
-    """The verdict of a run and its trace: the distance to the goal after every step."""
-    lines = [("SATISFIED" if result.satisfied else "NOT SATISFIED") + f": {result.message}",
+    """The verdict of a run, where its liquid went, and its trace: the distance to the goal
+    after every step."""
+    verdict = ("SATISFIED" if result.satisfied else "NOT SATISFIED") + f": {result.message}"
+    last = result.last_failure
+    if not result.satisfied and last is not None:
+        verdict += f"; the last failure was step {last.index} ({last.description}): {last.reason}"
+    lines = [verdict, *liquid_lines(result),
              "trace (distance to the goal after each step):",
              "   #  status   unmet  failing  gap     sim s  step"]
     for entry in result.entries:
@@ -133,6 +138,31 @@ def run_text(result) -> str:
                  f"({result.real_time_factor:.0f}x real time), {result.replans} replan"
                  f"{'' if result.replans == 1 else 's'}")
     return "\n".join(lines)
+
+
+def liquid_lines(result) -> list[str]:
+    """Every litre that left the containers meant for it, in words, and where the rest is."""
+    from kgoal.simulation.liquid.ledger import litres_text
+
+    ledger = result.liquid
+    if ledger is None:
+        return []
+    lines = []
+    for event in result.liquid_events:
+        step = f"step {event.entry.index} ({event.entry.description})"
+        if event.into:
+            lines.append(f"{litres_text(event.litres)} L went into {short(event.place)} during {step}")
+        else:
+            where = "the floor" if event.place is None else short(event.place)
+            lines.append(f"{litres_text(event.litres)} L spilled onto {where} during {step}")
+    if ledger.held:
+        held = ", ".join(f"{litres_text(v)} L in {short(c)}" for c, v in ledger.in_hand.items())
+        lines.append(f"{held} still in the gripper")
+    if lines:
+        lines.append(f"liquid: {litres_text(ledger.total)} L in all, {litres_text(ledger.in_containers)} L "
+                     f"in containers, {litres_text(ledger.spilled)} L spilled, "
+                     f"{litres_text(ledger.held)} L in hand")
+    return lines
 
 
 class TerminalProgress:

@@ -179,6 +179,14 @@ class KG(DefinedNamespace):
     unmetVariations: URIRef
     failingChecks: URIRef
     goalGap: URIRef
+    LiquidSpill: URIRef
+    litresInContainers: URIRef
+    litresInHand: URIRef
+    litresSpilled: URIRef
+    hasSpill: URIRef
+    spillLitres: URIRef
+    spilledOnto: URIRef
+    scoopVolume: URIRef
     simulatedTime: URIRef
 
     # --- object properties ------------------------------------------------------------------

@@ -23,9 +23,10 @@ from kgoal.planning.planner import PlanResult, PlanStatus, plan
 from kgoal.planning.steps import Step
 from kgoal.rdf.goals import GoalDocument
 from kgoal.simulation.execution import Disturbance, Execution, SkillFailure, execute
+from kgoal.simulation.liquid.ledger import LiquidLedger, litres_text
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import Scene, SimulationError, build_scene
-from kgoal.simulation.trace import DONE, FAILED, START, TraceEntry, trace_graph
+from kgoal.simulation.trace import DONE, FAILED, START, LiquidEvent, TraceEntry, liquid_events, trace_graph
 
 SETTLE_SECONDS = 0.5
 
@@ -49,13 +50,35 @@ class RunResult:
     def real_time_factor(self) -> float:
         return self.simulated / self.wall if self.wall > 0 else 0.0
 
+    @property
+    def last_failure(self) -> TraceEntry | None:
+        """The last step that failed (what a run that gave up could not get past)."""
+        return next((e for e in reversed(self.entries) if e.status == FAILED), None)
+
+    @property
+    def liquid(self) -> LiquidLedger | None:
+        """Where every litre is at the end: in containers, spilled and where, in the hand."""
+        return self.entries[-1].liquid if self.entries else None
+
+    @property
+    def liquid_events(self) -> list[LiquidEvent]:
+        """Each step's spills and pours into a container other than the target."""
+        return liquid_events(list(self.entries))
+
     def to_json(self) -> dict:
-        return {"satisfied": self.satisfied, "message": self.message,
-                "environment": str(self.initial.iri), "final_environment": str(self.final.iri),
-                "plans": [p.to_json() for p in self.plans], "replans": self.replans,
-                "trace": [e.to_json() for e in self.entries],
-                "simulated_seconds": round(self.simulated, 3), "wall_seconds": round(self.wall, 3),
-                "real_time_factor": round(self.real_time_factor, 1)}
+        out = {"satisfied": self.satisfied, "message": self.message,
+               "environment": str(self.initial.iri), "final_environment": str(self.final.iri),
+               "plans": [p.to_json() for p in self.plans], "replans": self.replans,
+               "trace": [e.to_json() for e in self.entries],
+               "simulated_seconds": round(self.simulated, 3), "wall_seconds": round(self.wall, 3),
+               "real_time_factor": round(self.real_time_factor, 1)}
+        if self.last_failure is not None:
+            last = self.last_failure
+            out["last_failure"] = {"step": last.index, "description": last.description, "reason": last.reason}
+        if self.liquid is not None:
+            out["liquid"] = {**self.liquid.to_json(), "initial": litres_text(self.entries[0].liquid.total),
+                             "events": [e.to_json() for e in self.liquid_events]}
+        return out
 
     def trace_graph(self, iri: URIRef, goal: URIRef | None):
         return trace_graph(iri, list(self.entries), self.initial.iri, goal)
@@ -81,12 +104,15 @@ class _Run:
     plans: list[PlanResult] = field(default_factory=list)
     latest: Environment | None = None  # the state last read back from the simulation
 
-    def record(self, status: str, step: Step | None, state: Environment, simulated: float,
-               reason: str | None = None, measured=None) -> CheckResult:
+    def record(self, status: str, step: Step | None, scene: Scene, panda: Panda, reason: str | None = None,
+               measured=None) -> CheckResult:
+        """Read the state back, account for the liquid and compare with the goal: one trace entry."""
+        state = scene.read_back()
         self.latest = state
         verdict = check(state, self.doc, self.knowledge)
+        liquid = scene.liquid.ledger(scene, _held(scene, panda))
         entry = TraceEntry(len(self.entries), status, step, verdict.satisfied, verdict.distance(),
-                           simulated, reason, measured=measured)
+                           scene.time, reason, measured=measured, liquid=liquid)
         self.entries.append(entry)
         if step is not None:
             self.progress.finished(entry)
@@ -118,7 +144,7 @@ def run(env: Environment, doc: GoalDocument, knowledge: Knowledge, *, metric: st
                 scene.observers.append(_RealTime())
             started = time.perf_counter()
             scene.settle(SETTLE_SECONDS)
-            verdict = state.record(START, None, scene.read_back(), scene.time)
+            verdict = state.record(START, None, scene, panda)
             message = _execute(state, scene, panda, first, verdict, max_replans, disturb)
             wall = time.perf_counter() - started
         finally:
@@ -146,7 +172,8 @@ def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdic
                 status, reason = DONE, None
             except SkillFailure as failure:
                 status, reason = FAILED, failure.detail
-            verdict = state.record(status, step, scene.read_back(), scene.time, reason,
+                scene.settle(SETTLE_SECONDS)  # what it dropped lands (and spills) within this step
+            verdict = state.record(status, step, scene, panda, reason,
                                    execution.measured.get(execution.step_index))
             scene.caption = "goal reached" if verdict.satisfied else (f"failed: {reason}" if reason else "")
             if verdict.satisfied:
@@ -165,13 +192,26 @@ def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdic
 
 
 def _summary(state: _Run) -> str:
-    failures = [e for e in state.entries if e.status == FAILED]
-    done = sum(1 for e in state.entries if e.status == DONE)
+    """How the goal was reached. A step after which the goal holds did what it was for, even
+    when it reported a failure of its own (a source not set back quite where it was)."""
+    last = state.entries[-1]
+    reached_by_failure = last.status == FAILED and last.satisfied
+    done = sum(1 for e in state.entries if e.status == DONE) + reached_by_failure
     text = f"goal reached after {done} skill{'s' if done != 1 else ''}"
+    if reached_by_failure:
+        text += f": step {last.index} ({last.description}) reached it, though it reported: {last.reason}"
+    failures = [e for e in state.entries if e.status == FAILED and e is not last]
     if failures:
         text += (f", recovering from {len(failures)} failure{'s' if len(failures) != 1 else ''} "
                  f"({'; '.join(e.reason or '' for e in failures)})")
     return text
+
+
+def _held(scene: Scene, panda: Panda) -> frozenset:
+    """The entities in the gripper now (a step that ends mid-skill may leave one there)."""
+    if panda.grasp is None:
+        return frozenset()
+    return frozenset(iri for iri, body in scene.bodies.items() if body.body == panda.grasp.body)
 
 
 class _RealTime:

@@ -86,6 +86,8 @@ class Scene:
     observers: list = field(default_factory=list)  # called as observer(scene) after each step
     timestep: float = TIMESTEP
     caption: str = ""  # what is happening now, for recordings
+    # (entity, property) -> value a skill set that physics does not model (a spoon made dirty)
+    unsimulated: dict = field(default_factory=dict)
 
     @property
     def particles(self) -> list[int]:
@@ -172,6 +174,8 @@ class Scene:
             now_open = self.is_open(iri)
             if now_open != env.entities[iri].value(KG.isOpen):
                 env = env.with_value(iri, KG.isOpen, now_open)
+        for (iri, prop), value in self.unsimulated.items():
+            env = env.with_value(iri, prop, value)
         return env
 
 

@@ -2,11 +2,14 @@
 
 Entry 0 is the state the simulation started in; every executed step (done or failed) adds one.
 The Turtle form uses the ontology's trace vocabulary (kg:ExecutionTrace, kg:TraceStep), so the
-traces of many runs can be loaded into one store and queried with SPARQL.
+traces of many runs can be loaded into one store and queried with SPARQL. Every entry says where
+the liquid was when it ended (`liquid.ledger`): litres in containers, in the hand, spilled and
+where (kg:litresInContainers, kg:litresInHand, kg:litresSpilled, kg:hasSpill).
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from decimal import Decimal
 
@@ -17,6 +20,7 @@ from kgoal.check.verdict import GoalDistance
 from kgoal.model.environment import Node, add_node
 from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
+from kgoal.simulation.liquid.ledger import FLOOR, LiquidLedger, litres_text, tidy
 
 START, DONE, FAILED = "start", "done", "failed"
 
@@ -32,6 +36,7 @@ class TraceEntry:
     reason: str | None = None
     replanned: bool = False  # a new plan was made after this entry
     measured: Decimal | None = None  # litres that arrived, for a pour
+    liquid: LiquidLedger | None = None  # where every litre was when the step ended
 
     @property
     def description(self) -> str:
@@ -47,6 +52,8 @@ class TraceEntry:
             out["reason"] = self.reason
         if self.measured is not None:
             out["measured_litres"] = str(self.measured)
+        if self.liquid is not None:
+            out["liquid"] = self.liquid.to_json()
         return out
 
 
@@ -73,6 +80,8 @@ def trace_graph(iri: URIRef, entries: list[TraceEntry], environment: URIRef,
                  (KG.simulatedTime, Literal(Decimal(f"{entry.simulated:.3f}"), datatype=XSD.decimal))]
         if entry.reason is not None:
             facts.append((KG.failureReason, Literal(entry.reason)))
+        if entry.liquid is not None:
+            facts += _liquid_facts(graph, entry.liquid)
         if entry.step is not None:
             facts.append((KG.executedSkill, entry.step.skill.iri))
             for name, value in entry.step.arguments:
@@ -80,6 +89,21 @@ def trace_graph(iri: URIRef, entries: list[TraceEntry], environment: URIRef,
         for prop, value in facts:
             graph.add((node, prop, value))
     return graph
+
+
+def _liquid_facts(graph: Graph, ledger: LiquidLedger) -> list:
+    """The litres in containers, in the hand and spilled, and one kg:LiquidSpill per place."""
+    facts = [(KG.litresInContainers, Literal(tidy(ledger.in_containers), datatype=XSD.decimal)),
+             (KG.litresInHand, Literal(tidy(ledger.held), datatype=XSD.decimal)),
+             (KG.litresSpilled, Literal(tidy(ledger.spilled), datatype=XSD.decimal))]
+    for place, litres in ledger.spilled_where.items():
+        spill = BNode()
+        graph.add((spill, RDF.type, KG.LiquidSpill))
+        graph.add((spill, KG.spillLitres, Literal(tidy(litres), datatype=XSD.decimal)))
+        if place is not None:  # no kg:spilledOnto: the floor
+            graph.add((spill, KG.spilledOnto, place))
+        facts.append((KG.hasSpill, spill))
+    return facts
 
 
 def _argument(graph: Graph, name: str, value) -> BNode:
@@ -93,3 +117,32 @@ def _argument(graph: Graph, name: str, value) -> BNode:
     elif isinstance(value, Node):  # a destination, written as environments write locations
         graph.add((node, KG.argumentLocation, add_node(graph, value)))
     return node
+
+
+@dataclass(frozen=True)
+class LiquidEvent:
+    """Litres that left the containers meant for them during one step: spilled onto a place
+    (None: the floor), or poured `into` another container than the target."""
+
+    entry: TraceEntry
+    place: URIRef | None
+    litres: Decimal
+    into: bool = False
+
+    def to_json(self) -> dict:
+        return {"step": self.entry.index, "description": self.entry.description,
+                "place": FLOOR if self.place is None else str(self.place),
+                "litres": litres_text(self.litres), "kind": "astray" if self.into else "spilled"}
+
+
+def liquid_events(entries: list[TraceEntry]) -> list[LiquidEvent]:
+    """Each step's new spills and astray pours, from the difference of consecutive ledgers."""
+    events = []
+    for earlier, entry in itertools.pairwise(entries):
+        if earlier.liquid is None or entry.liquid is None:
+            continue
+        events += [LiquidEvent(entry, place, litres) for place, litres in
+                   entry.liquid.spilled_since(earlier.liquid).items()]
+        events += [LiquidEvent(entry, place, litres, into=True) for place, litres in
+                   entry.liquid.astray_since(earlier.liquid).items()]
+    return events

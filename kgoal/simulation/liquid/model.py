@@ -7,6 +7,8 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
+from kgoal.simulation.liquid.ledger import LiquidLedger
+
 
 class LiquidModel(ABC):
     """What the scene and the pouring skill ask of liquid. `scene` is a
@@ -30,6 +32,11 @@ class LiquidModel(ABC):
     @abstractmethod
     def measured(self, scene) -> dict[URIRef, Decimal]:
         """Litres in every container now, as read back."""
+
+    @abstractmethod
+    def ledger(self, scene, held: frozenset[URIRef] = frozenset()) -> LiquidLedger:
+        """Where every litre is now: in each container, in the containers or utensils in
+        `held` (the gripper's), or spilled and where."""
 
     def observers(self) -> list:
         """Observers of the scene a run adds for this model (see Scene.observers)."""

@@ -13,6 +13,7 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
+from kgoal.simulation.liquid.ledger import LiquidLedger, surfaces
 from kgoal.simulation.liquid.model import LiquidModel
 from kgoal.simulation.transforms import invert, point_in
 from kgoal.world.layout import Shape, Solid
@@ -48,6 +49,28 @@ class ParticleModel(LiquidModel):
 
     def measured(self, scene) -> dict[URIRef, Decimal]:
         return measured_contents(scene)
+
+    def ledger(self, scene, held: frozenset[URIRef] = frozenset()) -> LiquidLedger:
+        """Every sphere counted once: in the first container it lies inside (or falls into),
+        else spilled onto the surface under it (or the floor)."""
+        tests = {iri: _inside(scene, iri) for iri in scene.contents}
+        counts = dict.fromkeys(scene.contents, 0)
+        spilled: dict[URIRef | None, int] = {}
+        below = surfaces(scene).below
+        for sphere in self.spheres:
+            where = _where(scene, sphere)
+            container = next((iri for iri, inside in tests.items() if inside(where)), None)
+            landing = below(where) if container is None else None
+            if landing is not None and landing.into:  # falling into a container's mouth
+                container = landing.place
+            if container is not None:
+                counts[container] += 1
+            else:
+                spilled[landing.place] = spilled.get(landing.place, 0) + 1
+        litres = {iri: n * PARTICLE_LITRES for iri, n in counts.items()}
+        return LiquidLedger({c: v for c, v in litres.items() if c not in held},
+                            {c: v for c, v in litres.items() if c in held},
+                            {place: n * PARTICLE_LITRES for place, n in spilled.items()})
 
 
 def hollow_shapes(client: int, shape: Shape, size: Vector) -> tuple[int, int]:

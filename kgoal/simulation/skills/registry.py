@@ -25,6 +25,7 @@ BUNDLED: dict[URIRef, tuple[str, tuple[str, ...]]] = {
     KG.PickAndPlace: ("kgoal.simulation.skills.pick_and_place:pick_and_place", ("object",)),
     KG.OpeningContainer: ("kgoal.simulation.skills.opening:open_container", ()),
     KG.Pouring: ("kgoal.simulation.skills.pouring:pour", ("source",)),
+    KG.Scooping: ("kgoal.simulation.skills.scooping:scoop", ("utensil",)),
 }
 _REGISTERED: dict[URIRef, Registration] = {}
 
