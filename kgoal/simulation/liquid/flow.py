@@ -134,8 +134,8 @@ class Flow:
             return
         self._moved += litres
         scene.contents[self.source] = tidy(held - litres)
-        due = max(Decimal(0), _decimal(self.into_target) - self._arrived)
-        into = min(litres, due) if over else Decimal(0)
+        # what the target is owed (this step's or an earlier one's rounding) goes to it first
+        into = min(litres, max(Decimal(0), _decimal(self.into_target) - self._arrived))
         self._arrived += into
         scene.contents[self.target] = tidy(scene.contents[self.target] + into)
         scene.liquid.fall(scene, litres - into, scene.top_centre(self.source), exclude=(self.source,),

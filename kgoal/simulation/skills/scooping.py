@@ -8,7 +8,8 @@ What a scoop holds is domain knowledge: the spoon concept's kg:scoopVolume (a ta
 ledger: dipped into an open source, the spoon takes up a spoonful (or what is left), which is in
 the hand until it is tipped off; over the target's opening it lands in the target, anywhere else
 it falls where the ledger says. A flat spoon cannot scoop spheres, so with the particle model
-the skill fails saying so.
+the skill fails saying so. Besides pick's moments it calls run.moment("dipped") with a spoonful
+taken and run.moment("tipping") as it rolls the spoon over the target.
 """
 
 from __future__ import annotations
@@ -139,6 +140,7 @@ def _tip_off(run: Execution, spoon: URIRef, target: URIRef, tip: Vector, hold: H
     panda.move_to(over, hold.orientation, what, point=tip)
     check_holding(run, spoon)
     panda.move_to(over, rolled, what, point=tip)
+    run.moment("tipping")
     landed = scene.liquid.tip_off(scene, spoon, point_in(panda.tool_pose(), tip), target)
     panda.move_to(over, hold.orientation, what, point=tip)
     panda.move_to(above, hold.orientation, what, point=tip)
