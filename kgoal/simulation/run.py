@@ -6,6 +6,10 @@ The run ends when that state is in the goal. When a skill fails, or the plan is 
 without reaching the goal (the world did something the plan did not expect), kgoal plans again
 from the state read back, up to `max_replans` times. The verdict is always the comparison of
 the final read-back state with the goal, never the plan's promise.
+
+Every trace entry also says where the liquid is (`liquid.ledger`): in each container, spilled
+and where, or in the hand. After a failed step the world is let settle before it is read back,
+so what the skill dropped lands, and spills, within the step that dropped it.
 """
 
 from __future__ import annotations
@@ -200,7 +204,7 @@ def _summary(state: _Run) -> str:
     text = f"goal reached after {done} skill{'s' if done != 1 else ''}"
     if reached_by_failure:
         text += f": step {last.index} ({last.description}) reached it, though it reported: {last.reason}"
-    failures = [e for e in state.entries if e.status == FAILED and e is not last]
+    failures = [e for e in state.entries if e.status == FAILED and not (reached_by_failure and e is last)]
     if failures:
         text += (f", recovering from {len(failures)} failure{'s' if len(failures) != 1 else ''} "
                  f"({'; '.join(e.reason or '' for e in failures)})")
