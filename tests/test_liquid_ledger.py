@@ -96,7 +96,7 @@ def test_a_tipped_cup_spills_onto_the_table_and_is_reported(knowledge, kitchen):
     assert data["liquid"]["spilled_where"] == {str(FRONT): "0.1"}
     assert data["liquid"]["initial"] == litres_text(_litres(kitchen)) == data["liquid"]["total"]
     assert data["liquid"]["events"] == [{"step": 1, "description": "open M", "place": str(FRONT),
-                                         "litres": "0.1", "kind": "spilled"}]
+                                         "litres": "0.1", "kind": "onto"}]
     assert data["trace"][1]["liquid"]["spilled"] == "0.1"
     assert data["trace"][0]["liquid"]["spilled"] == "0"
 
@@ -158,7 +158,7 @@ def test_the_ledger_names_the_floor_and_the_gripper():
     assert ledger.spilled == Decimal("0.05")
     data = ledger.to_json()
     assert data["spilled_where"] == {"floor": "0.01", str(FRONT): "0.04"}
-    assert data["in_hand"] == "0.05" and data["poured_astray"] == {str(C2): "0.02"}
+    assert data["in_hand"] == "0.05" and data["spilled_into"] == {str(C2): "0.02"}
     assert ledger.spilled_since(LiquidLedger({}, {}, {FRONT: Decimal("0.04")})) == {None: Decimal("0.01")}
 
 
@@ -204,3 +204,17 @@ def test_a_run_that_gives_up_names_its_last_failure(knowledge, kitchen):
     assert result.to_json()["last_failure"] == {"step": 1, "description": "pour 0.08 L from C1 into B",
                                                 "reason": "C1 slipped out of the gripper"}
     _assert_balanced(result, _litres(kitchen))
+
+
+def test_falling_liquid_lands_in_the_open_container_below_on_the_table_or_on_the_floor(knowledge, kitchen):
+    with build_scene(kitchen, knowledge, robots=False) as scene:
+        scene.settle(0.2)
+        mouth = scene.top_centre(B)
+        scene.contents[C1] -= Decimal("0.03")  # taken out of C1 by hand, to let it fall
+        scene.liquid.fall(scene, Decimal("0.01"), (mouth[0], mouth[1], mouth[2] + 0.1), exclude=(C1,))
+        scene.liquid.fall(scene, Decimal("0.01"), (mouth[0] - 0.15, mouth[1] - 0.3, mouth[2] + 0.1))
+        scene.liquid.fall(scene, Decimal("0.01"), (5.0, 5.0, 1.0))
+        ledger = scene.liquid.ledger(scene)
+    assert ledger.containers[B] == Decimal("0.11") and ledger.astray == {B: Decimal("0.01")}
+    assert ledger.spilled_where == {FRONT: Decimal("0.01"), None: Decimal("0.01")}
+    assert ledger.total == Decimal("0.8")

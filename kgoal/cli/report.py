@@ -150,11 +150,9 @@ def liquid_lines(result) -> list[str]:
     lines = []
     for event in result.liquid_events:
         step = f"step {event.entry.index} ({event.entry.description})"
-        if event.into:
-            lines.append(f"{litres_text(event.litres)} L went into {short(event.place)} during {step}")
-        else:
-            where = "the floor" if event.place is None else short(event.place)
-            lines.append(f"{litres_text(event.litres)} L spilled onto {where} during {step}")
+        where = "the floor" if event.place is None else short(event.place)
+        lines.append(f"{litres_text(event.litres)} L spilled {'into' if event.into else 'onto'} {where} "
+                     f"during {step}")
     if ledger.held:
         held = ", ".join(f"{litres_text(v)} L in {short(c)}" for c, v in ledger.in_hand.items())
         lines.append(f"{held} still in the gripper")

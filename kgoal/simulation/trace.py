@@ -122,7 +122,8 @@ def _argument(graph: Graph, name: str, value) -> BNode:
 @dataclass(frozen=True)
 class LiquidEvent:
     """Litres that left the containers meant for them during one step: spilled onto a place
-    (None: the floor), or poured `into` another container than the target."""
+    (None: the floor), or `into` a container no skill was pouring into (a fallen cup's milk
+    that ran into the bowl beside it; it is counted in that container)."""
 
     entry: TraceEntry
     place: URIRef | None
@@ -132,7 +133,7 @@ class LiquidEvent:
     def to_json(self) -> dict:
         return {"step": self.entry.index, "description": self.entry.description,
                 "place": FLOOR if self.place is None else str(self.place),
-                "litres": litres_text(self.litres), "kind": "astray" if self.into else "spilled"}
+                "litres": litres_text(self.litres), "kind": "into" if self.into else "onto"}
 
 
 def liquid_events(entries: list[TraceEntry]) -> list[LiquidEvent]:

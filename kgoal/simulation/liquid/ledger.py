@@ -89,7 +89,7 @@ class LiquidLedger:
                                   for p, v in self.spilled_where.items()},
                 "in_hand": litres_text(self.held),
                 "held": {str(c): litres_text(v) for c, v in self.in_hand.items()},
-                "poured_astray": {str(c): litres_text(v) for c, v in self.astray.items()}}
+                "spilled_into": {str(c): litres_text(v) for c, v in self.astray.items()}}
 
 
 @dataclass(frozen=True)
