@@ -3,12 +3,13 @@ the run's JSON, Turtle and words say where the lost litres went; the summary tel
 
 from __future__ import annotations
 
+import json
 from decimal import Decimal
 
 import pybullet as p
 import pytest
-from helpers import ENV_NS, GOALS
-from rdflib import URIRef
+from helpers import ENV_NS, GOALS, KITCHEN_ENV, run_cli
+from rdflib import Graph, URIRef
 
 from kgoal.check.verdict import GoalDistance
 from kgoal.cli.report import run_text
@@ -218,3 +219,14 @@ def test_falling_liquid_lands_in_the_open_container_below_on_the_table_or_on_the
     assert ledger.containers[B] == Decimal("0.11") and ledger.astray == {B: Decimal("0.01")}
     assert ledger.spilled_where == {FRONT: Decimal("0.01"), None: Decimal("0.01")}
     assert ledger.total == Decimal("0.8")
+
+
+def test_kgoal_run_writes_the_liquid_into_the_json_and_the_turtle(tmp_path):
+    code, stdout, _ = run_cli("run", KITCHEN_ENV, GOALS / "open_carton.ttl", "-o", tmp_path, "--json")
+    assert code == 0
+    liquid = json.loads(stdout)["liquid"]
+    assert liquid["total"] == liquid["initial"] == liquid["in_containers"] == "0.8"
+    assert liquid["spilled"] == "0" and liquid["events"] == []
+    assert json.loads((tmp_path / "trace.json").read_text())["liquid"] == liquid
+    graph = Graph().parse(tmp_path / "trace.ttl")
+    assert len(set(graph.objects(None, KG.litresSpilled))) == 1  # 0 at both steps
