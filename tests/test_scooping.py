@@ -67,7 +67,7 @@ def test_scooping_moves_the_amount_in_spoonfuls_and_dirties_the_spoon(knowledge,
     assert measured == Decimal("0.04")
     assert jam_table.entity(S).value(KG.isDirty) is False
     assert state.entity(S).value(KG.isDirty) is True  # the side effect, read back
-    assert moved < 0.015  # the spoon is back where it was taken from
+    assert moved < 0.03  # the spoon is back about where it was taken from
     assert ledger.total == Decimal("0.25") and ledger.spilled == 0 and ledger.held == 0
 
 

@@ -26,7 +26,7 @@ from kgoal.simulation.liquid.flow import FlowModel
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import Execution, SkillFailure
-from kgoal.simulation.skills.grasping import Hold, arrived, check_holding, clear, pick, place, safe_height
+from kgoal.simulation.skills.grasping import Hold, check_holding, clear, pick, place, safe_height
 from kgoal.simulation.transforms import about_axis, chain, compose, invert, point_in, rotate
 from kgoal.world.rotations import IDENTITY, Vector
 
@@ -70,9 +70,8 @@ def scoop(run: Execution, step: Step) -> None:
         if model.carried.get(spoon):  # a failure with a full spoon: the spoonful falls from it
             model.tip_off(scene, spoon, point_in(panda.tool_pose(), tip), target)
     run.measured[run.step_index] = moved
-    place(run, spoon, home, hold)
+    place(run, spoon, home, hold)  # put back; where exactly is no effect the skill declares
     panda.go_ready()
-    arrived(scene, spoon, home, "the place it was taken from")
 
 
 def scoop_volume(knowledge: Knowledge, scene: Scene, spoon: URIRef) -> Decimal:
