@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from decimal import Decimal
 
@@ -130,11 +131,12 @@ def test_a_container_out_of_reach_for_pouring_is_carried_closer_first(knowledge)
 
 
 def test_a_skill_without_an_executor_fails_with_a_reason(knowledge, kitchen):
-    scooping = load_skills(knowledge)[KG.Scooping]
-    step = Step(scooping, (("utensil", B), ("source", M), ("target", B), ("amount", Decimal("0.01"))))
+    # a skill declared in the ontology that no executor carries out (scooping now has one)
+    whisking = dataclasses.replace(load_skills(knowledge)[KG.Scooping], iri=URIRef(str(KG) + "Whisking"))
+    step = Step(whisking, (("utensil", B), ("source", M), ("target", B), ("amount", Decimal("0.01"))))
     with build_scene(kitchen, knowledge) as scene:
         panda = Panda(scene, next(iter(scene.robots.values())))
-        with pytest.raises(SkillFailure, match="no executor is registered for skill kg:Scooping"):
+        with pytest.raises(SkillFailure, match="no executor is registered for skill kg:Whisking"):
             execute(Execution(scene, panda, knowledge), step)
         panda.close()
 

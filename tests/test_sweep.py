@@ -134,6 +134,7 @@ def test_run_mode_reports_failures_and_liquid(tmp_path):
     for result in results:
         assert result["status"] in {"satisfied", "reached", "not reached", "unreachable", "error"}
         assert Decimal(result["litres_lost"]) >= 0 and result["simulated_seconds"] >= 0
+        assert Decimal(result["litres_unaccounted"]) == 0  # every litre lost is in the run's ledger
         if not result["success"]:
             assert result["reason"]
 

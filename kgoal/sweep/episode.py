@@ -179,6 +179,7 @@ def _ran(context, loaded, env) -> EpisodeResult:
     else:
         status = EpisodeStatus.NOT_REACHED
     failed = next((e for e in result.entries if e.status == FAILED), None)
+    ledger = result.liquid
     skill_seconds: dict[str, list[float]] = {}
     for before, entry in zip(result.entries, result.entries[1:], strict=False):
         skill_seconds.setdefault(short(entry.step.skill.iri), []).append(entry.simulated - before.simulated)
@@ -188,6 +189,8 @@ def _ran(context, loaded, env) -> EpisodeResult:
         failed_skill=short(failed.step.skill.iri) if failed else None,
         reason=(failed.reason if failed else None) or (None if result.satisfied else result.message),
         litres_lost=_litres(result.initial) - _litres(result.final), replans=result.replans,
+        litres_spilled=ledger.spilled if ledger else Decimal(0),
+        litres_unaccounted=_litres(result.initial) - ledger.total if ledger else Decimal(0),
         simulated=result.simulated, skill_seconds=skill_seconds)
 
 

@@ -49,7 +49,8 @@ def _facts(context: SweepContext, summary: Summary, wall: float, workers: str) -
     rows = [("goal", context.goal[0]), ("environment", source), ("mode", context.mode.value),
             ("seed", str(context.seed)), ("episodes", str(summary.total)),
             ("outcomes", ", ".join(f"{n} {s}" for s, n in sorted(summary.statuses.items()))),
-            ("liquid lost", f"{summary.litres_lost} L in {summary.episodes_losing_liquid} episodes"),
+            ("liquid lost", f"{summary.litres_lost} L in {summary.episodes_losing_liquid} episodes "
+                            f"({summary.unaccounted} not accounted for by the run)"),
             ("ran on", workers), ("wall time of this run", f"{wall:.1f} s")]
     return "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
 

@@ -44,7 +44,9 @@ class EpisodeResult:
     plan: list[str] = field(default_factory=list)  # the first plan's steps, described
     failed_skill: str | None = None
     reason: str | None = None
-    litres_lost: Decimal = Decimal(0)
+    litres_lost: Decimal = Decimal(0)  # the containers' total, before less after
+    litres_spilled: Decimal = Decimal(0)  # what the run's liquid ledger says went where
+    litres_unaccounted: Decimal = Decimal(0)  # lost and not in the ledger: must stay 0
     replans: int = 0
     simulated: float = 0.0
     wall: float = 0.0
@@ -68,7 +70,8 @@ class EpisodeResult:
         return {"variant": self.key, "status": self.status.value, "success": self.status.success,
                 "satisfied": self.satisfied, "gap": None if self.gap is None else str(self.gap),
                 "plan": self.plan, "failed_skill": self.failed_skill, "reason": self.reason,
-                "litres_lost": str(self.litres_lost), "replans": self.replans,
+                "litres_lost": str(self.litres_lost), "litres_spilled": str(self.litres_spilled),
+                "litres_unaccounted": str(self.litres_unaccounted), "replans": self.replans,
                 "simulated_seconds": round(self.simulated, 3), "wall_seconds": round(self.wall, 3),
                 "skill_seconds": {k: [round(s, 3) for s in v] for k, v in self.skill_seconds.items()},
                 "quantities": self.quantities, "placed": self.placed}
@@ -77,7 +80,8 @@ class EpisodeResult:
     def from_json(cls, data: dict) -> EpisodeResult:
         return cls(EpisodeStatus(data["status"]), data["variant"], data["satisfied"],
                    None if data["gap"] is None else Decimal(data["gap"]), data["plan"], data["failed_skill"],
-                   data["reason"], Decimal(data["litres_lost"]), data["replans"], data["simulated_seconds"],
+                   data["reason"], Decimal(data["litres_lost"]), Decimal(data["litres_spilled"]),
+                   Decimal(data["litres_unaccounted"]), data["replans"], data["simulated_seconds"],
                    data["wall_seconds"], data["skill_seconds"], data["quantities"], data["placed"])
 
 
@@ -129,6 +133,7 @@ class Summary:
     causes: list[tuple[str, int, list]]  # (cause, count, worst variants by gap)
     litres_lost: Decimal
     episodes_losing_liquid: int
+    unaccounted: int = 0  # episodes that lost liquid their ledger does not account for
 
     @property
     def rate(self) -> float:
@@ -144,7 +149,8 @@ class Summary:
                f"(95 % interval {low:.1%}–{high:.1%})",
                "  " + ", ".join(f"{n} {s}" for s, n in sorted(self.statuses.items(), key=lambda kv: -kv[1]))]
         if self.episodes_losing_liquid:
-            out.append(f"  {self.litres_lost} L of liquid lost in {self.episodes_losing_liquid} episodes")
+            out.append(f"  {self.litres_lost} L of liquid lost in {self.episodes_losing_liquid} episodes, "
+                       f"{self.unaccounted} of them with litres the run did not account for")
         for cause, count, _ in self.causes[:8]:
             out.append(f"  {count:5d}  {cause}")
         return out
@@ -163,7 +169,8 @@ def summarise(results: list[dict], worst: int = 5) -> Summary:
     losing = [e for e in episodes if e.litres_lost > 0]
     return Summary(len(episodes), sum(e.status.success for e in episodes),
                    dict(Counter(e.status.value for e in episodes)), causes,
-                   sum((e.litres_lost for e in losing), start=Decimal(0)), len(losing))
+                   sum((e.litres_lost for e in losing), start=Decimal(0)), len(losing),
+                   sum(e.litres_unaccounted != 0 for e in episodes))
 
 
 def wilson_interval(successes: int, total: int, z: float = Z_95) -> tuple[float, float]:
