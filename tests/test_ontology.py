@@ -80,6 +80,7 @@ PROPERTIES = {
     "color": ("PhysicalEntity", XSD.string, "Text", None),
     "markerId": ("PhysicalEntity", XSD.nonNegativeInteger, "Integer", None),
     "reach": ("Robot", XSD.decimal, "NonNegativeNumber", "metre"),
+    "gripperOpening": ("Robot", XSD.decimal, "NonNegativeNumber", "metre"),
     "markerSize": ("PhysicalEntity", XSD.decimal, "NonNegativeNumber", "metre"),
     "markerPose": ("PhysicalEntity", KG.Pose, "Pose", None),
     "width": ("Object", XSD.decimal, "NonNegativeNumber", "metre"),

@@ -152,6 +152,7 @@ class KG(DefinedNamespace):
     parameterOrder: URIRef
     parameterType: URIRef
     withinReach: URIRef
+    grasped: URIRef
     recognitionTilt: URIRef
     precondition: URIRef
     recognitionCheck: URIRef
@@ -200,6 +201,7 @@ class KG(DefinedNamespace):
     markerSize: URIRef
     markerPose: URIRef
     reach: URIRef
+    gripperOpening: URIRef
     width: URIRef
     depth: URIRef
     height: URIRef

@@ -9,12 +9,13 @@ from __future__ import annotations
 
 from kgoal.check.verdict import check
 from kgoal.model.errors import PlannerBugError
+from kgoal.planning.avoid import explain_avoided
 from kgoal.planning.problem import JointProblem
 from kgoal.planning.results import PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.search import JointSearch
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import apply_plan
-from kgoal.planning.unreachable import prove_unreachable
+from kgoal.planning.unreachable import lasting_side_effects, prove_unreachable
 
 SHOWN_BLOCKERS = 3  # reasons out of reach an explanation names at most
 
@@ -27,21 +28,31 @@ def joint_plan(request: PlanRequest) -> PlanResult:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment)
     skills = load_skills(knowledge)
     changeable = {e.prop for s in skills.values() for e in s.effects}
-    proof = prove_unreachable(env, doc, knowledge, changeable)
+    proof = prove_unreachable(env, doc, knowledge, changeable, tuple(skills.values()))
     if proof is not None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof)
-    problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric)
+    problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid)
     search = JointSearch(problem, request.max_expansions)
     outcome = search.search(env)
     if outcome.steps is None:
-        why = ("no sequence of skills reaches the goal" if outcome.exhausted else
-               f"no plan found within {request.max_expansions} expanded states")
-        if search.blocked:
-            why += "; out of reach: " + "; ".join(sorted(search.blocked)[:SHOWN_BLOCKERS])
-        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=why,
-                          expanded=outcome.expanded)
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=_why_not(
+            request, problem, search, outcome.exhausted), expanded=outcome.expanded)
     final = check(apply_plan(env, outcome.steps), doc, knowledge)
     if not final.satisfied:
         raise PlannerBugError("the joint planner returned a plan whose effects do not reach the goal")
     return PlanResult(PlanStatus.PLANNED, outcome.steps, outcome.cost, metric,
                       assignment=final.assignment, expanded=outcome.expanded)
+
+
+def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, exhausted: bool) -> str:
+    """The search's verdict with what stood in its way: side effects no skill undoes, steps that
+    failed before, places out of reach, what the gripper cannot hold."""
+    parts = ["no sequence of skills reaches the goal" if exhausted else
+             f"no plan found within {request.max_expansions} expanded states"]
+    parts += lasting_side_effects(request.env, request.doc, request.knowledge, problem.skills)
+    if search.moves.avoided:
+        parts.append(explain_avoided(search.moves.avoided))
+    if search.blocked:
+        parts.append("out of reach: " + "; ".join(sorted(search.blocked)[:SHOWN_BLOCKERS]))
+    parts += sorted(search.moves.ungraspable)[:SHOWN_BLOCKERS]
+    return "; ".join(parts)

@@ -13,13 +13,16 @@ of each kind.
 
 from __future__ import annotations
 
+import itertools
 from decimal import Decimal
 
 from rdflib import URIRef
 
 from kgoal.model.environment import Environment, Node, location
 from kgoal.model.terms import KG
-from kgoal.planning.problem import JointProblem
+from kgoal.planning.avoid import Avoided, first_match
+from kgoal.planning.grasp import grasp_failures
+from kgoal.planning.problem import JointProblem, entity_parameters, fits
 from kgoal.planning.steps import (
     POSITION_RESOLUTION,
     InfeasibleStep,
@@ -45,7 +48,9 @@ class MoveGenerator:
 
     def __init__(self, problem: JointProblem):
         self.problem = problem
-        self.blocked: set[str] = set()  # why moves were dropped: what lay out of a robot's reach
+        self.blocked: set[str] = set()  # why moves were dropped: what lay out of a robot's reach,
+        self.ungraspable: set[str] = set()  # what was too wide for its gripper,
+        self.avoided: set[Avoided] = set()  # and which failed steps they matched
         self._representatives: list[list[Node]] = []
 
     def signature(self, node: Node) -> tuple:
@@ -148,7 +153,7 @@ class MoveGenerator:
             return
         raise_needed = level_gap(members, level) > 0
         for skill, transfer in self.problem.transfers:
-            if transfer.increase.prop != prop.path[0] or transfer.extra:
+            if transfer.increase.prop != prop.path[0]:
                 continue
             for group in self._representatives:
                 other = group[0] if group[0] is not node else (group[1] if len(group) > 1 else None)
@@ -157,10 +162,29 @@ class MoveGenerator:
                 source, target = (other, node) if raise_needed else (node, other)
                 if not _has_number(source, KG.contentLevel) or not _has_number(target, KG.contentVolume):
                     continue
-                for amount in self._amounts(source, target, node, members):
-                    yield Step(skill, tuple(sorted(((transfer.increase.parameter, target.id),
-                                                    (transfer.decrease.parameter, source.id),
-                                                    (transfer.amount, amount)))))
+                amounts = self._amounts(source, target, node, members)
+                if not amounts:
+                    continue
+                for extra in self._other_bindings(skill, transfer, (source.id, target.id)):
+                    for amount in amounts:
+                        yield Step(skill, tuple(sorted(((transfer.increase.parameter, target.id),
+                                                        (transfer.decrease.parameter, source.id),
+                                                        (transfer.amount, amount), *extra))))
+
+    def _other_bindings(self, skill, transfer, used: tuple[URIRef, ...]):
+        """Entities for a transfer's other parameters (the spoon that scoops), one of each kind
+        of entity that fits the parameter's type and is neither source nor target; all of the
+        skill's effects on them are applied with the step (the spoon gets dirty)."""
+        moved = {transfer.increase.parameter, transfer.decrease.parameter, transfer.amount}
+        others = [p for p in skill.parameters if p.name not in moved]
+        knowledge = self.problem.knowledge
+        if any(p not in entity_parameters(skill, knowledge) for p in others):
+            return  # a parameter that is neither an entity nor the amount: nothing to bind it to
+        choices = [[(p.name, group[0].id) for group in self._representatives
+                    if group[0].id not in used and fits(group[0], p.type, knowledge)] for p in others]
+        for combination in itertools.product(*choices):
+            if len({v for _, v in combination}) == len(combination):
+                yield combination
 
     def _amounts(self, source: Node, target: Node, focus: Node, members: IntervalSet):
         available = source.value(KG.contentLevel)
@@ -181,10 +205,22 @@ class MoveGenerator:
         return sorted(a for a in candidates if 0 < a <= limit)
 
     def _with_preconditions(self, env: Environment, step: Step, depth: int) -> list[Step] | None:
-        """The step with the sub-plans its failed preconditions and reach need, or None."""
+        """The step with the sub-plans its failed preconditions and reach need, or None (also
+        for a step that matches a failed one or grasps what the gripper cannot hold)."""
         robot = self.problem.robot
-        failures = failed_preconditions(env, step, self.problem.knowledge)
+        avoided = first_match(self.problem.avoid, step) if self.problem.avoid else None
+        if avoided is not None:
+            self.avoided.add(avoided)
+            return None
+        too_wide = grasp_failures(env, step, self.problem.knowledge, self.problem.gripper,
+                                  self.problem.across)
         too_far = reach_failures(env, step, robot)
+        if too_wide:
+            self.ungraspable.update(f.describe() for f in too_wide)
+            # a place out of reach is as final as a grasp too wide: say both
+            self.blocked.update(f.describe() for f in too_far if isinstance(f.value, Node))
+            return None
+        failures = failed_preconditions(env, step, self.problem.knowledge)
         if not failures and not too_far:
             return [step]
         if depth == 0:

@@ -18,6 +18,7 @@ from kgoal.check.verdict import check
 from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
+from kgoal.planning.avoid import Avoided, explain_avoided, first_match
 from kgoal.planning.results import PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.skills import load_skills, transfer_effects
 from kgoal.planning.steps import (
@@ -35,8 +36,22 @@ from kgoal.variations.intervals import is_numeric
 from kgoal.variations.matching import min_cost_assignment
 
 
+class _Avoiding:
+    """The failed steps the procedure skips, and those it met (for the explanation)."""
+
+    def __init__(self, avoid: frozenset[Avoided]):
+        self.avoid = avoid
+        self.hits: set[Avoided] = set()
+
+    def hit(self, step: Step) -> bool:
+        found = first_match(self.avoid, step)
+        if found is not None:
+            self.hits.add(found)
+        return found is not None
+
+
 def _pair_plan(env: Environment, node: Node, variation: InstanceVariation, knowledge: Knowledge,
-               skills) -> list[Step] | None:
+               skills, avoid: _Avoiding) -> list[Step] | None:
     """The paper's plan for one entity and one variation, or None (P = ∅)."""
     steps: list[Step] = []
     state = env
@@ -45,9 +60,9 @@ def _pair_plan(env: Environment, node: Node, variation: InstanceVariation, knowl
         if prop.contains(current, knowledge):
             continue
         if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
-            found = _content_plan(state, current, prop, knowledge, skills)
+            found = _content_plan(state, current, prop, knowledge, skills, avoid)
         elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
-            found = _assign_plan(state, current, prop, knowledge, skills)
+            found = _assign_plan(state, current, prop, knowledge, skills, avoid)
         else:
             found = None
         if found is None:
@@ -60,7 +75,8 @@ def _pair_plan(env: Environment, node: Node, variation: InstanceVariation, knowl
     return None
 
 
-def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list[Step] | None:
+def _content_plan(env: Environment, node: Node, prop, knowledge, skills,
+                  avoid: _Avoiding) -> list[Step] | None:
     members = level_set(prop, node, knowledge)
     level = node.value(KG.contentLevel)
     points = aim_points(members)
@@ -91,7 +107,7 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list
         step = Step(pour, tuple(sorted(((transfer.increase.parameter, sink.id),
                                         (transfer.decrease.parameter, source.id),
                                         (transfer.amount, amount)))))
-        if failed_preconditions(state, step, knowledge):
+        if failed_preconditions(state, step, knowledge) or avoid.hit(step):
             continue  # "if a skill can be executed with the two objects"
         state = apply_step(state, step)
         steps.append(step)
@@ -99,10 +115,10 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills) -> list
     return steps if members.contains(final) else None
 
 
-def _assign_plan(env, node: Node, prop, knowledge, skills) -> list[Step] | None:
+def _assign_plan(env, node: Node, prop, knowledge, skills, avoid: _Avoiding) -> list[Step] | None:
     """The first skill that assigns the value and can run now (no precondition solving)."""
     for step in assignment_steps(skills.values(), node.id, prop.path[0], prop.variation.value):
-        if not failed_preconditions(env, step, knowledge):
+        if not failed_preconditions(env, step, knowledge) and not avoid.hit(step):
             return [step]
     return None
 
@@ -114,11 +130,14 @@ def paper_plan(request: PlanRequest) -> PlanResult:
     if initial.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, strategy="paper",
                           assignment=initial.assignment)
-    options = _options(env, doc.goal.instance_variations, knowledge, metric)
+    avoid = _Avoiding(request.avoid)
+    options = _options(env, doc.goal.instance_variations, knowledge, metric, avoid)
     choice = min_cost_assignment([{e: cost for e, (cost, _) in row.items()} for row in options])
     if choice is None:
-        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper",
-                          explanation="the paper's procedure finds no plan for every variation")
+        why = "the paper's procedure finds no plan for every variation"
+        if avoid.hits:
+            why += "; " + explain_avoided(avoid.hits)
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper", explanation=why)
     steps = tuple(s for i, entity in enumerate(choice) for s in options[i][entity][1])
     cost = sum((options[i][entity][0] for i, entity in enumerate(choice)), Decimal(0))
     assignment = {doc.variation_id(i): str(e) for i, e in enumerate(choice)}
@@ -134,7 +153,8 @@ def paper_plan(request: PlanRequest) -> PlanResult:
                       assignment=assignment, strategy="paper", verified=verified)
 
 
-def _options(env: Environment, variations, knowledge: Knowledge, metric: str) -> list[dict]:
+def _options(env: Environment, variations, knowledge: Knowledge, metric: str,
+             avoid: _Avoiding) -> list[dict]:
     """Per variation, {entity: (cost, plan)} for every entity the paper's procedure plans for."""
     skills = load_skills(knowledge)
     options: list[dict] = []
@@ -142,7 +162,7 @@ def _options(env: Environment, variations, knowledge: Knowledge, metric: str) ->
         row = {}
         for node in admitted(variation, env, knowledge):
             try:
-                steps = _pair_plan(env, node, variation, knowledge, skills)
+                steps = _pair_plan(env, node, variation, knowledge, skills, avoid)
             except InfeasibleStep:
                 steps = None
             if steps is not None:

@@ -6,25 +6,37 @@ The strategies live in their own modules (`strategies` names them); the result t
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from dataclasses import replace
+
 from kgoal.model.environment import Environment
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge
+from kgoal.planning.avoid import Avoided
 from kgoal.planning.results import MAX_EXPANSIONS, METRICS, PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.strategies import strategy as find_strategy
 from kgoal.planning.strategies import strategy_names
 from kgoal.rdf.goals import GoalDocument
 
-__all__ = ["METRICS", "STRATEGIES", "PlanResult", "PlanStatus", "plan"]
+__all__ = ["METRICS", "STRATEGIES", "Avoided", "PlanResult", "PlanStatus", "plan"]
 
 STRATEGIES = strategy_names()
 
 
 def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str = "steps",
-         strategy: str = "joint", max_expansions: int = MAX_EXPANSIONS) -> PlanResult:
+         strategy: str = "joint", max_expansions: int = MAX_EXPANSIONS,
+         avoid: Iterable[Avoided] = ()) -> PlanResult:
     """Plan into the goal. `joint` (default) is optimal for the metric and verified; `paper`
     reproduces the paper's per-difference procedure, whose plan is verified and reported as
-    failing when its independent per-variation plans interfere."""
+    failing when its independent per-variation plans interfere. No strategy uses a step that
+    matches one of `avoid` (steps a run saw fail, `Avoided.of(step, reason)`)."""
     if metric not in METRICS:
         raise KGoalError(f"unknown metric {metric!r}; choose one of {', '.join(METRICS)}")
+    avoid = frozenset(avoid)
+    if not all(isinstance(a, Avoided) for a in avoid):
+        raise KGoalError("avoid takes Avoided steps (kgoal.planning.avoid.Avoided)")
     run = find_strategy(strategy)
-    return run(PlanRequest(env, doc, knowledge, metric, max_expansions))
+    result = run(PlanRequest(env, doc, knowledge, metric, max_expansions, avoid))
+    if not avoid:
+        return result
+    return replace(result, avoided=tuple(sorted(avoid, key=lambda a: (str(a.skill), a.bindings, a.reason))))

@@ -13,6 +13,8 @@ from rdflib import URIRef
 from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
+from kgoal.planning.avoid import Avoided, avoided_entities
+from kgoal.planning.grasp import robot_gripper, width_across
 from kgoal.planning.skills import SkillDefinition, transfer_effects
 from kgoal.planning.steps import Step, robot_base
 from kgoal.planning.targets import admitted, level_set
@@ -25,17 +27,24 @@ class JointProblem:
     """The variations with their admitted entities, the skills and the metric of one plan."""
 
     def __init__(self, env: Environment, variations: tuple[InstanceVariation, ...],
-                 knowledge: Knowledge, skills: dict[URIRef, SkillDefinition], metric: str = "steps"):
+                 knowledge: Knowledge, skills: dict[URIRef, SkillDefinition], metric: str = "steps",
+                 avoid: frozenset[Avoided] = frozenset()):
         self.knowledge = knowledge
         self.variations = variations
-        self.skills = list(skills.values())
+        # a skill with an entity parameter that nothing in the environment fits is never called
+        # (scooping without a spoon), and leaving it out keeps the heuristic's bounds tight
+        self.skills = [s for s in skills.values() if bindable(s, env, knowledge)]
         self.metric = metric
+        self.avoid = avoid
+        self.gripper = robot_gripper(env)  # no skill changes a robot's gripper or an entity's size
+        self._across: dict[URIRef, Decimal | None] = {}
         self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
         self.admitted_sets = [frozenset(a) for a in self.admitted]
         self.robot = robot_base(env)  # no skill moves a robot, so its base stays where it is
         self.location_matters = metric == "duration" or self.robot is not None or any(
             p.path[0] == KG.location for v in variations for p in v.properties)
-        self.pinned = {v.entity for v in variations if v.entity is not None}
+        # entities a goal names, or an avoided step binds, are told apart from their twins
+        self.pinned = {v.entity for v in variations if v.entity is not None} | avoided_entities(avoid)
         # for each entity, the level sets of the variations it could meet (amounts aim at them)
         self.aims: dict[URIRef, list] = {}
         for i, variation in enumerate(variations):
@@ -57,6 +66,12 @@ class JointProblem:
         if found is None:
             found = self._level_sets[key] = level_set(prop, node, self.knowledge)
         return found
+
+    def across(self, node: Node) -> Decimal | None:
+        """`width_across` cached per entity: sizes, volumes and concepts never change."""
+        if node.id not in self._across:
+            self._across[node.id] = width_across(node, self.knowledge)
+        return self._across[node.id]
 
     def unit_cost(self, skill: SkillDefinition) -> Decimal:
         return Decimal(1) if self.metric == "steps" else skill.duration_base
@@ -81,3 +96,19 @@ class JointProblem:
                 + [e for e in touched if e in self.admitted_sets[i]
                    and variation.contains(env.entities[e], self.knowledge)]
                 for i, (variation, before) in enumerate(zip(self.variations, members, strict=True))]
+
+
+def fits(node: Node, concept: URIRef | None, knowledge: Knowledge) -> bool:
+    """Whether an entity can be bound to a parameter of this type (None: anything)."""
+    return concept is None or concept in knowledge.ancestors_of_all(node.types)
+
+
+def entity_parameters(skill: SkillDefinition, knowledge: Knowledge) -> list:
+    """The parameters that take an entity of the environment (a concept of physical things)."""
+    return [p for p in skill.parameters if p.type is not None
+            and knowledge.is_subconcept(p.type, KG.PhysicalEntity)]
+
+
+def bindable(skill: SkillDefinition, env: Environment, knowledge: Knowledge) -> bool:
+    return all(any(fits(n, p.type, knowledge) for n in env.entities.values())
+               for p in entity_parameters(skill, knowledge))

@@ -8,6 +8,7 @@ from enum import Enum
 
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge
+from kgoal.planning.avoid import Avoided
 from kgoal.planning.steps import Step
 from kgoal.rdf.goals import GoalDocument
 
@@ -23,13 +24,15 @@ class PlanStatus(Enum):
 
 @dataclass(frozen=True)
 class PlanRequest:
-    """One planning problem: plan `env` into the goal of `doc`, cheapest by `metric`."""
+    """One planning problem: plan `env` into the goal of `doc`, cheapest by `metric`, with no
+    step that matches one of `avoid` (steps seen to fail)."""
 
     env: Environment
     doc: GoalDocument
     knowledge: Knowledge
     metric: str = "steps"
     max_expansions: int = MAX_EXPANSIONS
+    avoid: frozenset[Avoided] = frozenset()
 
 
 @dataclass(frozen=True)
@@ -43,11 +46,14 @@ class PlanResult:
     expanded: int = 0
     strategy: str = "joint"
     verified: bool = True
+    avoided: tuple[Avoided, ...] = ()  # the failed steps the plan was made without
 
     def to_json(self) -> dict:
         out = {"status": self.status.value, "metric": self.metric, "strategy": self.strategy,
                "cost": str(self.cost), "steps": [s.to_json() for s in self.steps],
                "assignment": self.assignment, "verified": self.verified, "expanded": self.expanded}
+        if self.avoided:
+            out["avoided"] = [a.to_json() for a in self.avoided]
         if self.explanation is not None:
             out["explanation"] = self.explanation
         return out

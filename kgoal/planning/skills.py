@@ -32,6 +32,7 @@ class Parameter:
     type: URIRef | None
     order: int
     reach: Decimal | None = None  # the bound entity or place must lie within this share of a robot's reach
+    grasped: bool = False  # the bound entity is held in the robot's gripper (kg:grasped)
 
     @property
     def is_amount(self) -> bool:
@@ -146,7 +147,8 @@ def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef,
         parameters = tuple(
             Parameter(r["parameter"], str(r["name"]), r["type"],
                       int(r["order"]) if r["order"] is not None else 0,
-                      _number(r["reach"]) if r["reach"] is not None else None)
+                      _number(r["reach"]) if r["reach"] is not None else None,
+                      _value(knowledge.graph.value(r["parameter"], KG.grasped)) is True)
             for r in run_query(knowledge.graph, "skill_parameters", skill=iri))
         by_iri = {p.iri: p.name for p in parameters}
         effects = tuple(

@@ -1,31 +1,38 @@
 """Fast proofs that a goal cannot be reached, in words a person understands.
 
 Each proof is a necessary condition that fails; all run in milliseconds, before any search:
-no entity of the concept, a capacity below the bound, no skill that changes the property, not
-enough liquid in the whole environment for the variations together.
+no entity of the concept, a capacity below the bound, no skill that changes the property (or
+none that gives it the wanted value), not enough liquid in the whole environment for the
+variations together. Each proof holds for every set of moves, so a planner that leaves some
+out (steps that failed, grasps too wide) may use them all; what only its search can tell (a
+skill's side effect that no skill undoes) is said by `lasting_side_effects`.
 """
 
 from __future__ import annotations
 
 from decimal import Decimal
 
+from rdflib import URIRef
+
 from kgoal.check.comparison import describe, path_text
 from kgoal.model.environment import Environment
-from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.terms import KG
+from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import free_room
 from kgoal.planning.targets import admitted, level_set
 from kgoal.rdf.goals import GoalDocument
-from kgoal.variations.algebra import InstanceVariation, PropertyVariation
+from kgoal.variations.algebra import Fixed, InstanceVariation, PropertyVariation, same_value
 from kgoal.variations.intervals import interval_set, is_numeric
 from kgoal.variations.matching import min_cost_assignment
 
 
 def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
-                      changeable: set) -> str | None:
+                      changeable: set, skills: tuple[SkillDefinition, ...] = ()) -> str | None:
     """A sentence saying why the goal cannot be reached, or None if no quick proof applies.
 
-    `changeable` is the set of properties some skill changes.
+    `changeable` is the set of properties some skill changes; `skills`, when given, are all of
+    them (to tell which values their effects can give).
     """
     variations = doc.goal.instance_variations
     needs: list[list[tuple]] = []
@@ -41,6 +48,7 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
         fitting = []
         for node in candidates:
             why = _cannot_fix(node, variation, knowledge, changeable) or \
+                _never_assigned(node, variation, knowledge, skills) or \
                 _transfer_limit(node, variation, totals, knowledge)
             if why is None:
                 fitting.append(node)
@@ -102,6 +110,63 @@ def _cannot_fix(node, variation: InstanceVariation, knowledge: Knowledge, change
                             f"{short(node.id)} cannot hold {describe(prop.variation)}")
                 return f"{name} ∈ {describe(prop.variation)} is empty"
     return None
+
+
+def _assigned_values(prop: URIRef, skills) -> list | None:
+    """The constants the skills' effects give `prop`, or None if some effect gives it anything
+    else (a number moved up or down, another parameter's value)."""
+    values = []
+    for skill in skills:
+        for effect in skill.changes(prop):
+            if effect.direction != KG.Assign or effect.to is not None:
+                return None
+            values.append(effect.value)
+    return values
+
+
+def _never_assigned(node, variation: InstanceVariation, knowledge: Knowledge, skills) -> str | None:
+    """A fixed value the entity lacks that the skills only ever assign other values to."""
+    for prop in variation.properties:
+        if len(prop.path) != 1 or not isinstance(prop.variation, Fixed) or prop.contains(node, knowledge):
+            continue
+        values = _assigned_values(prop.path[0], skills)
+        wanted = prop.variation.value
+        if values and not any(same_value(v, wanted) for v in values):
+            return (f"no skill makes {short(node.id)}'s {local(prop.path[0])} {_shown(wanted)} "
+                    f"({short(node.id)} has {_value(node, prop)})")
+    return None
+
+
+def lasting_side_effects(env: Environment, doc: GoalDocument, knowledge: Knowledge,
+                         skills) -> list[str]:
+    """Fixed values the goal wants that a skill's effect takes away and no skill gives back
+    (scooping dirties the spoon, nothing cleans it). Not a proof: a plan may do without that
+    skill; but when the search finds none, this is the reason a person needs to hear."""
+    found = []
+    for index, variation in enumerate(doc.goal.instance_variations):
+        candidates = admitted(variation, env, knowledge)
+        for prop in variation.properties:
+            if len(prop.path) != 1 or not isinstance(prop.variation, Fixed):
+                continue
+            wanted = prop.variation.value
+            values = _assigned_values(prop.path[0], skills)
+            if values is None or any(same_value(v, wanted) for v in values):
+                continue
+            for skill in skills:
+                for effect in skill.changes(prop.path[0]):
+                    kind = skill.parameter(effect.parameter).type if effect.parameter else None
+                    hit = [short(n.id) for n in candidates
+                           if kind is None or kind in knowledge.ancestors_of_all(n.types)]
+                    if hit:
+                        found.append(
+                            f"{local(skill.iri)} leaves {', '.join(hit)} with {local(prop.path[0])} "
+                            f"{_shown(effect.value)} and no skill sets it back to {_shown(wanted)}, "
+                            f"as {_name(doc, index)} needs")
+    return list(dict.fromkeys(found))
+
+
+def _shown(value) -> str:
+    return str(value).lower() if isinstance(value, bool) else str(value)
 
 
 def _value(node, prop: PropertyVariation) -> str:
