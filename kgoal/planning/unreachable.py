@@ -132,8 +132,9 @@ def _never_assigned(node, variation: InstanceVariation, knowledge: Knowledge, sk
         values = _assigned_values(prop.path[0], skills)
         wanted = prop.variation.value
         if values and not any(same_value(v, wanted) for v in values):
+            has = ", ".join(_shown(v) for v in node.values_at(prop.path)) or "no value"
             return (f"no skill makes {short(node.id)}'s {local(prop.path[0])} {_shown(wanted)} "
-                    f"({short(node.id)} has {_value(node, prop)})")
+                    f"({short(node.id)} has {has})")
     return None
 
 
