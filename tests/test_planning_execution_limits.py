@@ -296,3 +296,27 @@ def test_scooping_is_left_out_without_a_spoon(knowledge):
     doc = _goal(knowledge, ("B", [(KG.contentLevel, closed("0.004", "0.004"))]))
     result = plan(env, doc, knowledge, metric="duration")
     assert [s.skill.iri for s in result.steps] == [KG.Pouring]
+
+
+WASHING = """
+@prefix kg: <https://w3id.org/kgoal#> .
+@prefix my: <urn:my:> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+my:Washing a owl:Class ; rdfs:subClassOf kg:Skill ; rdfs:label "washing" ;
+    kg:hasParameter my:washed ; kg:hasEffect my:cleans ; kg:durationBase 20 .
+my:washed a owl:NamedIndividual, kg:SkillParameter ; kg:parameterName "utensil" ;
+    kg:parameterType kg:Utensil ; kg:parameterOrder 1 ; kg:grasped true .
+my:cleans a owl:NamedIndividual, kg:Effect ; kg:onParameter my:washed ; kg:onProperty kg:isDirty ;
+    kg:direction kg:Assign ; kg:toValue false .
+"""
+
+
+def test_a_skill_that_cleans_the_spoon_makes_the_clean_spoon_goal_reachable(tmp_path):
+    module = tmp_path / "washing.ttl"
+    module.write_text(WASHING)
+    code, out, _ = run_cli("plan", "--json", "--ontology", module, JAM / "jam.ttl",
+                           JAM / "goals" / "jam_with_clean_spoon.ttl")
+    result = json.loads(out)
+    assert code == 0 and result["verified"] is True
+    assert [s["skill"] for s in result["steps"]] == [str(KG.Scooping), "urn:my:Washing"]

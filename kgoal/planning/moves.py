@@ -3,12 +3,15 @@
 For an entity that could meet a variation but misses a numeric property, the skills whose
 effects raise or lower that property (found through the ontology, not by name), with amounts
 that land exactly on the variation's boundaries (decimal arithmetic, open bounds by one
-millilitre), pour everything or fill up; for a missing fixed value, the skills that assign it;
-for a location outside a zone, the skills that carry an object to a destination inside it.
-A move whose skill precondition fails gets the sub-plan that fixes it prepended (a closed
-carton is opened first), recursively. Entities that differ only where neither the goal nor the
-metric looks (two cups holding the same) are interchangeable, so moves are generated for one
-of each kind.
+millilitre), pour everything or fill up; a transfer's other parameters (the spoon that scoops)
+are bound to the entities that fit them, and all of the skill's effects apply (the spoon gets
+dirty); for a missing fixed value, the skills that assign it; for a location outside a zone,
+the skills that carry an object to a destination inside it. A move whose skill precondition
+fails gets the sub-plan that fixes it prepended (a closed carton is opened first), recursively.
+A move is dropped, with the reason kept for the explanation, when it matches a step that failed
+(`avoid`), grasps what is wider than the gripper, or needs a place out of reach. Entities that
+differ only where neither the goal nor the metric looks (two cups holding the same) are
+interchangeable, so moves are generated for one of each kind.
 """
 
 from __future__ import annotations
