@@ -152,6 +152,7 @@ class KG(DefinedNamespace):
     parameterOrder: URIRef
     parameterType: URIRef
     withinReach: URIRef
+    grasped: URIRef
     recognitionTilt: URIRef
     precondition: URIRef
     recognitionCheck: URIRef
@@ -208,6 +209,7 @@ class KG(DefinedNamespace):
     markerSize: URIRef
     markerPose: URIRef
     reach: URIRef
+    gripperOpening: URIRef
     width: URIRef
     depth: URIRef
     height: URIRef
