@@ -13,6 +13,7 @@ from rdflib import Graph, URIRef
 
 from kgoal.check.verdict import check
 from kgoal.model.terms import KG
+from kgoal.planning.planner import PlanStatus
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import Step
 from kgoal.rdf.environment_file import read_environment
@@ -111,15 +112,33 @@ ex:BowlLeft a sh:NodeShape, kg:InstanceVariation ; sh:hasValue env:B ;
 """
 
 
-def test_replanning_stops_at_the_limit_and_the_run_fails(knowledge, kitchen, tmp_path):
-    # the bowl is 12 cm wide: the gripper cannot carry it, however often it tries
-    goal = tmp_path / "bowl_left.ttl"
-    goal.write_text(BOWL_LEFT)
-    result = run(kitchen, read_goal(goal, knowledge), knowledge, max_replans=2)
+def test_replanning_stops_at_the_limit_and_the_run_fails(knowledge, kitchen):
+    # every grasp slips: a passing mishap, so the same pour is tried again, up to the limit
+    # (a bowl too wide to hold, the old way to fail here, is now known to the planner)
+    def always_slip(moment, execution):
+        if moment == "lifted":
+            execution.panda.slip()
+
+    result = run(kitchen, _goal("bowl_from_cup", knowledge), knowledge, max_replans=2, disturb=always_slip)
     assert not result.satisfied and result.replans == 2
     assert len(result.entries) == 4
-    assert all("too wide for the gripper" in e.reason for e in result.entries[1:])
+    assert all("slipped out of the gripper" in e.reason for e in result.entries[1:])
     assert result.message == "gave up after 2 replans: the goal is still not met"
+
+
+def test_a_lasting_failure_is_not_tried_again(knowledge, kitchen, tmp_path):
+    # a robot that does not say how wide its gripper opens: the planner cannot know the bowl is
+    # too wide, the executor finds out, and no later plan carries the bowl again
+    panda = URIRef(ENV_NS + "Panda")
+    unknowing = kitchen.with_value(panda, KG.gripperOpening, None)
+    goal = tmp_path / "bowl_left.ttl"
+    goal.write_text(BOWL_LEFT)
+    result = run(unknowing, read_goal(goal, knowledge), knowledge, max_replans=3)
+    assert not result.satisfied
+    failed = [e for e in result.entries if e.status == "failed"]
+    assert len({e.description for e in failed}) == len(failed) >= 1  # never the same step twice
+    assert result.plans[-1].status is PlanStatus.UNREACHABLE
+    assert "which failed" in result.plans[-1].explanation
 
 
 def test_a_container_out_of_reach_for_pouring_is_carried_closer_first(knowledge):

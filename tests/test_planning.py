@@ -287,8 +287,10 @@ def test_every_kitchen_goal_plans(name, knowledge, kitchen):
 def test_moving_into_a_zone_costs_by_distance(knowledge, kitchen):
     from kgoal.rdf.goals import read_goal
 
-    # a robot that declares no reach constrains nothing: the back table can be served
-    unbounded = kitchen.with_value(URIRef(ENV_NS + "Panda"), KG.reach, None)
+    # a robot that declares no reach (nor gripper opening) constrains nothing: the back table
+    # can be served, and the bowl carried
+    panda = URIRef(ENV_NS + "Panda")
+    unbounded = kitchen.with_value(panda, KG.reach, None).with_value(panda, KG.gripperOpening, None)
     result = plan(unbounded, read_goal(GOALS / "zone_back_table.ttl", knowledge), knowledge,
                   metric="duration")
     (step,) = result.steps

@@ -7,6 +7,12 @@ without reaching the goal (the world did something the plan did not expect), kgo
 from the state read back, up to `max_replans` times. The verdict is always the comparison of
 the final read-back state with the goal, never the plan's promise.
 
+Plans the arm can carry out: before a plan is executed, each of its steps is checked in a
+private copy of the scene (`feasibility.check_plan`); a step found infeasible becomes a fact the
+planner respects (`avoid`) and it plans again. A step that fails for a lasting reason (too wide
+to hold, out of the arm's workspace) is avoided by every later plan of the run too; a passing
+mishap (a slip, a knock) is not, so the same step may be tried again.
+
 Every trace entry also says where the liquid is (`liquid.ledger`): in each container, spilled
 and where, or in the hand. After a failed step the world is let settle before it is read back,
 so what the skill dropped lands, and spills, within the step that dropped it.
@@ -23,16 +29,19 @@ from rdflib import URIRef
 from kgoal.check.verdict import CheckResult, check
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge
+from kgoal.planning.avoid import Avoided
 from kgoal.planning.planner import PlanResult, PlanStatus, plan
 from kgoal.planning.steps import Step
 from kgoal.rdf.goals import GoalDocument
 from kgoal.simulation.execution import Disturbance, Execution, SkillFailure, execute
+from kgoal.simulation.feasibility import check_plan
 from kgoal.simulation.liquid.ledger import LiquidLedger, litres_text
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import Scene, SimulationError, build_scene
 from kgoal.simulation.trace import DONE, FAILED, START, LiquidEvent, TraceEntry, liquid_events, trace_graph
 
 SETTLE_SECONDS = 0.5
+FEASIBILITY_ROUNDS = 8  # plans checked in the private scene before the run says none is feasible
 
 
 @dataclass(frozen=True)
@@ -107,6 +116,7 @@ class _Run:
     entries: list[TraceEntry] = field(default_factory=list)
     plans: list[PlanResult] = field(default_factory=list)
     latest: Environment | None = None  # the state last read back from the simulation
+    avoided: list[Avoided] = field(default_factory=list)  # steps found infeasible or failed for good
 
     def record(self, status: str, step: Step | None, scene: Scene, panda: Panda, reason: str | None = None,
                measured=None) -> CheckResult:
@@ -123,10 +133,30 @@ class _Run:
         return verdict
 
     def plan_from(self, state: Environment) -> PlanResult:
-        result = plan(state, self.doc, self.knowledge, metric=self.metric)
+        result = self._feasible_plan(state)
         self.progress.planned(result, replanned=bool(self.plans))
         self.plans.append(result)
         return result
+
+    def _feasible_plan(self, state: Environment) -> PlanResult:
+        """The cheapest plan whose steps the arm can carry out, avoiding what failed before."""
+        for _ in range(FEASIBILITY_ROUNDS):
+            result = plan(state, self.doc, self.knowledge, metric=self.metric, avoid=tuple(self.avoided))
+            if result.status is not PlanStatus.PLANNED:
+                return result
+            verdict = check_plan(state, self.knowledge, result.steps)
+            if verdict.feasible:
+                return result
+            self.avoided.append(Avoided.of(result.steps[verdict.infeasible], verdict.reason))
+        tried = "; ".join(f"{a.describe()}: {a.reason}" for a in self.avoided[-FEASIBILITY_ROUNDS:])
+        return PlanResult(PlanStatus.UNREACHABLE, metric=self.metric, verified=False,
+                          explanation=f"none of the {FEASIBILITY_ROUNDS} cheapest plans is one the arm can "
+                                      f"carry out ({tried})")
+
+    def failed(self, step: Step, failure: SkillFailure) -> None:
+        """A lasting failure becomes a fact every later plan of this run respects."""
+        if failure.lasting:
+            self.avoided.append(Avoided.of(step, failure.detail))
 
 
 def run(env: Environment, doc: GoalDocument, knowledge: Knowledge, *, metric: str = "steps",
@@ -176,6 +206,7 @@ def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdic
                 status, reason = DONE, None
             except SkillFailure as failure:
                 status, reason = FAILED, failure.detail
+                state.failed(step, failure)
                 scene.settle(SETTLE_SECONDS)  # what it dropped lands (and spills) within this step
             verdict = state.record(status, step, scene, panda, reason,
                                    execution.measured.get(execution.step_index))
