@@ -152,6 +152,8 @@ class KG(DefinedNamespace):
     parameterOrder: URIRef
     parameterType: URIRef
     withinReach: URIRef
+    disturbanceTolerance: URIRef
+    placementTolerance: URIRef
     recognitionTilt: URIRef
     precondition: URIRef
     recognitionCheck: URIRef

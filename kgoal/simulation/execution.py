@@ -1,5 +1,7 @@
 """Carrying out one plan step in the simulation: the executor is looked up by the step's skill
-(`kgoal.simulation.skills.registry`), and afterwards nothing it does not carry may have moved."""
+(`kgoal.simulation.skills.registry`). Afterwards nothing the step does not act on may have moved
+further than the skill's kg:disturbanceTolerance, and nothing may lie tipped over. A skill that
+fails while holding something sets it down upright on a free spot before it gives up."""
 
 from __future__ import annotations
 
@@ -11,7 +13,15 @@ from kgoal.model.knowledge import short
 from kgoal.planning.steps import Step
 from kgoal.simulation.robot import MotionError
 from kgoal.simulation.scene import Scene
-from kgoal.simulation.skills.base import MOVED, TIPPED, Disturbance, Execution, SkillFailure, movable
+from kgoal.simulation.skills.base import (
+    TIPPED,
+    Disturbance,
+    Execution,
+    SkillFailure,
+    disturbance_tolerance,
+    movable,
+)
+from kgoal.simulation.skills.grasping import set_down_safely
 from kgoal.simulation.skills.registry import executor_for, register
 
 __all__ = ["Disturbance", "Execution", "SkillFailure", "execute", "register"]
@@ -23,15 +33,21 @@ def execute(run: Execution, step: Step) -> None:
     if registration is None:
         raise SkillFailure(f"no executor is registered for skill {short(step.skill.iri)}, so it "
                            "cannot run in the simulation")
-    others = _poses_except(run.scene, {step.argument(name) for name in registration.carries})
+    acted_on = {value for _, value in step.arguments if isinstance(value, URIRef)}
+    others = _poses_except(run.scene, acted_on | set(registration.carries))
+    upright = [iri for iri in run.scene.bodies if movable(run.scene, iri) and run.scene.tilt(iri) <= TIPPED]
+    failed = True
     try:
         registration.executor(run, step)
+        failed = False
     except MotionError as error:
         raise SkillFailure(str(error)) from None
     finally:
+        if failed and run.panda.grasp is not None and run.panda.holding():
+            set_down_safely(run)
         if run.panda.grasp is not None:
             run.panda.release()
-    _check_nothing_else_moved(run.scene, others)
+    _check_nothing_else_moved(run.scene, others, upright, disturbance_tolerance(run, step.skill.iri))
 
 
 def _poses_except(scene: Scene, moving: set[URIRef]) -> dict[URIRef, tuple]:
@@ -39,10 +55,13 @@ def _poses_except(scene: Scene, moving: set[URIRef]) -> dict[URIRef, tuple]:
             if iri not in moving and movable(scene, iri)}
 
 
-def _check_nothing_else_moved(scene: Scene, before: dict[URIRef, tuple]) -> None:
+def _check_nothing_else_moved(scene: Scene, before: dict[URIRef, tuple], upright: list[URIRef],
+                              tolerance: float) -> None:
     for iri, (position, _) in before.items():
         now, _ = scene.world_frame(iri)
-        if math.dist(now, position) > MOVED:
+        if math.dist(now, position) > tolerance:
             raise SkillFailure(f"{short(iri)} was knocked: it moved {math.dist(now, position) * 100:.1f} cm")
+    for iri in upright:
         if scene.tilt(iri) > TIPPED:
-            raise SkillFailure(f"{short(iri)} was knocked: it leans {math.degrees(scene.tilt(iri)):.0f}°")
+            leans = math.degrees(scene.tilt(iri))
+            raise SkillFailure(f"{short(iri)} was knocked over: it leans {leans:.0f}°")

@@ -16,8 +16,12 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from decimal import Decimal
+
+from rdflib import URIRef
 
 from kgoal.model.errors import KGoalError
+from kgoal.model.terms import KGOAL_NS
 from kgoal.simulation.scene import PHYSICS_RATE, Scene
 from kgoal.simulation.transforms import chain, compose, invert, relative, slerp
 from kgoal.world.rotations import IDENTITY, Quaternion, Vector, about_vertical, angle_between
@@ -26,7 +30,10 @@ ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)
 TOOL_LINK = 11  # panda_grasptarget: between the fingertips
 HAND_LINKS = (7, 8, 9, 10)  # flange, hand, fingers
-FINGER_TRAVEL = 0.04  # each finger opens 4 cm: 8 cm between the fingers
+FINGER_TRAVEL = 0.04  # each finger opens 4 cm in the URDF: 8 cm between the fingers
+# kg:gripperOpening (metres between the open fingers, on the robot entity) is declared by the
+# planning layer's terms; named here by IRI until then so the simulator reads it when present
+GRIPPER_OPENING = URIRef(KGOAL_NS + "gripperOpening")
 FINGER_GAP_MARGIN = 0.008  # an object must be this much narrower than the open fingers
 FINGER_FORCE = 40.0  # newtons each finger closes with
 ARM_GAIN = 0.3  # position gain of the arm's joint controllers
@@ -74,6 +81,7 @@ class Panda:
         self.upper = [i[9] for i in info]
         self.forces = [i[10] for i in info]
         self.grasp: Grasp | None = None
+        self.opening = self._opening()
         self._shadow = p.connect(p.DIRECT)
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self._shadow)
         com = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
@@ -85,6 +93,16 @@ class Panda:
         for joint in FINGER_JOINTS:
             p.resetJointState(body, joint, FINGER_TRAVEL, physicsClientId=self.client)
         self._command(READY, FINGER_TRAVEL)
+
+    def _opening(self) -> float:
+        """Metres between the open fingers: the robot entity's kg:gripperOpening when the
+        environment gives one (at most what the URDF's fingers travel), else the URDF's."""
+        robot = next((iri for iri, body in self.scene.robots.items() if body == self.body), None)
+        node = self.scene.env.entities.get(robot) if robot is not None else None
+        declared = node.value(GRIPPER_OPENING) if node is not None else None
+        if isinstance(declared, Decimal | float | int):
+            return min(float(declared), 2 * FINGER_TRAVEL)
+        return 2 * FINGER_TRAVEL
 
     def close(self) -> None:
         import pybullet as p
@@ -237,7 +255,7 @@ class Panda:
         return sum(s[0] for s in p.getJointStates(self.body, FINGER_JOINTS, physicsClientId=self.client))
 
     def open_gripper(self) -> None:
-        self._command(self.joints(), FINGER_TRAVEL)
+        self._command(self.joints(), self.opening / 2)
         self.scene.step(int(GRIPPER_SECONDS * PHYSICS_RATE))
 
     def close_on(self, body: int) -> Grasp | None:

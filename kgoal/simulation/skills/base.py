@@ -11,10 +11,11 @@ from rdflib import URIRef
 
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge
+from kgoal.model.terms import KG
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import Scene
 
-MOVED = 0.01  # metres: an object displaced further than this was knocked
+UNDECLARED_TOLERANCE = 0.01  # metres, for a skill whose ontology entry declares no tolerance
 TIPPED = math.radians(8.0)  # an object leaning further than this was knocked over
 
 
@@ -37,6 +38,9 @@ class Execution:
     disturb: Disturbance | None = None
     step_index: int = 0
     measured: dict[int, Decimal] = field(default_factory=dict)  # step index -> litres that arrived
+    # what was picked up during the step: entity -> (where it stood, grasping.Hold it is held by),
+    # so a failing skill can set it down where it came from instead of dropping it
+    taken: dict = field(default_factory=dict)
 
     def moment(self, name: str) -> None:
         if self.disturb is not None:
@@ -47,3 +51,14 @@ def movable(scene: Scene, iri: URIRef) -> bool:
     import pybullet as p
 
     return p.getDynamicsInfo(scene.bodies[iri].body, -1, physicsClientId=scene.client)[0] > 0
+
+
+def tolerance(knowledge: Knowledge, skill: URIRef, term: URIRef) -> float:
+    """A skill's tolerance in metres as the ontology declares it (kg:disturbanceTolerance,
+    kg:placementTolerance); UNDECLARED_TOLERANCE for a skill that declares none."""
+    value = knowledge.graph.value(skill, term)
+    return UNDECLARED_TOLERANCE if value is None else float(value.toPython())
+
+
+def disturbance_tolerance(run: Execution, skill: URIRef) -> float:
+    return tolerance(run.knowledge, skill, KG.disturbanceTolerance)

@@ -14,10 +14,10 @@ from rdflib import URIRef
 from kgoal.model.environment import Node
 from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
-from kgoal.simulation.robot import FINGER_GAP_MARGIN, FINGER_TRAVEL, Panda, yaw_down
+from kgoal.simulation.robot import FINGER_GAP_MARGIN, MotionError, Panda, yaw_down
 from kgoal.simulation.scene import Scene
-from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movable
-from kgoal.simulation.transforms import compose, point_in, up_axis
+from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movable, tolerance
+from kgoal.simulation.transforms import compose, invert, point_in, up_axis
 from kgoal.variations.algebra import location_parts
 from kgoal.world import rotations
 from kgoal.world.layout import Shape
@@ -31,7 +31,10 @@ LIFT_OFF = 0.03  # metres lifted off the support before the grasp is checked
 SET_DOWN = 0.002  # metres above the support an object is let go
 SETTLE_STEPS = 60  # physics steps to let a released object come to rest
 HAND_MARGIN = 0.005  # metres the hand keeps from everything it does not take
-ARRIVED = 0.015  # metres: an object set down further than this from its place did not arrive
+SPOT_RADII = (0.0, 0.06, 0.10, 0.14, 0.18, 0.24, 0.30)  # metres from a preferred spot tried for a free one
+SPOT_DIRECTIONS = 12
+EDGE = 0.03  # metres a set-down object keeps from its support's edge
+APART = 0.02  # metres a set-down object keeps from every other object's footprint
 # degrees from the line out of the robot's base: a Panda reaches across better than straight out
 PREFERRED_HEADINGS = (60, -60, 90, -90, 30, -30, 0, 120, -120)
 
@@ -85,11 +88,11 @@ class Approach:
     hold: Hold
 
 
-def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approach:
-    """The first reachable grasp: from above just below the object's top (unless `side_only`),
-    else from the side (tool horizontal, fingers closing horizontally) at about two thirds of
-    its height, from whichever direction the arm reaches (a Panda reaches across better than
-    straight out). The whole way in and out is checked before the arm moves."""
+def approaches(scene: Scene, panda: Panda, iri: URIRef, side_only: bool):
+    """The reachable grasps, most natural first: from above just below the object's top (unless
+    `side_only`), else from the side (tool horizontal, fingers closing horizontally) at about
+    two thirds of its height, from whichever direction the arm reaches (a Panda reaches across
+    better than straight out). The whole way in and out is checked before the arm moves."""
     bottom, _ = scene.world_frame(iri)
     height = scene.bodies[iri].size[2]
     candidates = []
@@ -107,7 +110,13 @@ def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approa
         poses = [(route, hold.orientation), (before, hold.orientation), (grip, hold.orientation),
                  (lifted, hold.orientation)]
         if clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses):
-            return Approach(route, before, grip, lifted, hold)
+            yield Approach(route, before, grip, lifted, hold)
+
+
+def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approach:
+    """The first of `approaches`; SkillFailure when there is none."""
+    for way in approaches(scene, panda, iri, side_only):
+        return way
     raise SkillFailure(f"the Panda cannot reach {short(iri)} to grasp it"
                        + (" from the side" if side_only else ""))
 
@@ -145,17 +154,24 @@ def side_orientations(radial: float, faces: tuple[float, ...] | None):
             yield side(yaw, roll)
 
 
-def pick(run: Execution, iri: URIRef, side: bool = False) -> Hold:
-    """Grasp an object (from the side only, if `side`) and lift it above everything else."""
-    scene, panda = run.scene, run.panda
+def graspable(scene: Scene, panda: Panda, iri: URIRef) -> None:
+    """SkillFailure unless the open gripper fits around the object and it stands upright."""
     width = width_across(scene, iri)
-    if width > 2 * FINGER_TRAVEL - FINGER_GAP_MARGIN:
+    if width > panda.opening - FINGER_GAP_MARGIN:
         raise SkillFailure(f"{short(iri)} is {width * 100:.1f} cm wide, too wide for the gripper "
-                           f"({2 * FINGER_TRAVEL * 100:.0f} cm)")
+                           f"({panda.opening * 100:.0f} cm)")
     if scene.tilt(iri) > TIPPED:
         raise SkillFailure(f"{short(iri)} is lying tipped over and cannot be grasped")
-    way = approach(scene, panda, iri, side_only=side)
+
+
+def pick(run: Execution, iri: URIRef, side: bool = False, way: Approach | None = None) -> Hold:
+    """Grasp an object (from the side only, if `side`; along `way` when one was found
+    beforehand) and lift it above everything else."""
+    scene, panda = run.scene, run.panda
+    graspable(scene, panda, iri)
+    way = way or approach(scene, panda, iri, side_only=side)
     orientation = way.hold.orientation
+    run.taken[iri] = (scene.world_frame(iri)[0], way.hold)
     panda.open_gripper()
     panda.move_to(way.route, orientation, short(iri))
     panda.move_to(way.before, orientation, short(iri))
@@ -176,21 +192,83 @@ def check_holding(run: Execution, iri: URIRef) -> None:
         raise SkillFailure(f"{short(iri)} slipped out of the gripper")
 
 
+def place_poses(scene: Scene, iri: URIRef, bottom: Vector, hold: Hold) -> list[tuple[Vector, tuple]]:
+    """The tool poses of setting the held object down at `bottom`: over it at the carrying
+    height, down, backed off, up again."""
+    carry = safe_height(scene, hold.grip_height, iri)
+    grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height + SET_DOWN)
+    away = hold.back_off(grip)
+    return [((p[0], p[1], p[2]), hold.orientation) for p in
+            ((bottom[0], bottom[1], carry), grip, away, (away[0], away[1], carry))]
+
+
+def can_place(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector, hold: Hold) -> bool:
+    """Whether the arm can set the held object down at `bottom` and back off, by inverse
+    kinematics alone, with the hand clear of everything else there."""
+    poses = place_poses(scene, iri, bottom, hold)
+    return clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses)
+
+
 def place(run: Execution, iri: URIRef, bottom: Vector, hold: Hold) -> None:
     """Carry the held object above `bottom`, set it down there, let go and back off."""
     panda = run.panda
-    carry = safe_height(run.scene, hold.grip_height, iri)
+    over, grip, away, up = place_poses(run.scene, iri, bottom, hold)
     what = f"the place for {short(iri)}"
-    panda.move_to((bottom[0], bottom[1], carry), hold.orientation, what)
+    panda.move_to(*over, what)
     check_holding(run, iri)
-    grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height + SET_DOWN)
-    panda.move_to(grip, hold.orientation, what)
+    panda.move_to(*grip, what)
     check_holding(run, iri)
     panda.release()
+    run.taken.pop(iri, None)
     run.scene.step(SETTLE_STEPS)
-    away = hold.back_off(grip)
-    panda.move_to(away, hold.orientation, "the retreat")
-    panda.move_to((away[0], away[1], carry), hold.orientation, "the retreat")
+    panda.move_to(*away, "the retreat")
+    panda.move_to(*up, "the retreat")
+
+
+def free_spots(scene: Scene, iri: URIRef, near: Vector, radii=SPOT_RADII, apart: float = APART,
+               own: float | None = None):
+    """Places on the support `iri` stands on (by its location's reference), nearest `near`
+    first, where a footprint of radius `own` (by default `iri`'s) keeps `apart` from every
+    other object's and from the support's edge."""
+    reference, _ = location_parts(scene.env.entities[iri].value(KG.location))
+    support = scene.bodies.get(reference)
+    own = footprint(scene, iri) if own is None else own
+    others = [(scene.world_frame(o)[0], footprint(scene, o)) for o in scene.bodies
+              if o != iri and movable(scene, o)]
+    for radius in radii:
+        for k in range(SPOT_DIRECTIONS if radius else 1):
+            angle = k * 2 * math.pi / SPOT_DIRECTIONS
+            spot = (near[0] + radius * math.cos(angle), near[1] + radius * math.sin(angle), near[2])
+            if support is not None:
+                local = point_in(invert(scene.world_frame(reference)), spot)
+                if any(abs(local[i]) > support.size[i] / 2 - EDGE - own for i in (0, 1)):
+                    continue
+            if all(math.dist(spot[:2], at[:2]) >= own + size + apart for at, size in others):
+                yield spot
+
+
+def footprint(scene: Scene, iri: URIRef) -> float:
+    """The radius of the circle around an object's footprint."""
+    size = scene.bodies[iri].size
+    return math.hypot(size[0], size[1]) / 2 if scene.bodies[iri].shape is Shape.BOX else size[0] / 2
+
+
+def set_down_safely(run: Execution) -> bool:
+    """Set the object in the hand down upright where it was taken from if that is free, else
+    on the nearest free spot of the same support the arm reaches: what a failing skill does
+    before it gives up instead of dropping what it holds. False if no such spot was found."""
+    scene, panda = run.scene, run.panda
+    held = [(iri, home, hold) for iri, (home, hold) in run.taken.items()
+            if panda.grasp is not None and scene.bodies[iri].body == panda.grasp.body]
+    for iri, home, hold in held:
+        for spot in free_spots(scene, iri, home):
+            if can_place(scene, panda, iri, spot, hold):
+                try:
+                    place(run, iri, spot, hold)
+                except (SkillFailure, MotionError):
+                    return False
+                return True
+    return False
 
 
 def clear(scene: Scene, panda: Panda, iri: URIRef, poses) -> bool:
@@ -219,8 +297,11 @@ def world_point(scene: Scene, destination: Node) -> Vector:
     return point_in(frame, local)
 
 
-def arrived(scene: Scene, iri: URIRef, bottom: Vector, what: str) -> None:
+def arrived(run: Execution, skill: URIRef, iri: URIRef, bottom: Vector, what: str) -> None:
+    """SkillFailure unless the object stands upright within the skill's kg:placementTolerance
+    of `bottom`."""
+    scene = run.scene
     now, _ = scene.world_frame(iri)
     error = math.dist(now, bottom)
-    if error > ARRIVED or scene.tilt(iri) > TIPPED:
+    if error > tolerance(run.knowledge, skill, KG.placementTolerance) or scene.tilt(iri) > TIPPED:
         raise SkillFailure(f"{short(iri)} did not arrive at {what}: it is {error * 100:.1f} cm away")

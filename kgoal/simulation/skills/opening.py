@@ -5,28 +5,35 @@ starts (not from the plan) and checks that the container is open before it retur
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from rdflib import URIRef
 
 from kgoal.model.knowledge import short
-from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
 from kgoal.simulation.robot import Panda, yaw_down
 from kgoal.simulation.scene import Scene
-from kgoal.simulation.skills.base import Execution, SkillFailure, movable
-from kgoal.simulation.skills.grasping import SETTLE_STEPS, grip_yaw, safe_height
-from kgoal.simulation.transforms import compose, invert, point_in
-from kgoal.variations.algebra import location_parts
+from kgoal.simulation.skills.base import Execution, SkillFailure
+from kgoal.simulation.skills.grasping import SETTLE_STEPS, free_spots, grip_yaw, safe_height
+from kgoal.simulation.transforms import compose
 from kgoal.world.rotations import Vector, about_vertical
 
 UNSCREW = math.pi / 2  # the turn of the wrist that loosens a cap
 ABOVE_CAP = 0.02  # metres above the safe height the hand comes down from onto a cap
 CAP_LIFT = 0.01  # metres the cap rises while it is unscrewed
 CAP_SET_DOWN = 0.004  # metres above the support the cap is let go
-SPOT_RADII = (0.10, 0.14, 0.18)  # metres from the container where the cap may go down
-SPOT_DIRECTIONS = 12
-EDGE = 0.03  # metres kept from the support's edge
-APART = 0.08  # metres kept from every other object
+SPOT_RADII = (0.10, 0.14, 0.18, 0.22, 0.26, 0.30)  # metres from the container where the cap may go down
+APART = 0.03  # metres the cap keeps from every other object's footprint
+
+
+@dataclass(frozen=True)
+class Opening:
+    """The tool poses of taking the cap off and putting it down, checked before anything moves."""
+
+    orientation: tuple  # the hand over the cap
+    twisted: tuple  # the hand once the cap is unscrewed
+    cap: Vector  # where the cap is gripped
+    spot: Vector  # where it is put down (on the support)
 
 
 def open_container(run: Execution, step: Step) -> None:
@@ -35,8 +42,8 @@ def open_container(run: Execution, step: Step) -> None:
     if scene.is_open(iri):
         return
     cap = scene.caps[iri]
-    cap_pos, _ = scene.base_pose(cap.body)
-    orientation = yaw_down(grip_yaw(scene, panda, iri))
+    way = opening_plan(scene, panda, iri)
+    cap_pos, orientation, twisted, spot = way.cap, way.orientation, way.twisted, way.spot
     what = f"the cap of {short(iri)}"
     panda.open_gripper()
     panda.move_to((cap_pos[0], cap_pos[1], safe_height(scene) + ABOVE_CAP), orientation, what)
@@ -45,12 +52,10 @@ def open_container(run: Execution, step: Step) -> None:
     if panda.close_on(cap.body) is None:
         raise SkillFailure(f"the gripper closed on nothing: the cap of {short(iri)} was not there")
     scene.remove_cap(iri)
-    twisted = compose(about_vertical(UNSCREW), orientation)
     panda.move_to((cap_pos[0], cap_pos[1], cap_pos[2] + CAP_LIFT), twisted, "the unscrewed cap")
     panda.move_to((cap_pos[0], cap_pos[1], safe_height(scene)), twisted, "the unscrewed cap")
     if not scene.is_open(iri):
         raise SkillFailure(f"the cap of {short(iri)} did not come off")
-    spot = _free_spot(scene, panda, iri, twisted)
     panda.move_to((spot[0], spot[1], safe_height(scene)), twisted, "a free spot for the cap")
     down = (spot[0], spot[1], spot[2] + cap.height / 2 + CAP_SET_DOWN)
     panda.move_to(down, twisted, "a free spot for the cap")
@@ -62,23 +67,50 @@ def open_container(run: Execution, step: Step) -> None:
         raise SkillFailure(f"the cap fell back onto {short(iri)}")
 
 
-def _free_spot(scene: Scene, panda: Panda, iri: URIRef, orientation) -> Vector:
-    """A reachable place on the container's support, clear of every other object."""
-    node = scene.env.entities[iri]
-    reference, _ = location_parts(node.value(KG.location))
-    bottom, _ = scene.world_frame(iri)
-    support = scene.bodies.get(reference)
-    tops = [scene.world_frame(o)[0] for o in scene.bodies if o != iri and movable(scene, o)]
-    for radius in SPOT_RADII:
-        for k in range(SPOT_DIRECTIONS):
-            angle = k * 2 * math.pi / SPOT_DIRECTIONS
-            spot = (bottom[0] + radius * math.cos(angle), bottom[1] + radius * math.sin(angle), bottom[2])
-            if support is not None:
-                local = point_in(invert(scene.world_frame(reference)), spot)
-                if abs(local[0]) > support.size[0] / 2 - EDGE or abs(local[1]) > support.size[1] / 2 - EDGE:
-                    continue
-            if any(math.dist(spot[:2], t[:2]) < APART for t in tops):
-                continue
-            if panda.can_reach((spot[0], spot[1], spot[2] + ABOVE_CAP), orientation):
-                return spot
+def feasible(scene: Scene, panda: Panda, step: Step) -> str | None:
+    """Why the container cannot be opened here, by inverse kinematics alone; None if it can."""
+    iri = step.argument("container")
+    if scene.is_open(iri):
+        return None
+    try:
+        opening_plan(scene, panda, iri)
+    except SkillFailure as failure:
+        return failure.detail
+    return None
+
+
+def opening_plan(scene: Scene, panda: Panda, iri: URIRef) -> Opening:
+    """The way to the cap, the unscrewing turn, and the first free spot around the container
+    (nearest first) the arm can carry the cap to, set it down on and back off from."""
+    cap = scene.caps[iri]
+    cap_pos, _ = scene.base_pose(cap.body)
+    safe = safe_height(scene)
+    candidates = [yaw_down(grip_yaw(scene, panda, iri))]
+    candidates += [compose(about_vertical(UNSCREW), candidates[0]), compose(about_vertical(-UNSCREW),
+                                                                            candidates[0])]
+    reached = False
+    for orientation in candidates:
+        twisted = compose(about_vertical(UNSCREW), orientation)
+        taking = [((cap_pos[0], cap_pos[1], safe + ABOVE_CAP), orientation), (cap_pos, orientation),
+                  ((cap_pos[0], cap_pos[1], cap_pos[2] + CAP_LIFT), twisted),
+                  ((cap_pos[0], cap_pos[1], safe), twisted)]
+        if not panda.can_follow(taking):
+            continue
+        reached = True
+        spots = free_spots(scene, iri, scene.world_frame(iri)[0], SPOT_RADII, APART, _radius(scene, cap.body))
+        for spot in spots:
+            down = (spot[0], spot[1], spot[2] + cap.height / 2 + CAP_SET_DOWN)
+            putting = [taking[-1], ((spot[0], spot[1], safe), twisted), (down, twisted),
+                       ((spot[0], spot[1], safe), twisted)]
+            if panda.can_follow(putting):
+                return Opening(orientation, twisted, cap_pos, spot)
+    if not reached:
+        raise SkillFailure(f"the Panda cannot reach the cap of {short(iri)} to unscrew it")
     raise SkillFailure(f"there is no free place within reach to put the cap of {short(iri)} down")
+
+
+def _radius(scene: Scene, body: int) -> float:
+    import pybullet as p
+
+    low, high = p.getAABB(body, physicsClientId=scene.client)
+    return max(high[0] - low[0], high[1] - low[1]) / 2

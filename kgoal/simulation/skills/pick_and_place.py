@@ -1,16 +1,56 @@
-"""The kg:PickAndPlace executor: grasp the object, carry it to its destination, set it down."""
+"""The kg:PickAndPlace executor: grasp the object, carry it to its destination, set it down.
+The grasp is chosen (before anything moves) among those with which the arm can also set the
+object down at its destination."""
 
 from __future__ import annotations
 
+from rdflib import URIRef
+
+from kgoal.model.knowledge import short
 from kgoal.planning.steps import Step
-from kgoal.simulation.skills.base import Execution
-from kgoal.simulation.skills.grasping import arrived, pick, place, world_point
+from kgoal.simulation.robot import Panda
+from kgoal.simulation.scene import Scene
+from kgoal.simulation.skills.base import Execution, SkillFailure
+from kgoal.simulation.skills.grasping import (
+    Approach,
+    approaches,
+    arrived,
+    can_place,
+    graspable,
+    pick,
+    place,
+    world_point,
+)
+from kgoal.world.rotations import Vector
 
 
 def pick_and_place(run: Execution, step: Step) -> None:
     iri = step.argument("object")
     bottom = world_point(run.scene, step.argument("destination"))
-    hold = pick(run, iri)
+    way = _way(run.scene, run.panda, iri, bottom)
+    hold = pick(run, iri, way=way)
     place(run, iri, bottom, hold)
     run.panda.go_ready()
-    arrived(run.scene, iri, bottom, "its destination")
+    arrived(run, step.skill.iri, iri, bottom, "its destination")
+
+
+def feasible(scene: Scene, panda: Panda, step: Step) -> str | None:
+    """Why the object cannot be taken to its destination here, by inverse kinematics alone."""
+    try:
+        _way(scene, panda, step.argument("object"), world_point(scene, step.argument("destination")))
+    except SkillFailure as failure:
+        return failure.detail
+    return None
+
+
+def _way(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector) -> Approach:
+    """The first grasp with which the object can also be set down at `bottom`."""
+    graspable(scene, panda, iri)
+    found = False
+    for way in approaches(scene, panda, iri, side_only=False):
+        found = True
+        if can_place(scene, panda, iri, bottom, way.hold):
+            return way
+    if not found:
+        raise SkillFailure(f"the Panda cannot reach {short(iri)} to grasp it")
+    raise SkillFailure(f"the Panda cannot reach the place for {short(iri)} holding it")

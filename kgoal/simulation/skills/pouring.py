@@ -9,7 +9,9 @@ at a time until enough spheres have left it, and what lands in the target is cou
 
 from __future__ import annotations
 
+import itertools
 import math
+from dataclasses import dataclass
 from fractions import Fraction
 
 from rdflib import URIRef
@@ -20,12 +22,14 @@ from kgoal.simulation.liquid.flow import Flow, FlowModel
 from kgoal.simulation.liquid.particles import PARTICLE_LITRES, ParticleModel, count_inside, count_left
 from kgoal.simulation.robot import Panda
 from kgoal.simulation.scene import Scene
-from kgoal.simulation.skills.base import Execution, SkillFailure
+from kgoal.simulation.skills.base import Execution, SkillFailure, movable
 from kgoal.simulation.skills.grasping import (
     PREFERRED_HEADINGS,
+    Approach,
     Hold,
-    arrived,
+    approaches,
     check_holding,
+    graspable,
     heading,
     overlap,
     pick,
@@ -48,33 +52,92 @@ LIP_RISES, LIP_RISE = 20, 0.01  # steps (metres each) tried upwards for a lip po
 LIP_OUT_OF_THE_WAY = 0.2  # metres above the lowest lip pose when no step suits the hand
 HAND_MARGIN = 0.01  # metres the hand keeps from the target while tipping
 BOTTOM_CLEARANCE = 0.03  # metres a tipped source's bottom keeps above the target's rim
+SIDE_GAP = 0.02  # metres between the target's rim and the upright source held beside it
+SIDE_RISES = (0.0, 0.05, 0.10)  # metres above the pouring mouth the source waits beside the target
+SIDE_HEADINGS = (*PREFERRED_HEADINGS, 150, -150, 180)  # degrees from the radial, for poses beside
+GRASPS_TRIED = 3  # side grasps of the source tried for a pouring pose before giving up
+PATH_SAMPLES = 6  # points along a carried move checked for clearance
 COARSE_STEPS, FINE_STEPS = 12, 48  # physics steps after each tilt, before and after the first sphere
 LANDING_STEPS = 120  # physics steps to let poured spheres land
+
+
+@dataclass(frozen=True)
+class PourPose:
+    """How the source is brought to the target: held upright (`over`) with its mouth at `entry`
+    (reached through `via` above it, if any), tipped by rolling the wrist one way (`sign`).
+    High above the target it is tipped there and lowered (`tip_at_entry`); waiting beside the
+    target with its mouth just over the rim, it is tipped on its way over the opening."""
+
+    over: Hold
+    sign: int
+    entry: Vector
+    tip_at_entry: bool
+    via: Vector | None = None
+
+
+@dataclass(frozen=True)
+class PourPlan:
+    """A grasp of the source and a pouring pose the arm reaches with it, found by inverse
+    kinematics before anything moves."""
+
+    way: Approach
+    pose: PourPose
 
 
 def pour(run: Execution, step: Step) -> None:
     scene, panda = run.scene, run.panda
     source, target = step.argument("source"), step.argument("target")
-    for iri in (source, target):
-        if not scene.is_open(iri):
-            raise SkillFailure(f"{short(iri)} is closed, so nothing can be poured")
+    planned = pour_plan(scene, panda, source, target)
     home, _ = scene.world_frame(source)
     pour_phase = PHASES[scene.liquid.name]
-    hold = pick(run, source, side=True)
-    mouth = point_in(invert(panda.tool_pose()), scene.top_centre(source))
-    opening = scene.top_centre(target)
-    height = scene.bodies[source].size[2]
-    above = (opening[0], opening[1], max(safe_height(scene, 0.0, source), opening[2] + height + ABOVE_TARGET))
-    over, sign = _pouring_pose(scene, panda, source, target, hold, mouth, above)
-    panda.move_to(above, over.orientation, f"the place above {short(target)}", point=mouth)
+    hold = pick(run, source, way=planned.way)
+    tool = invert(panda.tool_pose())
+    held = (point_in(tool, scene.top_centre(source)), point_in(tool, scene.world_frame(source)[0]))
+    pose = pouring_pose(scene, panda, source, target, hold, held) or planned.pose
+    mouth = held[0]
+    what = f"the place above {short(target)}"
+    if pose.via is not None:
+        panda.move_to(pose.via, pose.over.orientation, what, point=mouth)
+    panda.move_to(pose.entry, pose.over.orientation, what, point=mouth)
     check_holding(run, source)
-    pour_phase(run, step, over, sign, mouth, above)  # ends upright above the target
+    pour_phase(run, step, pose, mouth)  # ends upright at the pose's entry
+    if pose.via is not None:
+        panda.move_to(pose.via, pose.over.orientation, what, point=mouth)
     place(run, source, home, hold)
-    arrived(scene, source, home, "the place it was taken from")
     panda.go_ready()
 
 
-def _pour_flow(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector, above: Vector) -> None:
+def feasible(scene: Scene, panda: Panda, step: Step) -> str | None:
+    """Why the pour cannot be carried out here, by inverse kinematics alone; None if it can."""
+    try:
+        pour_plan(scene, panda, step.argument("source"), step.argument("target"))
+    except SkillFailure as failure:
+        return failure.detail
+    return None
+
+
+def pour_plan(scene: Scene, panda: Panda, source: URIRef, target: URIRef) -> PourPlan:
+    """The first side grasp of the source with a pouring pose over the target the arm reaches;
+    SkillFailure with the reason when there is none (returning the source is the grasp
+    reversed, so it needs no check of its own)."""
+    for iri in (source, target):
+        if not scene.is_open(iri):
+            raise SkillFailure(f"{short(iri)} is closed, so nothing can be poured")
+    graspable(scene, panda, source)
+    found = False
+    for way in itertools.islice(approaches(scene, panda, source, side_only=True), GRASPS_TRIED):
+        found = True
+        grip = invert((way.grip, way.hold.orientation))
+        held = (point_in(grip, scene.top_centre(source)), point_in(grip, scene.world_frame(source)[0]))
+        pose = pouring_pose(scene, panda, source, target, way.hold, held)
+        if pose is not None:
+            return PourPlan(way, pose)
+    if not found:
+        raise SkillFailure(f"the Panda cannot reach {short(source)} to grasp it from the side")
+    raise SkillFailure(f"no pose above {short(target)} the arm reaches holding {short(source)}")
+
+
+def _pour_flow(run: Execution, step: Step, pose: PourPose, mouth: Vector) -> None:
     """Tip the held source fully over the target and hold it while the liquid flows at the
     skill's rate (10 s/L): the flow model decides what arrives."""
     scene, panda = run.scene, run.panda
@@ -84,13 +147,16 @@ def _pour_flow(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector,
                            "pours is unknown")
     rate = 1 / Fraction(step.skill.duration_per_litre)
     flow = Flow(source, target, Fraction(amount), rate)
-    tipped = _tipped(over, sign, POUR_TILT)
+    over, above = pose.over, pose.entry
+    tipped = _tipped(over, pose.sign, POUR_TILT)
     low = _pouring_mouth(scene, target)
     what = f"the pouring pose over {short(target)}"
     scene.observers.append(flow)
     try:
-        # tip about the mouth high above the target, then lower it: nothing sweeps into the target
-        panda.move_to(above, tipped, what, point=mouth)
+        # tip about the mouth high above the target, then lower it: nothing sweeps into the
+        # target; from beside it, tip on the way over the opening
+        if pose.tip_at_entry:
+            panda.move_to(above, tipped, what, point=mouth)
         panda.move_to(low, tipped, what, point=mouth)
         run.moment("tipped")
         deadline = scene.time + float(Fraction(amount) / rate) + FLOW_GRACE
@@ -99,7 +165,8 @@ def _pour_flow(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector,
             check_holding(run, source)
             if scene.contents[source] <= 0 and flow.poured < flow.limit:
                 raise SkillFailure(f"{short(source)} ran dry after {flow.arrived} L")
-        panda.move_to(above, tipped, what, point=mouth)
+        if pose.tip_at_entry:
+            panda.move_to(above, tipped, what, point=mouth)
         panda.move_to(above, over.orientation, what, point=mouth)
     finally:
         scene.observers.remove(flow)
@@ -110,14 +177,14 @@ def _pour_flow(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector,
     run.measured[run.step_index] = flow.arrived
 
 
-def _pour_particles(run: Execution, step: Step, over: Hold, sign: int, mouth: Vector,
-                    above: Vector) -> None:
+def _pour_particles(run: Execution, step: Step, pose: PourPose, mouth: Vector) -> None:
     """Tip the source a little further at a time until the planned number of spheres has left
     it, turn it upright, and count what landed in the target."""
     import pybullet as p
 
     scene, panda = run.scene, run.panda
     source, target, amount = (step.argument(n) for n in ("source", "target", "amount"))
+    over, sign, above = pose.over, pose.sign, pose.entry
     wanted = int((amount / PARTICLE_LITRES).to_integral_value())
     in_target = count_inside(scene, target)
     left_before = count_left(scene, source, above[2] - LANDED_BELOW)
@@ -184,25 +251,73 @@ def _tipped(over: Hold, sign: int, angle: float):
     return compose(about_axis(over.approach(), sign * angle), over.orientation)
 
 
-def _pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
-                  mouth_in_tool: Vector, above: Vector) -> tuple[Hold, int]:
-    """How to hold the container upright over the target, and which way to roll the wrist
-    (+1 or -1) to tip it by POUR_TILT with its mouth over the target's opening, from
-    whichever side the arm reaches."""
+def pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
+                 held: tuple[Vector, Vector]) -> PourPose | None:
+    """How to bring the source (held by `hold`; `held` is its mouth and bottom in the tool's
+    frame) to the target and tip it by POUR_TILT with its mouth over the opening, as a person
+    would: high over the target from whichever side the arm reaches, else waiting beside the
+    target with the mouth just over the rim, lower first, when the workspace ends above."""
     low = _pouring_mouth(scene, target)
+    opening = scene.top_centre(target)
+    above = (opening[0], opening[1],
+             max(safe_height(scene, 0.0, source), opening[2] + scene.bodies[source].size[2] + ABOVE_TARGET))
+    for over, sign in _upright_holds(scene, panda, hold, low, PREFERRED_HEADINGS):
+        tipped = _tipped(over, sign, POUR_TILT)
+        if panda.can_follow([(above, over.orientation), (above, tipped), (low, tipped)], held[0]):
+            return PourPose(over, sign, above, True)
+    return _beside(scene, panda, source, target, hold, held)
+
+
+def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
+            held: tuple[Vector, Vector]) -> PourPose | None:
+    """A pose with the upright source beside the target on the side its body swings to when
+    tipped, its mouth just over the rim, come down to from above and clear of everything."""
+    low = _pouring_mouth(scene, target)
+    mouth, bottom = held
+    apart = (scene.bodies[source].size[0] + scene.bodies[target].size[0]) / 2 + SIDE_GAP
+    floor = scene.world_frame(target)[0][2]
+    carry = safe_height(scene, 0.0, source) + scene.bodies[source].size[2]
+    for over, sign in _upright_holds(scene, panda, hold, low, SIDE_HEADINGS):
+        tipped = _tipped(over, sign, POUR_TILT)
+        if not panda.can_reach(chain((low, tipped), invert((mouth, IDENTITY)))[0], tipped):
+            continue
+        body = rotate(tipped, tuple(b - m for b, m in zip(bottom, mouth, strict=True)))
+        norm = math.hypot(body[0], body[1]) or 1.0
+        for rise in SIDE_RISES:
+            entry = (low[0] + apart * body[0] / norm, low[1] + apart * body[1] / norm, low[2] + rise)
+            via = (entry[0], entry[1], max(carry, entry[2]))
+            height = scene.bodies[source].size[2]
+            if entry[2] - height < floor or not _column_clear(scene, source, entry, via, height):
+                continue
+            poses = [(via, over.orientation), (entry, over.orientation), (low, tipped)]
+            if panda.can_follow(poses, mouth):
+                return PourPose(over, sign, entry, False, via)
+    return None
+
+
+def _column_clear(scene: Scene, source: URIRef, entry: Vector, via: Vector, height: float) -> bool:
+    """Whether the upright source, its mouth coming down from `via` to `entry`, keeps clear of
+    every other object."""
+    import pybullet as p
+
+    radius = scene.bodies[source].size[0] / 2
+    column = ((entry[0] - radius, entry[1] - radius, entry[2] - height),
+              (entry[0] + radius, entry[1] + radius, via[2]))
+    others = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
+              for o in scene.bodies if o != source and movable(scene, o)]
+    return not any(overlap(column, box, HAND_MARGIN) for box in others)
+
+
+def _upright_holds(scene: Scene, panda: Panda, hold: Hold, low: Vector, headings):
+    """The source upright in the same grasp, turned about the vertical to each heading from the
+    robot's base (degrees off the radial line to `low`), with each way of rolling the wrist."""
     pointing = hold.approach()
     now = math.atan2(pointing[1], pointing[0])
     radial = heading(scene, panda, low)
-    for delta in PREFERRED_HEADINGS:
-        # turned about the vertical only: the container stays upright in the same grasp
+    for delta in headings:
         upright = compose(about_vertical(radial + math.radians(delta) - now), hold.orientation)
-        over = Hold(upright, hold.grip_height)
         for sign in (1, -1):
-            tipped = _tipped(over, sign, POUR_TILT)
-            if panda.can_follow([(above, upright), (above, tipped), (low, tipped)], mouth_in_tool):
-                return over, sign
-    raise SkillFailure(f"the Panda cannot hold {short(source)} tipped over {short(target)} within its "
-                       "joint limits")
+            yield Hold(upright, hold.grip_height), sign
 
 
 # liquid model name -> how the held source is tipped and what decides the amount
