@@ -214,16 +214,17 @@ class Panda:
             solutions.append(seed := solution)
         return solutions
 
-    def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0)) -> bool:
-        """Whether the tool can go through `poses` (of `point`) one after another, checked
-        coarsely, starting from the first."""
+    def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
+                   every: int = 6) -> bool:
+        """Whether the tool can go through `poses` (of `point`) one after another, starting
+        from the first; checked at every `every`-th control update (1: exactly as it moves)."""
         first = self.solve(chain(poses[0], invert((point, IDENTITY)))[0], poses[0][1])
         if first is None:
             return False
         seed = first
         try:
             for start, end in itertools.pairwise(poses):
-                seed = self.trajectory(*end, point, start=start, seed=seed, every=6)[-1]
+                seed = self.trajectory(*end, point, start=start, seed=seed, every=every)[-1]
         except MotionError:
             return False
         return True

@@ -107,9 +107,9 @@ def approaches(scene: Scene, panda: Panda, iri: URIRef, side_only: bool):
         before = hold.back_off(grip)
         route = (before[0], before[1], max(safe_height(scene, 0.0, iri), before[2]))
         lifted = (grip[0], grip[1], safe_height(scene, hold.grip_height, iri))
-        poses = [(route, hold.orientation), (before, hold.orientation), (grip, hold.orientation),
-                 (lifted, hold.orientation)]
-        if clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses):
+        poses = [panda.tool_pose(), (route, hold.orientation), (before, hold.orientation),
+                 (grip, hold.orientation), (lifted, hold.orientation)]
+        if clear(scene, panda, iri, poses[2:4]) and panda.can_follow(poses):
             yield Approach(route, before, grip, lifted, hold)
 
 
@@ -271,12 +271,12 @@ def set_down_safely(run: Execution) -> bool:
     return False
 
 
-def clear(scene: Scene, panda: Panda, iri: URIRef, poses) -> bool:
-    """Whether the hand at each tool pose keeps clear of every object but `iri`."""
+def clear(scene: Scene, panda: Panda, iri: URIRef, poses, also: URIRef | None = None) -> bool:
+    """Whether the hand at each tool pose keeps clear of every object but `iri` (and `also`)."""
     import pybullet as p
 
     others = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
-              for o in scene.bodies if o != iri and movable(scene, o)]
+              for o in scene.bodies if o not in (iri, also) and movable(scene, o)]
     for position, orientation in poses:
         hand = panda.hand_box(position, orientation)
         if hand is None or any(overlap(hand, box, HAND_MARGIN) for box in others):

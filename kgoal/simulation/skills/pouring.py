@@ -29,6 +29,7 @@ from kgoal.simulation.skills.grasping import (
     Hold,
     approaches,
     check_holding,
+    clear,
     graspable,
     heading,
     overlap,
@@ -55,6 +56,7 @@ BOTTOM_CLEARANCE = 0.03  # metres a tipped source's bottom keeps above the targe
 SIDE_GAP = 0.02  # metres between the target's rim and the upright source held beside it
 SIDE_RISES = (0.0, 0.05, 0.10)  # metres above the pouring mouth the source waits beside the target
 SIDE_HEADINGS = (*PREFERRED_HEADINGS, 150, -150, 180)  # degrees from the radial, for poses beside
+COARSE, EXACT = 6, 1  # control updates between checked points: planning ahead, and before moving
 GRASPS_TRIED = 3  # side grasps of the source tried for a pouring pose before giving up
 PATH_SAMPLES = 6  # points along a carried move checked for clearance
 COARSE_STEPS, FINE_STEPS = 12, 48  # physics steps after each tilt, before and after the first sphere
@@ -93,7 +95,9 @@ def pour(run: Execution, step: Step) -> None:
     hold = pick(run, source, way=planned.way)
     tool = invert(panda.tool_pose())
     held = (point_in(tool, scene.top_centre(source)), point_in(tool, scene.world_frame(source)[0]))
-    pose = pouring_pose(scene, panda, source, target, hold, held) or planned.pose
+    pose = pouring_pose(scene, panda, source, target, hold, held, panda.point_pose(held[0]), EXACT)
+    if pose is None:
+        raise SkillFailure(f"no pose above {short(target)} the arm reaches holding {short(source)}")
     mouth = held[0]
     what = f"the place above {short(target)}"
     if pose.via is not None:
@@ -129,7 +133,8 @@ def pour_plan(scene: Scene, panda: Panda, source: URIRef, target: URIRef) -> Pou
         found = True
         grip = invert((way.grip, way.hold.orientation))
         held = (point_in(grip, scene.top_centre(source)), point_in(grip, scene.world_frame(source)[0]))
-        pose = pouring_pose(scene, panda, source, target, way.hold, held)
+        start = chain((way.lifted, way.hold.orientation), (held[0], IDENTITY))
+        pose = pouring_pose(scene, panda, source, target, way.hold, held, start)
         if pose is not None:
             return PourPlan(way, pose)
     if not found:
@@ -252,24 +257,31 @@ def _tipped(over: Hold, sign: int, angle: float):
 
 
 def pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
-                 held: tuple[Vector, Vector]) -> PourPose | None:
+                 held: tuple[Vector, Vector], start: tuple, every: int = COARSE) -> PourPose | None:
     """How to bring the source (held by `hold`; `held` is its mouth and bottom in the tool's
     frame) to the target and tip it by POUR_TILT with its mouth over the opening, as a person
     would: high over the target from whichever side the arm reaches, else waiting beside the
-    target with the mouth just over the rim, lower first, when the workspace ends above."""
+    target with the mouth just over the rim, lower first, when the workspace ends above.
+    `start` is the mouth's pose now; the motions are checked at every `every`-th update."""
     low = _pouring_mouth(scene, target)
     opening = scene.top_centre(target)
     above = (opening[0], opening[1],
              max(safe_height(scene, 0.0, source), opening[2] + scene.bodies[source].size[2] + ABOVE_TARGET))
     for over, sign in _upright_holds(scene, panda, hold, low, PREFERRED_HEADINGS):
         tipped = _tipped(over, sign, POUR_TILT)
-        if panda.can_follow([(above, over.orientation), (above, tipped), (low, tipped)], held[0]):
+        poses = [start, (above, over.orientation), (above, tipped), (low, tipped)]
+        if _follows(panda, poses, held[0], every):
             return PourPose(over, sign, above, True)
-    return _beside(scene, panda, source, target, hold, held)
+    return _beside(scene, panda, source, target, hold, held, start, every)
+
+
+def _follows(panda: Panda, poses, point: Vector, every: int) -> bool:
+    """Checked coarsely first: most candidates fail there, cheaply."""
+    return panda.can_follow(poses, point) and (every == COARSE or panda.can_follow(poses, point, every))
 
 
 def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
-            held: tuple[Vector, Vector]) -> PourPose | None:
+            held: tuple[Vector, Vector], start: tuple, every: int) -> PourPose | None:
     """A pose with the upright source beside the target on the side its body swings to when
     tipped, its mouth just over the rim, come down to from above and clear of everything."""
     low = _pouring_mouth(scene, target)
@@ -289,8 +301,13 @@ def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Ho
             height = scene.bodies[source].size[2]
             if entry[2] - height < floor or not _column_clear(scene, source, entry, via, height):
                 continue
-            poses = [(via, over.orientation), (entry, over.orientation), (low, tipped)]
-            if panda.can_follow(poses, mouth):
+            poses = [start, (via, over.orientation), (entry, over.orientation), (low, tipped),
+                     (entry, over.orientation), (via, over.orientation)]
+            tools = [chain(pose, invert((mouth, IDENTITY))) for pose in poses[2:4]]
+            if not clear(scene, panda, source, tools[:1]) or not clear(scene, panda, source, tools[1:],
+                                                                       target):
+                continue
+            if _follows(panda, poses, mouth, every):
                 return PourPose(over, sign, entry, False, via)
     return None
 
