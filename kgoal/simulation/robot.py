@@ -30,6 +30,7 @@ ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)
 TOOL_LINK = 11  # panda_grasptarget: between the fingertips
 HAND_LINKS = (7, 8, 9, 10)  # flange, hand, fingers
+SWEPT_LINKS = (3, 4, 5, 6, *HAND_LINKS)  # the links that swing out over the table
 FINGER_TRAVEL = 0.04  # each finger opens 4 cm in the URDF: 8 cm between the fingers
 # kg:gripperOpening (metres between the open fingers, on the robot entity) is declared by the
 # planning layer's terms; named here by IRI until then so the simulator reads it when present
@@ -214,19 +215,41 @@ class Panda:
             solutions.append(seed := solution)
         return solutions
 
-    def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
-                   every: int = 6) -> bool:
-        """Whether the tool can go through `poses` (of `point`) one after another, starting
-        from the first; checked at every `every`-th control update (1: exactly as it moves)."""
+    def follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
+               every: int = 6) -> list[tuple[float, ...]] | None:
+        """Joint configurations that take the tool through `poses` (of `point`) one after
+        another, starting from the first, at every `every`-th control update (1: exactly as
+        it moves); None when some point is out of reach."""
         first = self.solve(chain(poses[0], invert((point, IDENTITY)))[0], poses[0][1])
         if first is None:
-            return False
-        seed = first
+            return None
+        solutions = [first]
         try:
             for start, end in itertools.pairwise(poses):
-                seed = self.trajectory(*end, point, start=start, seed=seed, every=every)[-1]
+                solutions += self.trajectory(*end, point, start=start, seed=solutions[-1], every=every)
         except MotionError:
-            return False
+            return None
+        return solutions
+
+    def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
+                   every: int = 6) -> bool:
+        """Whether the tool can go through `poses` (see `follow`)."""
+        return self.follow(poses, point, every) is not None
+
+    def arm_clear(self, solutions: list[tuple[float, ...]], obstacles: list, margin: float) -> bool:
+        """Whether the arm's links (from the elbow on) keep `margin` from every box in
+        `obstacles` in each configuration: what a motion through them would sweep."""
+        import pybullet as p
+
+        shadow, body = self._shadow, self._shadow_body
+        for solution in solutions:
+            for joint, angle in zip(ARM_JOINTS, solution, strict=True):
+                p.resetJointState(body, joint, angle, physicsClientId=shadow)
+            for link in SWEPT_LINKS:
+                low, high = p.getAABB(body, link, physicsClientId=shadow)
+                if any(all(low[i] - margin < b[1][i] and b[0][i] - margin < high[i] for i in range(3))
+                       for b in obstacles):
+                    return False
         return True
 
     def move_to(self, position: Vector, orientation: Quaternion, what: str = "the target",

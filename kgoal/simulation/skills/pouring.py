@@ -37,7 +37,7 @@ from kgoal.simulation.skills.grasping import (
     place,
     safe_height,
 )
-from kgoal.simulation.transforms import about_axis, chain, compose, invert, point_in, rotate
+from kgoal.simulation.transforms import about_axis, chain, compose, invert, point_in, rotate, slerp
 from kgoal.world.rotations import IDENTITY, Vector, about_vertical
 
 POUR_TILT = math.radians(110.0)
@@ -58,7 +58,8 @@ SIDE_RISES = (0.0, 0.05, 0.10)  # metres above the pouring mouth the source wait
 SIDE_HEADINGS = (*PREFERRED_HEADINGS, 150, -150, 180)  # degrees from the radial, for poses beside
 COARSE, EXACT = 6, 1  # control updates between checked points: planning ahead, and before moving
 GRASPS_TRIED = 3  # side grasps of the source tried for a pouring pose before giving up
-PATH_SAMPLES = 6  # points along a carried move checked for clearance
+PATH_SAMPLES = 6  # points along a held container's axis checked for clearance
+SWEEP_SAMPLES = 4  # poses between two checked for clearance as a held container moves
 COARSE_STEPS, FINE_STEPS = 12, 48  # physics steps after each tilt, before and after the first sphere
 LANDING_STEPS = 120  # physics steps to let poured spheres land
 
@@ -270,14 +271,24 @@ def pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hol
     for over, sign in _upright_holds(scene, panda, hold, low, PREFERRED_HEADINGS):
         tipped = _tipped(over, sign, POUR_TILT)
         poses = [start, (above, over.orientation), (above, tipped), (low, tipped)]
-        if _follows(panda, poses, held[0], every):
+        if _swept_clear(scene, source, target, held, poses[1:]) and _follows(
+                scene, panda, source, target, poses, held[0], every):
             return PourPose(over, sign, above, True)
     return _beside(scene, panda, source, target, hold, held, start, every)
 
 
-def _follows(panda: Panda, poses, point: Vector, every: int) -> bool:
-    """Checked coarsely first: most candidates fail there, cheaply."""
-    return panda.can_follow(poses, point) and (every == COARSE or panda.can_follow(poses, point, every))
+def _follows(scene: Scene, panda: Panda, source: URIRef, target: URIRef, poses, point: Vector,
+             every: int) -> bool:
+    """Whether the arm reaches through the poses with its links clear of everything but the
+    source and the target; checked coarsely first: most candidates fail there, cheaply."""
+    import pybullet as p
+
+    solutions = panda.follow(poses, point)
+    obstacles = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
+                 for o in scene.bodies if o not in (source, target) and movable(scene, o)]
+    if solutions is None or not panda.arm_clear(solutions, obstacles, HAND_MARGIN):
+        return False
+    return every == COARSE or panda.can_follow(poses, point, every)
 
 
 def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
@@ -307,9 +318,36 @@ def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Ho
             if not clear(scene, panda, source, tools[:1]) or not clear(scene, panda, source, tools[1:],
                                                                        target):
                 continue
-            if _follows(panda, poses, mouth, every):
+            if not _swept_clear(scene, source, target, held, poses[2:4]):
+                continue
+            if _follows(scene, panda, source, target, poses, mouth, every):
                 return PourPose(over, sign, entry, False, via)
     return None
+
+
+def _swept_clear(scene: Scene, source: URIRef, target: URIRef, held: tuple[Vector, Vector],
+                 poses: list) -> bool:
+    """Whether the held source (`held`: its mouth and bottom in the tool's frame), its mouth
+    moving through `poses` (interpolated as the arm moves), keeps clear of every object but
+    the target: a tipped container's body swings out wide over the neighbours."""
+    import pybullet as p
+
+    mouth, bottom = held
+    radius = scene.bodies[source].size[0] / 2
+    others = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
+              for o in scene.bodies if o not in (source, target) and movable(scene, o)]
+    for (a, qa), (b, qb) in itertools.pairwise(poses):
+        for t in (i / SWEEP_SAMPLES for i in range(SWEEP_SAMPLES + 1)):
+            orientation = slerp(qa, qb, t)
+            point = tuple(x + (y - x) * t for x, y in zip(a, b, strict=True))
+            tool = chain((point, orientation), invert((mouth, IDENTITY)))
+            end = point_in(tool, bottom)
+            for k in range(PATH_SAMPLES + 1):
+                c = tuple(m + (e - m) * k / PATH_SAMPLES for m, e in zip(point, end, strict=True))
+                box = (tuple(v - radius for v in c), tuple(v + radius for v in c))
+                if any(overlap(box, other, HAND_MARGIN) for other in others):
+                    return False
+    return True
 
 
 def _column_clear(scene: Scene, source: URIRef, entry: Vector, via: Vector, height: float) -> bool:
