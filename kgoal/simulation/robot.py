@@ -40,6 +40,7 @@ FINGER_FORCE = 40.0  # newtons each finger closes with
 ARM_GAIN = 0.3  # position gain of the arm's joint controllers
 GRASP_FORCE = 300  # newtons the grasp constraint holds with before it slips
 IK_ITERATIONS, IK_RESIDUAL, IK_RESTARTS = 40, 1e-4, 4
+COARSE, EXACT = 6, 1  # control updates between points checked: planning ahead, and before moving
 SETTLED = 0.002  # radians: joints nearer their targets than this have arrived
 GRIPPER_SECONDS = 0.4  # opening the gripper
 CLOSING_SECONDS = 0.8  # at most, closing it
@@ -216,7 +217,7 @@ class Panda:
         return solutions
 
     def follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
-               every: int = 6) -> list[tuple[float, ...]] | None:
+               every: int = COARSE) -> list[tuple[float, ...]] | None:
         """Joint configurations that take the tool through `poses` (of `point`) one after
         another, starting from the first, at every `every`-th control update (1: exactly as
         it moves); None when some point is out of reach."""
@@ -232,8 +233,11 @@ class Panda:
         return solutions
 
     def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
-                   every: int = 6) -> bool:
-        """Whether the tool can go through `poses` (see `follow`)."""
+                   every: int = COARSE) -> bool:
+        """Whether the tool can go through `poses` (see `follow`); with `every` finer than
+        COARSE, checked coarsely first (most candidates fail there, cheaply)."""
+        if every < COARSE and self.follow(poses, point, COARSE) is None:
+            return False
         return self.follow(poses, point, every) is not None
 
     def arm_clear(self, solutions: list[tuple[float, ...]], obstacles: list, margin: float) -> bool:

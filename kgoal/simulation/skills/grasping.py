@@ -14,7 +14,7 @@ from rdflib import URIRef
 from kgoal.model.environment import Node
 from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
-from kgoal.simulation.robot import FINGER_GAP_MARGIN, MotionError, Panda, yaw_down
+from kgoal.simulation.robot import COARSE, EXACT, FINGER_GAP_MARGIN, MotionError, Panda, yaw_down
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movable, tolerance
 from kgoal.simulation.transforms import compose, invert, point_in, up_axis
@@ -88,7 +88,7 @@ class Approach:
     hold: Hold
 
 
-def approaches(scene: Scene, panda: Panda, iri: URIRef, side_only: bool):
+def approaches(scene: Scene, panda: Panda, iri: URIRef, side_only: bool, every: int = COARSE):
     """The reachable grasps, most natural first: from above just below the object's top (unless
     `side_only`), else from the side (tool horizontal, fingers closing horizontally) at about
     two thirds of its height, from whichever direction the arm reaches (a Panda reaches across
@@ -109,13 +109,13 @@ def approaches(scene: Scene, panda: Panda, iri: URIRef, side_only: bool):
         lifted = (grip[0], grip[1], safe_height(scene, hold.grip_height, iri))
         poses = [panda.tool_pose(), (route, hold.orientation), (before, hold.orientation),
                  (grip, hold.orientation), (lifted, hold.orientation)]
-        if clear(scene, panda, iri, poses[2:4]) and panda.can_follow(poses):
+        if clear(scene, panda, iri, poses[2:4]) and panda.can_follow(poses, every=every):
             yield Approach(route, before, grip, lifted, hold)
 
 
-def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool) -> Approach:
+def approach(scene: Scene, panda: Panda, iri: URIRef, side_only: bool, every: int = EXACT) -> Approach:
     """The first of `approaches`; SkillFailure when there is none."""
-    for way in approaches(scene, panda, iri, side_only):
+    for way in approaches(scene, panda, iri, side_only, every):
         return way
     raise SkillFailure(f"the Panda cannot reach {short(iri)} to grasp it"
                        + (" from the side" if side_only else ""))
@@ -202,11 +202,12 @@ def place_poses(scene: Scene, iri: URIRef, bottom: Vector, hold: Hold) -> list[t
             ((bottom[0], bottom[1], carry), grip, away, (away[0], away[1], carry))]
 
 
-def can_place(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector, hold: Hold) -> bool:
+def can_place(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector, hold: Hold,
+              every: int = COARSE) -> bool:
     """Whether the arm can set the held object down at `bottom` and back off, by inverse
     kinematics alone, with the hand clear of everything else there."""
     poses = place_poses(scene, iri, bottom, hold)
-    return clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses)
+    return clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses, every=every)
 
 
 def place(run: Execution, iri: URIRef, bottom: Vector, hold: Hold) -> None:
@@ -262,7 +263,7 @@ def set_down_safely(run: Execution) -> bool:
             if panda.grasp is not None and scene.bodies[iri].body == panda.grasp.body]
     for iri, home, hold in held:
         for spot in free_spots(scene, iri, home):
-            if can_place(scene, panda, iri, spot, hold):
+            if can_place(scene, panda, iri, spot, hold, EXACT):
                 try:
                     place(run, iri, spot, hold)
                 except (SkillFailure, MotionError):

@@ -11,7 +11,7 @@ from rdflib import URIRef
 
 from kgoal.model.knowledge import short
 from kgoal.planning.steps import Step
-from kgoal.simulation.robot import Panda, yaw_down
+from kgoal.simulation.robot import COARSE, EXACT, Panda, yaw_down
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import Execution, SkillFailure
 from kgoal.simulation.skills.grasping import SETTLE_STEPS, free_spots, grip_yaw, safe_height
@@ -42,7 +42,7 @@ def open_container(run: Execution, step: Step) -> None:
     if scene.is_open(iri):
         return
     cap = scene.caps[iri]
-    way = opening_plan(scene, panda, iri)
+    way = opening_plan(scene, panda, iri, EXACT)
     cap_pos, orientation, twisted, spot = way.cap, way.orientation, way.twisted, way.spot
     what = f"the cap of {short(iri)}"
     panda.open_gripper()
@@ -79,7 +79,7 @@ def feasible(scene: Scene, panda: Panda, step: Step) -> str | None:
     return None
 
 
-def opening_plan(scene: Scene, panda: Panda, iri: URIRef) -> Opening:
+def opening_plan(scene: Scene, panda: Panda, iri: URIRef, every: int = COARSE) -> Opening:
     """The way to the cap, the unscrewing turn, and the first free spot around the container
     (nearest first) the arm can carry the cap to, set it down on and back off from."""
     cap = scene.caps[iri]
@@ -91,10 +91,11 @@ def opening_plan(scene: Scene, panda: Panda, iri: URIRef) -> Opening:
     reached = False
     for orientation in candidates:
         twisted = compose(about_vertical(UNSCREW), orientation)
-        taking = [((cap_pos[0], cap_pos[1], safe + ABOVE_CAP), orientation), (cap_pos, orientation),
+        taking = [panda.tool_pose(), ((cap_pos[0], cap_pos[1], safe + ABOVE_CAP), orientation),
+                  (cap_pos, orientation),
                   ((cap_pos[0], cap_pos[1], cap_pos[2] + CAP_LIFT), twisted),
                   ((cap_pos[0], cap_pos[1], safe), twisted)]
-        if not panda.can_follow(taking):
+        if not panda.can_follow(taking, every=every):
             continue
         reached = True
         spots = free_spots(scene, iri, scene.world_frame(iri)[0], SPOT_RADII, APART, _radius(scene, cap.body))
@@ -102,7 +103,7 @@ def opening_plan(scene: Scene, panda: Panda, iri: URIRef) -> Opening:
             down = (spot[0], spot[1], spot[2] + cap.height / 2 + CAP_SET_DOWN)
             putting = [taking[-1], ((spot[0], spot[1], safe), twisted), (down, twisted),
                        ((spot[0], spot[1], safe), twisted)]
-            if panda.can_follow(putting):
+            if panda.can_follow(putting, every=every):
                 return Opening(orientation, twisted, cap_pos, spot)
     if not reached:
         raise SkillFailure(f"the Panda cannot reach the cap of {short(iri)} to unscrew it")

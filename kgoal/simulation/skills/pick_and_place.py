@@ -8,7 +8,7 @@ from rdflib import URIRef
 
 from kgoal.model.knowledge import short
 from kgoal.planning.steps import Step
-from kgoal.simulation.robot import Panda
+from kgoal.simulation.robot import COARSE, EXACT, Panda
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import Execution, SkillFailure
 from kgoal.simulation.skills.grasping import (
@@ -27,7 +27,7 @@ from kgoal.world.rotations import Vector
 def pick_and_place(run: Execution, step: Step) -> None:
     iri = step.argument("object")
     bottom = world_point(run.scene, step.argument("destination"))
-    way = _way(run.scene, run.panda, iri, bottom)
+    way = _way(run.scene, run.panda, iri, bottom, EXACT)
     hold = pick(run, iri, way=way)
     place(run, iri, bottom, hold)
     run.panda.go_ready()
@@ -43,13 +43,13 @@ def feasible(scene: Scene, panda: Panda, step: Step) -> str | None:
     return None
 
 
-def _way(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector) -> Approach:
+def _way(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector, every: int = COARSE) -> Approach:
     """The first grasp with which the object can also be set down at `bottom`."""
     graspable(scene, panda, iri)
     found = False
-    for way in approaches(scene, panda, iri, side_only=False):
+    for way in approaches(scene, panda, iri, False, every):
         found = True
-        if can_place(scene, panda, iri, bottom, way.hold):
+        if can_place(scene, panda, iri, bottom, way.hold, every):
             return way
     if not found:
         raise SkillFailure(f"the Panda cannot reach {short(iri)} to grasp it")

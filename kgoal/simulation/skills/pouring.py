@@ -20,7 +20,7 @@ from kgoal.model.knowledge import short
 from kgoal.planning.steps import Step
 from kgoal.simulation.liquid.flow import Flow, FlowModel
 from kgoal.simulation.liquid.particles import PARTICLE_LITRES, ParticleModel, count_inside, count_left
-from kgoal.simulation.robot import Panda
+from kgoal.simulation.robot import COARSE, EXACT, Panda
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import Execution, SkillFailure, movable
 from kgoal.simulation.skills.grasping import (
@@ -56,7 +56,6 @@ BOTTOM_CLEARANCE = 0.03  # metres a tipped source's bottom keeps above the targe
 SIDE_GAP = 0.02  # metres between the target's rim and the upright source held beside it
 SIDE_RISES = (0.0, 0.05, 0.10)  # metres above the pouring mouth the source waits beside the target
 SIDE_HEADINGS = (*PREFERRED_HEADINGS, 150, -150, 180)  # degrees from the radial, for poses beside
-COARSE, EXACT = 6, 1  # control updates between checked points: planning ahead, and before moving
 GRASPS_TRIED = 3  # side grasps of the source tried for a pouring pose before giving up
 PATH_SAMPLES = 6  # points along a held container's axis checked for clearance
 SWEEP_SAMPLES = 4  # poses between two checked for clearance as a held container moves
@@ -90,7 +89,7 @@ class PourPlan:
 def pour(run: Execution, step: Step) -> None:
     scene, panda = run.scene, run.panda
     source, target = step.argument("source"), step.argument("target")
-    planned = pour_plan(scene, panda, source, target)
+    planned = pour_plan(scene, panda, source, target, EXACT)
     home, _ = scene.world_frame(source)
     pour_phase = PHASES[scene.liquid.name]
     hold = pick(run, source, way=planned.way)
@@ -121,7 +120,7 @@ def feasible(scene: Scene, panda: Panda, step: Step) -> str | None:
     return None
 
 
-def pour_plan(scene: Scene, panda: Panda, source: URIRef, target: URIRef) -> PourPlan:
+def pour_plan(scene: Scene, panda: Panda, source: URIRef, target: URIRef, every: int = COARSE) -> PourPlan:
     """The first side grasp of the source with a pouring pose over the target the arm reaches;
     SkillFailure with the reason when there is none (returning the source is the grasp
     reversed, so it needs no check of its own)."""
@@ -130,7 +129,7 @@ def pour_plan(scene: Scene, panda: Panda, source: URIRef, target: URIRef) -> Pou
             raise SkillFailure(f"{short(iri)} is closed, so nothing can be poured")
     graspable(scene, panda, source)
     found = False
-    for way in itertools.islice(approaches(scene, panda, source, side_only=True), GRASPS_TRIED):
+    for way in itertools.islice(approaches(scene, panda, source, True, every), GRASPS_TRIED):
         found = True
         grip = invert((way.grip, way.hold.orientation))
         held = (point_in(grip, scene.top_centre(source)), point_in(grip, scene.world_frame(source)[0]))
@@ -288,7 +287,7 @@ def _follows(scene: Scene, panda: Panda, source: URIRef, target: URIRef, poses, 
                  for o in scene.bodies if o not in (source, target) and movable(scene, o)]
     if solutions is None or not panda.arm_clear(solutions, obstacles, HAND_MARGIN):
         return False
-    return every == COARSE or panda.can_follow(poses, point, every)
+    return every == COARSE or panda.follow(poses, point, every) is not None
 
 
 def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
