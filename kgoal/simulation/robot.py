@@ -240,20 +240,25 @@ class Panda:
             return False
         return self.follow(poses, point, every) is not None
 
-    def arm_clear(self, solutions: list[tuple[float, ...]], obstacles: list, margin: float) -> bool:
-        """Whether the arm's links (from the elbow on) keep `margin` from every box in
-        `obstacles` in each configuration: what a motion through them would sweep."""
+    def arm_clear(self, solutions: list[tuple[float, ...]], bodies: list[int], margin: float) -> bool:
+        """Whether the arm's links (from the elbow on) keep `margin` from each of `bodies` in
+        each configuration: what a motion through them would sweep. The arm is put in each
+        configuration and back without a physics step, so nothing moves."""
         import pybullet as p
 
-        shadow, body = self._shadow, self._shadow_body
-        for solution in solutions:
-            for joint, angle in zip(ARM_JOINTS, solution, strict=True):
-                p.resetJointState(body, joint, angle, physicsClientId=shadow)
-            for link in SWEPT_LINKS:
-                low, high = p.getAABB(body, link, physicsClientId=shadow)
-                if any(all(low[i] - margin < b[1][i] and b[0][i] - margin < high[i] for i in range(3))
-                       for b in obstacles):
-                    return False
+        client = self.client
+        saved = p.getJointStates(self.body, ARM_JOINTS, physicsClientId=client)
+        try:
+            for solution in solutions:
+                for joint, angle in zip(ARM_JOINTS, solution, strict=True):
+                    p.resetJointState(self.body, joint, angle, physicsClientId=client)
+                for body in bodies:
+                    near = p.getClosestPoints(self.body, body, margin, physicsClientId=client)
+                    if any(point[3] in SWEPT_LINKS for point in near):
+                        return False
+        finally:
+            for joint, (angle, velocity, *_) in zip(ARM_JOINTS, saved, strict=True):
+                p.resetJointState(self.body, joint, angle, velocity, physicsClientId=client)
         return True
 
     def move_to(self, position: Vector, orientation: Quaternion, what: str = "the target",

@@ -272,8 +272,9 @@ def set_down_safely(run: Execution) -> bool:
     return False
 
 
-def clear(scene: Scene, panda: Panda, iri: URIRef, poses, also: URIRef | None = None) -> bool:
-    """Whether the hand at each tool pose keeps clear of every object but `iri` (and `also`)."""
+def clear(scene: Scene, panda: Panda, iri: URIRef | None, poses, also: URIRef | None = None) -> bool:
+    """Whether the hand at each tool pose keeps clear of every object but `iri` and `also`
+    (None: of every object)."""
     import pybullet as p
 
     others = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)

@@ -13,8 +13,15 @@ from kgoal.model.knowledge import short
 from kgoal.planning.steps import Step
 from kgoal.simulation.robot import COARSE, EXACT, Panda, yaw_down
 from kgoal.simulation.scene import Scene
-from kgoal.simulation.skills.base import Execution, SkillFailure
-from kgoal.simulation.skills.grasping import SETTLE_STEPS, free_spots, grip_yaw, safe_height
+from kgoal.simulation.skills.base import Execution, SkillFailure, movable
+from kgoal.simulation.skills.grasping import (
+    HAND_MARGIN,
+    SETTLE_STEPS,
+    clear,
+    free_spots,
+    grip_yaw,
+    safe_height,
+)
 from kgoal.simulation.transforms import compose
 from kgoal.world.rotations import Vector, about_vertical
 
@@ -88,6 +95,7 @@ def opening_plan(scene: Scene, panda: Panda, iri: URIRef, every: int = COARSE) -
     candidates = [yaw_down(grip_yaw(scene, panda, iri))]
     candidates += [compose(about_vertical(UNSCREW), candidates[0]), compose(about_vertical(-UNSCREW),
                                                                             candidates[0])]
+    obstacles = [scene.bodies[o].body for o in scene.bodies if movable(scene, o)]
     reached = False
     for orientation in candidates:
         twisted = compose(about_vertical(UNSCREW), orientation)
@@ -103,7 +111,11 @@ def opening_plan(scene: Scene, panda: Panda, iri: URIRef, every: int = COARSE) -
             down = (spot[0], spot[1], spot[2] + cap.height / 2 + CAP_SET_DOWN)
             putting = [taking[-1], ((spot[0], spot[1], safe), twisted), (down, twisted),
                        ((spot[0], spot[1], safe), twisted)]
-            if panda.can_follow(putting, every=every):
+            if not clear(scene, panda, None, putting[2:3]):
+                continue
+            solutions = panda.follow(putting)
+            if solutions is not None and panda.arm_clear(solutions, obstacles, HAND_MARGIN) and (
+                    every == COARSE or panda.can_follow(putting, every=every)):
                 return Opening(orientation, twisted, cap_pos, spot)
     if not reached:
         raise SkillFailure(f"the Panda cannot reach the cap of {short(iri)} to unscrew it")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 
 from rdflib import URIRef
@@ -56,6 +56,7 @@ BOTTOM_CLEARANCE = 0.03  # metres a tipped source's bottom keeps above the targe
 SIDE_GAP = 0.02  # metres between the target's rim and the upright source held beside it
 SIDE_RISES = (0.0, 0.05, 0.10)  # metres above the pouring mouth the source waits beside the target
 SIDE_HEADINGS = (*PREFERRED_HEADINGS, 150, -150, 180)  # degrees from the radial, for poses beside
+START_EVERY = 2  # control updates between the points checked on the way to a pouring pose
 GRASPS_TRIED = 3  # side grasps of the source tried for a pouring pose before giving up
 PATH_SAMPLES = 6  # points along a held container's axis checked for clearance
 SWEEP_SAMPLES = 4  # poses between two checked for clearance as a held container moves
@@ -93,12 +94,8 @@ def pour(run: Execution, step: Step) -> None:
     home, _ = scene.world_frame(source)
     pour_phase = PHASES[scene.liquid.name]
     hold = pick(run, source, way=planned.way)
-    tool = invert(panda.tool_pose())
-    held = (point_in(tool, scene.top_centre(source)), point_in(tool, scene.world_frame(source)[0]))
-    pose = pouring_pose(scene, panda, source, target, hold, held, panda.point_pose(held[0]), EXACT)
-    if pose is None:
-        raise SkillFailure(f"no pose above {short(target)} the arm reaches holding {short(source)}")
-    mouth = held[0]
+    mouth = point_in(invert(panda.tool_pose()), scene.top_centre(source))
+    pose = _as_grasped(scene, source, target, planned.pose)
     what = f"the place above {short(target)}"
     if pose.via is not None:
         panda.move_to(pose.via, pose.over.orientation, what, point=mouth)
@@ -109,6 +106,22 @@ def pour(run: Execution, step: Step) -> None:
         panda.move_to(pose.via, pose.over.orientation, what, point=mouth)
     place(run, source, home, hold)
     panda.go_ready()
+
+
+def _as_grasped(scene: Scene, source: URIRef, target: URIRef, pose: PourPose) -> PourPose:
+    """The planned pose (checked exactly with the planned grasp), high above the target
+    measured again now that the source is held: the physics of the grasp moves things by
+    fractions of a millimetre."""
+    if not pose.tip_at_entry:
+        return pose
+    return replace(pose, entry=_above(scene, source, target))
+
+
+def _above(scene: Scene, source: URIRef, target: URIRef) -> Vector:
+    """Where the mouth of the upright source clears everything over the target's opening."""
+    opening = scene.top_centre(target)
+    return (opening[0], opening[1],
+            max(safe_height(scene, 0.0, source), opening[2] + scene.bodies[source].size[2] + ABOVE_TARGET))
 
 
 def feasible(scene: Scene, panda: Panda, step: Step) -> str | None:
@@ -264,9 +277,7 @@ def pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hol
     target with the mouth just over the rim, lower first, when the workspace ends above.
     `start` is the mouth's pose now; the motions are checked at every `every`-th update."""
     low = _pouring_mouth(scene, target)
-    opening = scene.top_centre(target)
-    above = (opening[0], opening[1],
-             max(safe_height(scene, 0.0, source), opening[2] + scene.bodies[source].size[2] + ABOVE_TARGET))
+    above = _above(scene, source, target)
     for over, sign in _upright_holds(scene, panda, hold, low, PREFERRED_HEADINGS):
         tipped = _tipped(over, sign, POUR_TILT)
         poses = [start, (above, over.orientation), (above, tipped), (low, tipped)]
@@ -278,16 +289,18 @@ def pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hol
 
 def _follows(scene: Scene, panda: Panda, source: URIRef, target: URIRef, poses, point: Vector,
              every: int) -> bool:
-    """Whether the arm reaches through the poses with its links clear of everything but the
-    source and the target; checked coarsely first: most candidates fail there, cheaply."""
-    import pybullet as p
-
-    solutions = panda.follow(poses, point)
-    obstacles = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
-                 for o in scene.bodies if o not in (source, target) and movable(scene, o)]
-    if solutions is None or not panda.arm_clear(solutions, obstacles, HAND_MARGIN):
+    """Whether the arm reaches through the poses (the first is where the mouth is now) with its
+    links clear of everything but the source and the target. The way from the first pose is
+    checked finely (a coarse check of a long move misses configurations the arm tracks); the
+    rest coarsely first (most candidates fail there, cheaply), then at `every`."""
+    solutions = panda.follow(poses[1:], point)
+    if solutions is None or not panda.follow(poses[:2], point, START_EVERY):
         return False
-    return every == COARSE or panda.follow(poses, point, every) is not None
+    obstacles = [scene.bodies[o].body for o in scene.bodies
+                 if o not in (source, target) and movable(scene, o)]
+    if not panda.arm_clear(solutions, obstacles, HAND_MARGIN):
+        return False
+    return every == COARSE or panda.follow(poses[1:], point, every) is not None
 
 
 def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Hold,
