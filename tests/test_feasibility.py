@@ -35,6 +35,7 @@ B, M, C1, TABLE = (URIRef(ENV_NS + n) for n in ("B", "M", "C1", "FrontTable"))
 # a kitchen of the baseline sweep (seed 0) where the way to the fixed pose high above the bowl
 # left the arm's workspace ("cannot reach the place above B at (0.07, 0.22, 1.22) m")
 OUT_OF_REACH_ABOVE = 140
+NO_SPOT_FOR_THE_CAP = 114  # "cannot reach a free spot for the cap at (0.02, 0.03, 0.86) m"
 
 
 def _variant(knowledge, kitchen, index):
@@ -83,6 +84,15 @@ def test_a_pour_whose_fixed_pose_is_out_of_reach_takes_an_alternative(knowledge,
     result = run(env, read_goal(GOALS / "interval.ttl", knowledge), knowledge)
     assert result.satisfied and result.replans == 0
     assert [e.status for e in result.entries[1:]] == ["done"]
+
+
+def test_the_cap_goes_down_on_a_free_spot_the_arm_reaches(knowledge, kitchen):
+    # the baseline's first spot beside the carton was out of reach on the way down
+    env = _variant(knowledge, kitchen, NO_SPOT_FOR_THE_CAP)
+    result = run(env, read_goal(GOALS / "interval.ttl", knowledge), knowledge)
+    assert result.satisfied and result.replans == 0
+    assert [e.description for e in result.entries[1:]][0] == "open M"
+    assert [e.status for e in result.entries[1:]] == ["done", "done"]
 
 
 def test_check_plan_passes_the_kitchens_plan_quickly(knowledge, kitchen):

@@ -4,7 +4,7 @@ kinematics within the joint limits, no physics stepped), and between steps the c
 to the step's planned effect (`kgoal.planning.steps.apply_step`): the bodies whose planned
 location changed are moved there, and caps of containers the plan opens are taken away.
 Moving the bodies costs under a millisecond, building the scene again about 65 ms (measured on
-the kitchen), so bodies are moved; the whole check of the kitchen's 2-step plan takes about 0.17 s.
+the kitchen), so bodies are moved; the whole check of the kitchen's 2-step plan takes about 0.23 s.
 """
 
 from __future__ import annotations
