@@ -273,15 +273,12 @@ def set_down_safely(run: Execution) -> bool:
 
 
 def clear(scene: Scene, panda: Panda, iri: URIRef | None, poses, also: URIRef | None = None) -> bool:
-    """Whether the hand at each tool pose keeps clear of every object but `iri` and `also`
-    (None: of every object)."""
-    import pybullet as p
-
-    others = [p.getAABB(scene.bodies[o].body, physicsClientId=scene.client)
-              for o in scene.bodies if o not in (iri, also) and movable(scene, o)]
+    """Whether the arm with the tool at each pose keeps clear of every object but `iri` and
+    `also` (None: of every object), by the objects' collision shapes."""
+    bodies = [scene.bodies[o].body for o in scene.bodies if o not in (iri, also) and movable(scene, o)]
     for position, orientation in poses:
-        hand = panda.hand_box(position, orientation)
-        if hand is None or any(overlap(hand, box, HAND_MARGIN) for box in others):
+        solution = panda.solve(position, orientation)
+        if solution is None or not panda.arm_clear([solution], bodies, HAND_MARGIN):
             return False
     return True
 
