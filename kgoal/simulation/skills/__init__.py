@@ -8,8 +8,11 @@ code; to execute it, write `def my_skill(run: Execution, step: Step) -> None` (r
 SkillFailure when it does not work) and register it with one call:
 
     from kgoal.simulation.skills.registry import register
-    register(EX.MySkill, my_skill, carries=("object",))
+    register(EX.MySkill, my_skill, carries=("object",), feasible=my_check)
 
 `carries` names the parameters whose entities the executor may move; anything else that moves
-is reported as knocked.
+further than the skill's kg:disturbanceTolerance, or tips over, is reported as knocked.
+`feasible(scene, panda, step) -> str | None` says beforehand, by inverse kinematics alone, why
+the step cannot be carried out (None: it can); `kgoal.simulation.feasibility.check_plan` asks
+it for every step of a plan (a bundled module's `feasible` function is found by that name).
 """
