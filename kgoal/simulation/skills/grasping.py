@@ -5,6 +5,7 @@ else), lifting it above everything, and putting it down where it belongs.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from decimal import Decimal
@@ -25,6 +26,7 @@ from kgoal.world.rotations import Vector, about_vertical, from_euler
 
 GRIP_DEPTH = 0.025  # the fingertips close this far below an object's top
 APPROACH = 0.10  # metres travelled along the tool's axis onto and off an object
+BACK_OFFS = (APPROACH, APPROACH / 2)  # every grasp tried with each: a shorter way in passes closer neighbours
 CLEARANCE = 0.06  # above everything while carrying
 SIDE_GRIP = 0.62  # a grasp from the side holds this share of the object's height up
 LIFT_OFF = 0.03  # metres lifted off the support before the grasp is checked
@@ -102,9 +104,9 @@ def approaches(scene: Scene, panda: Panda, iri: URIRef, side_only: bool, every: 
     side = height * SIDE_GRIP
     candidates += [Hold(tool, side) for tool in
                    side_orientations(heading(scene, panda, bottom), face_yaws(scene, iri))]
-    for hold in candidates:
+    for distance, hold in itertools.product(BACK_OFFS, candidates):
         grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height)
-        before = hold.back_off(grip)
+        before = hold.back_off(grip, distance)
         route = (before[0], before[1], max(safe_height(scene, 0.0, iri), before[2]))
         lifted = (grip[0], grip[1], safe_height(scene, hold.grip_height, iri))
         poses = [panda.tool_pose(), (route, hold.orientation), (before, hold.orientation),
