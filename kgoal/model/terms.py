@@ -153,6 +153,8 @@ class KG(DefinedNamespace):
     parameterType: URIRef
     withinReach: URIRef
     grasped: URIRef
+    disturbanceTolerance: URIRef
+    placementTolerance: URIRef
     recognitionTilt: URIRef
     precondition: URIRef
     recognitionCheck: URIRef

@@ -16,8 +16,10 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from decimal import Decimal
 
 from kgoal.model.errors import KGoalError
+from kgoal.model.terms import KG
 from kgoal.simulation.scene import PHYSICS_RATE, Scene
 from kgoal.simulation.transforms import chain, compose, invert, relative, slerp
 from kgoal.world.rotations import IDENTITY, Quaternion, Vector, about_vertical, angle_between
@@ -26,12 +28,17 @@ ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)
 TOOL_LINK = 11  # panda_grasptarget: between the fingertips
 HAND_LINKS = (7, 8, 9, 10)  # flange, hand, fingers
-FINGER_TRAVEL = 0.04  # each finger opens 4 cm: 8 cm between the fingers
+SWEPT_LINKS = (3, 4, 5, 6, *HAND_LINKS)  # the links that swing out over the table
+FINGER_TRAVEL = 0.04  # each finger opens 4 cm in the URDF: 8 cm between the fingers
+# kg:gripperOpening (metres between the open fingers, on the robot entity) is declared by the
+# planning layer's terms; named here by IRI until then so the simulator reads it when present
+
 FINGER_GAP_MARGIN = 0.008  # an object must be this much narrower than the open fingers
 FINGER_FORCE = 40.0  # newtons each finger closes with
 ARM_GAIN = 0.3  # position gain of the arm's joint controllers
 GRASP_FORCE = 300  # newtons the grasp constraint holds with before it slips
 IK_ITERATIONS, IK_RESIDUAL, IK_RESTARTS = 40, 1e-4, 4
+COARSE, EXACT = 6, 1  # control updates between points checked: planning ahead, and before moving
 SETTLED = 0.002  # radians: joints nearer their targets than this have arrived
 GRIPPER_SECONDS = 0.4  # opening the gripper
 CLOSING_SECONDS = 0.8  # at most, closing it
@@ -74,6 +81,7 @@ class Panda:
         self.upper = [i[9] for i in info]
         self.forces = [i[10] for i in info]
         self.grasp: Grasp | None = None
+        self.opening = self._opening()
         self._shadow = p.connect(p.DIRECT)
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self._shadow)
         com = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
@@ -85,6 +93,16 @@ class Panda:
         for joint in FINGER_JOINTS:
             p.resetJointState(body, joint, FINGER_TRAVEL, physicsClientId=self.client)
         self._command(READY, FINGER_TRAVEL)
+
+    def _opening(self) -> float:
+        """Metres between the open fingers: the robot entity's kg:gripperOpening when the
+        environment gives one (at most what the URDF's fingers travel), else the URDF's."""
+        robot = next((iri for iri, body in self.scene.robots.items() if body == self.body), None)
+        node = self.scene.env.entities.get(robot) if robot is not None else None
+        declared = node.value(KG.gripperOpening) if node is not None else None
+        if isinstance(declared, Decimal | float | int):
+            return min(float(declared), 2 * FINGER_TRAVEL)
+        return 2 * FINGER_TRAVEL
 
     def close(self) -> None:
         import pybullet as p
@@ -196,18 +214,49 @@ class Panda:
             solutions.append(seed := solution)
         return solutions
 
-    def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0)) -> bool:
-        """Whether the tool can go through `poses` (of `point`) one after another, checked
-        coarsely, starting from the first."""
+    def follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
+               every: int = COARSE) -> list[tuple[float, ...]] | None:
+        """Joint configurations that take the tool through `poses` (of `point`) one after
+        another, starting from the first, at every `every`-th control update (1: exactly as
+        it moves); None when some point is out of reach."""
         first = self.solve(chain(poses[0], invert((point, IDENTITY)))[0], poses[0][1])
         if first is None:
-            return False
-        seed = first
+            return None
+        solutions = [first]
         try:
             for start, end in itertools.pairwise(poses):
-                seed = self.trajectory(*end, point, start=start, seed=seed, every=6)[-1]
+                solutions += self.trajectory(*end, point, start=start, seed=solutions[-1], every=every)
         except MotionError:
+            return None
+        return solutions
+
+    def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
+                   every: int = COARSE) -> bool:
+        """Whether the tool can go through `poses` (see `follow`); with `every` finer than
+        COARSE, checked coarsely first (most candidates fail there, cheaply)."""
+        if every < COARSE and self.follow(poses, point, COARSE) is None:
             return False
+        return self.follow(poses, point, every) is not None
+
+    def arm_clear(self, solutions: list[tuple[float, ...]], bodies: list[int], margin: float) -> bool:
+        """Whether the arm's links (from the elbow on) keep `margin` from each of `bodies` in
+        each configuration: what a motion through them would sweep. The arm is put in each
+        configuration and back without a physics step, so nothing moves."""
+        import pybullet as p
+
+        client = self.client
+        saved = p.getJointStates(self.body, ARM_JOINTS, physicsClientId=client)
+        try:
+            for solution in solutions:
+                for joint, angle in zip(ARM_JOINTS, solution, strict=True):
+                    p.resetJointState(self.body, joint, angle, physicsClientId=client)
+                for body in bodies:
+                    near = p.getClosestPoints(self.body, body, margin, physicsClientId=client)
+                    if any(point[3] in SWEPT_LINKS for point in near):
+                        return False
+        finally:
+            for joint, (angle, velocity, *_) in zip(ARM_JOINTS, saved, strict=True):
+                p.resetJointState(self.body, joint, angle, velocity, physicsClientId=client)
         return True
 
     def move_to(self, position: Vector, orientation: Quaternion, what: str = "the target",
@@ -237,7 +286,7 @@ class Panda:
         return sum(s[0] for s in p.getJointStates(self.body, FINGER_JOINTS, physicsClientId=self.client))
 
     def open_gripper(self) -> None:
-        self._command(self.joints(), FINGER_TRAVEL)
+        self._command(self.joints(), self.opening / 2)
         self.scene.step(int(GRIPPER_SECONDS * PHYSICS_RATE))
 
     def close_on(self, body: int) -> Grasp | None:

@@ -65,7 +65,7 @@ def scoop(run: Execution, step: Step) -> None:
             landed = _tip_off(run, spoon, target, tip, hold)
             moved += landed
             if landed < taken:
-                raise SkillFailure(f"{taken - landed} L of a spoonful missed {short(target)}")
+                raise SkillFailure(f"{taken - landed} L of a spoonful missed {short(target)}", lasting=False)
     finally:
         if model.carried.get(spoon):  # a failure with a full spoon: the spoonful falls from it
             model.tip_off(scene, spoon, point_in(panda.tool_pose(), tip), target)
@@ -118,7 +118,7 @@ def _dip(run: Execution, spoon: URIRef, source: URIRef, tip: Vector, hold: Hold,
     mouth = scene.top_centre(source)
     if (math.dist(reached[:2], mouth[:2]) > scene.bodies[source].size[0] / 2 * INSIDE
             or reached[2] > mouth[2] - DIP + REACHED):
-        raise SkillFailure(f"{short(spoon)} did not reach into {short(source)}")
+        raise SkillFailure(f"{short(spoon)} did not reach into {short(source)}", lasting=False)
     scene.unsimulated[(spoon, KG.isDirty)] = True  # it has touched the contents
     taken = scene.liquid.scoop(scene, source, spoon, litres)
     run.moment("dipped")
