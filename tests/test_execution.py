@@ -126,19 +126,19 @@ def test_replanning_stops_at_the_limit_and_the_run_fails(knowledge, kitchen):
     assert result.message == "gave up after 2 replans: the goal is still not met"
 
 
-def test_a_lasting_failure_is_not_tried_again(knowledge, kitchen, tmp_path):
+def test_a_step_the_arm_cannot_carry_out_is_found_before_it_runs(knowledge, kitchen, tmp_path):
     # a robot that does not say how wide its gripper opens: the planner cannot know the bowl is
-    # too wide, the executor finds out, and no later plan carries the bowl again
+    # too wide, the check in a private scene finds out, and no plan that carries it is executed
     panda = URIRef(ENV_NS + "Panda")
     unknowing = kitchen.with_value(panda, KG.gripperOpening, None)
     goal = tmp_path / "bowl_left.ttl"
     goal.write_text(BOWL_LEFT)
     result = run(unknowing, read_goal(goal, knowledge), knowledge, max_replans=3)
-    assert not result.satisfied
-    failed = [e for e in result.entries if e.status == "failed"]
-    assert len({e.description for e in failed}) == len(failed) >= 1  # never the same step twice
+    assert not result.satisfied and [e.status for e in result.entries] == ["start"]
     assert result.plans[-1].status is PlanStatus.UNREACHABLE
-    assert "which failed" in result.plans[-1].explanation
+    assert result.message == ("the goal is unreachable: no sequence of skills reaches the goal; every plan "
+                              "left needs a move of B, which failed: B is 12.3 cm wide, too wide for the "
+                              "gripper (8 cm)")
 
 
 def test_a_container_out_of_reach_for_pouring_is_carried_closer_first(knowledge):
