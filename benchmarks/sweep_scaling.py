@@ -31,7 +31,7 @@ from kgoal.sweep.fanout import Workers  # noqa: E402
 from kgoal.sweep.job import variant_job  # noqa: E402
 
 KITCHEN = ROOT / "examples" / "kitchen"
-GOALS = ("interval", "bowl_from_cup", "zone", "open_carton")
+GOALS = ("interval", "bowl_from_cup", "cup_in_small_zone", "carton_open_cup_filled")  # issue 13's four
 
 
 def timed_sweep(goal: str, mode: Mode, variants: int, workers: int, batch: int | None = None, seed: int = 0):

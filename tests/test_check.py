@@ -37,6 +37,8 @@ EXAMPLES = {
     "competing": {"MilkCup": "C1", "RedTenth": None},
     "empty": {"Impossible": None},
     "open_carton": {"OpenM": None},
+    "cup_in_small_zone": {"C1InZone": None},
+    "carton_open_cup_filled": {"OpenCarton": None, "FilledCup": None},
 }
 
 
