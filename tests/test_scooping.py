@@ -9,7 +9,7 @@ from decimal import Decimal
 
 import pybullet as p
 import pytest
-from helpers import DATA
+from helpers import DATA, ROOT, run_cli
 from rdflib import URIRef
 
 from kgoal.model.terms import KG
@@ -103,3 +103,14 @@ def test_scooping_from_a_closed_jar_is_refused(knowledge, jam_table):
 def test_a_flat_spoon_cannot_scoop_spheres(knowledge, jam_table):
     failure, _, _, _, _ = _scoop(knowledge, jam_table, "0.015", particles=True)
     assert failure == "a spoon cannot scoop with the particles liquid model (only flow)"
+
+
+def test_the_jam_example_runs_and_a_clean_spoon_goal_is_refused(tmp_path):
+    jam = ROOT / "examples" / "jam"
+    code, stdout, _ = run_cli("run", str(jam / "jam.ttl"), str(jam / "goals" / "jam_in_bowl.ttl"),
+                              "-o", str(tmp_path / "run"))
+    assert code == 0 and "SATISFIED" in stdout and "scoop" in stdout
+    final = (tmp_path / "run" / "final.ttl").read_text()
+    assert "isDirty true" in final
+    code, stdout, _ = run_cli("plan", str(jam / "jam.ttl"), str(jam / "goals" / "jam_with_clean_spoon.ttl"))
+    assert code == 1 and "isDirty" in stdout
