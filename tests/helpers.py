@@ -30,3 +30,24 @@ def free_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         return probe.getsockname()[1]
+
+
+def person_moves(moment: str, entity, offset=(0.0, 0.0, 0.0), to=None, orientation=None):
+    """A disturbance: at the skill's named moment, once, a person moves the entity's body by
+    `offset` (or to the world position `to`, keeping its height), optionally turning it."""
+    import pybullet as p
+
+    done = []
+
+    def disturb(name: str, execution) -> None:
+        if name != moment or done:
+            return
+        done.append(True)
+        scene = execution.scene
+        body = scene.bodies[entity].body
+        position, turned = p.getBasePositionAndOrientation(body, physicsClientId=scene.client)
+        moved = tuple(a + b for a, b in zip(position, offset, strict=True))
+        where = (to[0], to[1], position[2]) if to else moved
+        p.resetBasePositionAndOrientation(body, where, orientation or turned, physicsClientId=scene.client)
+
+    return disturb

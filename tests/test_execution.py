@@ -6,9 +6,8 @@ import dataclasses
 import json
 from decimal import Decimal
 
-import pybullet as p
 import pytest
-from helpers import ENV_NS, GOALS, KITCHEN_ENV, run_cli
+from helpers import ENV_NS, GOALS, KITCHEN_ENV, person_moves, run_cli
 from rdflib import Graph, URIRef
 
 from kgoal.check.verdict import check
@@ -67,19 +66,9 @@ def test_a_pour_from_an_open_cup_and_a_pick_and_place_execute(knowledge, kitchen
     assert Decimal("-0.10") <= position[KG.x] <= 0 and 0 <= position[KG.y] <= Decimal("0.10")
 
 
-def _move_cup_away(moment: str, execution: Execution) -> None:
-    """A person takes the cup from under the open gripper and puts it elsewhere, once."""
-    if moment != "approached" or getattr(execution, "_moved", False):
-        return
-    execution._moved = True
-    body = execution.scene.bodies[C1].body
-    position, orientation = p.getBasePositionAndOrientation(body, physicsClientId=execution.scene.client)
-    p.resetBasePositionAndOrientation(body, (0.32, 0.20, position[2]), orientation,
-                                      physicsClientId=execution.scene.client)
-
-
 def test_a_moved_object_is_found_again_by_replanning(knowledge, kitchen):
-    result = run(kitchen, _goal("bowl_from_cup", knowledge), knowledge, disturb=_move_cup_away)
+    cup_taken_away = person_moves("approached", C1, to=(0.32, 0.20))
+    result = run(kitchen, _goal("bowl_from_cup", knowledge), knowledge, disturb=cup_taken_away)
     assert result.satisfied and result.replans == 1
     failed = result.entries[1]
     assert failed.status == "failed" and failed.replanned

@@ -8,7 +8,7 @@ from decimal import Decimal
 
 import pybullet as p
 import pytest
-from helpers import ENV_NS, GOALS, KITCHEN_ENV, run_cli
+from helpers import ENV_NS, GOALS, KITCHEN_ENV, person_moves, run_cli
 from rdflib import Graph, URIRef
 
 from kgoal.check.verdict import GoalDistance
@@ -48,31 +48,6 @@ def _assert_balanced(result, initial: Decimal) -> None:
         assert result.final.entity(container).value(KG.contentLevel) == litres, container
 
 
-def _tip_over_c1(moment: str, execution: Execution) -> None:
-    """A person knocks cup C1 over (on its side, open) while the carton is being opened, once."""
-    if moment != "approached" or getattr(execution, "_tipped", False):
-        return
-    execution._tipped = True
-    scene = execution.scene
-    body = scene.bodies[C1].body
-    position, _ = p.getBasePositionAndOrientation(body, physicsClientId=scene.client)
-    lying = p.getQuaternionFromEuler((1.5708, 0, 0))
-    p.resetBasePositionAndOrientation(body, (position[0], position[1], position[2] + 0.02), lying,
-                                      physicsClientId=scene.client)
-
-
-def _move_bowl_away(moment: str, execution: Execution) -> None:
-    """Once the source is tipped over the bowl, a person pulls the bowl from under it."""
-    if moment != "tipped" or getattr(execution, "_pulled", False):
-        return
-    execution._pulled = True
-    scene = execution.scene
-    body = scene.bodies[B].body
-    position, orientation = p.getBasePositionAndOrientation(body, physicsClientId=scene.client)
-    p.resetBasePositionAndOrientation(body, (position[0] + 0.3, position[1] - 0.1, position[2]), orientation,
-                                      physicsClientId=scene.client)
-
-
 def test_a_run_that_pours_keeps_every_litre(knowledge, kitchen):
     result = run(kitchen, _goal("interval", knowledge), knowledge)
     assert result.satisfied
@@ -82,8 +57,14 @@ def test_a_run_that_pours_keeps_every_litre(knowledge, kitchen):
     assert "spilled" not in run_text(result).split("trace")[0]
 
 
+def _tip_over_c1():
+    """A person knocks cup C1 over (on its side, open) while the carton is being opened, once."""
+    lying = p.getQuaternionFromEuler((1.5708, 0, 0))
+    return person_moves("approached", C1, (0.0, 0.0, 0.02), orientation=lying)
+
+
 def test_a_tipped_cup_spills_onto_the_table_and_is_reported(knowledge, kitchen):
-    result = run(kitchen, _goal("interval", knowledge), knowledge, disturb=_tip_over_c1)
+    result = run(kitchen, _goal("interval", knowledge), knowledge, disturb=_tip_over_c1())
     _assert_balanced(result, _litres(kitchen))
     knocked = result.entries[1]
     assert knocked.status == FAILED and "C1 was knocked" in knocked.reason
@@ -103,7 +84,7 @@ def test_a_tipped_cup_spills_onto_the_table_and_is_reported(knowledge, kitchen):
 
 
 def test_the_turtle_trace_says_how_much_spilled_and_where(knowledge, kitchen):
-    result = run(kitchen, _goal("interval", knowledge), knowledge, disturb=_tip_over_c1)
+    result = run(kitchen, _goal("interval", knowledge), knowledge, disturb=_tip_over_c1())
     graph = result.trace_graph(URIRef("https://example.org/run"), None)
     rows = graph.query("""
         PREFIX kg: <https://w3id.org/kgoal#>
@@ -130,7 +111,7 @@ def test_a_pour_that_misses_and_runs_dry_accounts_for_what_did_not_arrive(knowle
         scene.settle(0.5)
         initial = scene.liquid.ledger(scene).total
         with pytest.raises(SkillFailure, match=r"C1 ran dry after [0-9.]+ L") as failure:
-            execute(Execution(scene, panda, knowledge, _move_bowl_away), step)
+            execute(Execution(scene, panda, knowledge, person_moves("tipped", B, (0.3, -0.1, 0.0))), step)
         arrived = Decimal(failure.value.detail.split("after ")[1].split(" L")[0])
         scene.settle(0.5)
         ledger = scene.liquid.ledger(scene)

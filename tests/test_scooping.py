@@ -7,9 +7,8 @@ from __future__ import annotations
 import math
 from decimal import Decimal
 
-import pybullet as p
 import pytest
-from helpers import DATA, ROOT, run_cli
+from helpers import DATA, ROOT, person_moves, run_cli
 from rdflib import URIRef
 
 from kgoal.model.terms import KG
@@ -71,20 +70,9 @@ def test_scooping_moves_the_amount_in_spoonfuls_and_dirties_the_spoon(knowledge,
     assert ledger.total == Decimal("0.25") and ledger.spilled == 0 and ledger.held == 0
 
 
-def _pull_bowl_away(moment: str, execution: Execution) -> None:
-    """As the first spoonful is tipped, a person pulls the bowl from under it."""
-    if moment != "tipping" or getattr(execution, "_pulled", False):
-        return
-    execution._pulled = True
-    scene = execution.scene
-    body = scene.bodies[B].body
-    position, orientation = p.getBasePositionAndOrientation(body, physicsClientId=scene.client)
-    p.resetBasePositionAndOrientation(body, (position[0] + 0.25, position[1] + 0.1, position[2]),
-                                      orientation, physicsClientId=scene.client)
-
-
 def test_a_spoonful_that_misses_the_bowl_is_spilled_on_the_table_not_lost(knowledge, jam_table):
-    failure, state, ledger, _, _ = _scoop(knowledge, jam_table, "0.03", disturb=_pull_bowl_away)
+    bowl_pulled_away = person_moves("tipping", B, (0.25, 0.1, 0.0))
+    failure, state, ledger, _, _ = _scoop(knowledge, jam_table, "0.03", disturb=bowl_pulled_away)
     assert failure == "0.015 L of a spoonful missed B"
     assert state.entity(B).value(KG.contentLevel) == 0
     assert ledger.total == Decimal("0.25")
