@@ -76,8 +76,12 @@ def tilt(q: Sequence[float]) -> float:
 
 
 def angle_between(a: Sequence[float], b: Sequence[float]) -> float:
-    """Radians of the smallest turn from one orientation to the other."""
-    return float((Rotation.from_quat(a).inv() * Rotation.from_quat(b)).magnitude())
+    """Radians of the smallest turn from one orientation to the other: 2 acos |a.b| of the
+    normalised quaternions (what scipy's magnitude of a^-1 b gives, without building two
+    Rotations: the arm's solver asks this a thousand times a skill)."""
+    dot = sum(x * y for x, y in zip(a, b, strict=True))
+    norms = math.sqrt(sum(x * x for x in a) * sum(y * y for y in b))
+    return 2.0 * math.acos(min(1.0, abs(dot) / norms))
 
 
 def slerp(a: Sequence[float], b: Sequence[float], t: float) -> Quaternion:
