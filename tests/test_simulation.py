@@ -59,3 +59,12 @@ def test_with_particles_containers_are_hollow_and_hold_their_contents_as_spheres
         back = scene.read_back()
     for iri, node in kitchen.entities.items():
         assert back.entities[iri].value(KG.contentLevel) == node.value(KG.contentLevel), iri
+
+
+def test_a_body_has_the_friction_its_entity_states(knowledge, kitchen):
+    cup, bowl = URIRef(ENV_NS + "C1"), URIRef(ENV_NS + "B")
+    slippery = kitchen.with_value(cup, KG.friction, Decimal("0.35"))
+    with build_scene(slippery, knowledge) as scene:
+        friction = {iri: p.getDynamicsInfo(scene.bodies[iri].body, -1, physicsClientId=scene.client)[1]
+                    for iri in (cup, bowl)}
+    assert friction[cup] == pytest.approx(0.35) and friction[bowl] == pytest.approx(0.9)  # 0.9: none stated

@@ -31,7 +31,7 @@ from kgoal.world.rotations import IDENTITY, Quaternion, Vector, canonical
 PHYSICS_RATE = 240  # physics steps per simulated second
 TIMESTEP = 1.0 / PHYSICS_RATE
 GRAVITY = -9.81
-FRICTION = 0.9  # lateral friction of every body
+FRICTION = 0.9  # lateral friction of a body whose entity states no kg:friction
 CAP_HEIGHT = 0.02
 CAP_MASS = 0.02
 CAP_RADIUS = (0.3, 0.012, 0.025)  # share of the container's width, clamped between these
@@ -241,14 +241,16 @@ def _populate(scene: Scene, placed: Layout, robot_urdf: str | None) -> None:
         if iri not in placed.solids:
             continue
         solid, node = placed.solids[iri], scene.env.entities[iri]
-        scene.bodies[iri] = _body(scene, solid, frame, str(node.value(KG.color, "grey")))
+        friction = node.value(KG.friction)
+        scene.bodies[iri] = _body(scene, solid, frame, str(node.value(KG.color, "grey")),
+                                  float(friction) if isinstance(friction, Decimal) else FRICTION)
         if solid.kind is Kind.CONTAINER and isinstance(node.value(KG.contentLevel), Decimal):
             scene.contents[iri] = node.value(KG.contentLevel)
         if node.value(KG.isOpen) is False:
             scene.caps[iri] = _cap(scene, iri, solid.size)
 
 
-def _body(scene: Scene, solid: Solid, frame: Pose, colour_name: str) -> Body:
+def _body(scene: Scene, solid: Solid, frame: Pose, colour_name: str, friction: float) -> Body:
     """The solid as a PyBullet body whose entity frame lies at `frame`."""
     import pybullet as p
 
@@ -259,7 +261,7 @@ def _body(scene: Scene, solid: Solid, frame: Pose, colour_name: str) -> Body:
     shapes = scene.liquid.container_shapes(client, solid) if solid.kind is Kind.CONTAINER else None
     collision, visual = shapes or _solid_shapes(client, solid, colour)
     body = p.createMultiBody(solid.mass, collision, visual, centre, frame[1], physicsClientId=client)
-    p.changeDynamics(body, -1, lateralFriction=FRICTION, physicsClientId=client)
+    p.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=client)
     p.changeVisualShape(body, -1, rgbaColor=colour, physicsClientId=client)
     return Body(solid.entity, body, (0.0, 0.0, offset_z), solid.shape, solid.size)
 
