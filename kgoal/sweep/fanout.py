@@ -73,7 +73,7 @@ def _client(workers: Workers):
         if workers.scheduler:
             return Client(workers.scheduler, timeout="15s")
         cluster = LocalCluster(n_workers=workers.count, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=":0", silence_logs=logging.ERROR)  # any free port
         return _OwningClient(Client(cluster), cluster)
     except (OSError, RuntimeError, TimeoutError) as exc:
         where = workers.scheduler or "a local cluster"
