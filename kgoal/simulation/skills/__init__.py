@@ -1,7 +1,7 @@
 """The skill executors: how the Panda carries out each skill in the simulation.
 
-One module per skill (`pick_and_place`, `opening`, `pouring`; `grasping` is what they share,
-`base` what every executor is given). Executors are found by skill IRI in `registry`: the
+One module per skill (`pick_and_place`, `opening`, `pouring`, `scooping`; `grasping` is what
+they share, `base` what every executor is given). Executors are found by skill IRI in `registry`: the
 bundled ones are listed there as "module:function" and imported when a step first needs them,
 so nothing is imported for its side effects. A skill you add to the ontology plans without
 code; to execute it, write `def my_skill(run: Execution, step: Step) -> None` (raise
