@@ -37,6 +37,7 @@ SPOT_RADII = (0.0, 0.06, 0.10, 0.14, 0.18, 0.24, 0.30)  # metres from a preferre
 SPOT_DIRECTIONS = 12
 EDGE = 0.03  # metres a set-down object keeps from its support's edge
 APART = 0.02  # metres a set-down object keeps from every other object's footprint
+NUDGE = 0.01  # metres of overlap a set-down object may push a neighbour aside by
 # degrees from the line out of the robot's base: a Panda reaches across better than straight out
 PREFERRED_HEADINGS = (60, -60, 90, -90, 30, -30, 0, 120, -120)
 
@@ -249,6 +250,14 @@ def free_spots(scene: Scene, iri: URIRef, near: Vector, radii=SPOT_RADII, apart:
                     continue
             if all(math.dist(spot[:2], at[:2]) >= own + size + apart for at, size in others):
                 yield spot
+
+
+def occupants(scene: Scene, iri: URIRef, bottom: Vector) -> list[URIRef]:
+    """The other objects whose footprints overlap `iri`'s by more than a nudge if it stood at
+    `bottom`: what stands where it should go (a destination inside the bowl cannot be had)."""
+    own = footprint(scene, iri)
+    return [o for o in scene.bodies if o != iri and movable(scene, o)
+            and math.dist(bottom[:2], scene.world_frame(o)[0][:2]) < own + footprint(scene, o) - NUDGE]
 
 
 def footprint(scene: Scene, iri: URIRef) -> float:

@@ -22,6 +22,7 @@ from kgoal.simulation.skills.grasping import (
     arrived,
     can_place,
     graspable,
+    occupants,
     pick,
     place,
     world_point,
@@ -56,6 +57,10 @@ def _way(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector,
     """The first grasp with which the object can also be set down at `bottom`, and how it is
     held there (the grasp turned about the vertical by the first of TURNS that the arm reaches)."""
     graspable(scene, panda, iri)
+    taken = occupants(scene, iri, bottom)
+    if taken:
+        raise SkillFailure(f"the place for {short(iri)} is taken: "
+                           f"{' and '.join(short(o) for o in taken)} stands there")
     found = False
     for way in approaches(scene, panda, iri, False, every):
         found = True
