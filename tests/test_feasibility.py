@@ -142,3 +142,13 @@ def test_bowl_from_cup_reports_no_failed_step(knowledge, kitchen):
     assert result.message == "goal reached after 1 skill"
 
 
+
+
+def test_a_destination_another_object_stands_on_is_refused_by_name(knowledge, kitchen):
+    reference, bowl = location_parts(kitchen.entity(B).value(KG.location))
+    move = load_skills(knowledge)[KG.PickAndPlace]
+    onto_the_bowl = location(reference, bowl[KG.x] + Decimal("0.02"), bowl[KG.y])
+    verdict = check_plan(kitchen, knowledge, [Step(move, (("destination", onto_the_bowl), ("object", C1)))])
+    assert verdict.infeasible == 0 and verdict.reason == "the place for C1 is taken: B stands there"
+    beside = location(reference, bowl[KG.x] - Decimal("0.12"), bowl[KG.y] - Decimal("0.10"))
+    assert check_plan(kitchen, knowledge, [Step(move, (("destination", beside), ("object", C1)))]).feasible
