@@ -15,7 +15,7 @@ from kgoal.check.verdict import GoalDistance
 from kgoal.cli.report import run_text
 from kgoal.model.terms import KG
 from kgoal.planning.skills import load_skills
-from kgoal.planning.steps import Step
+from kgoal.planning.steps import Step, litres_held
 from kgoal.rdf.goals import read_goal
 from kgoal.simulation.execution import Execution, SkillFailure, execute
 from kgoal.simulation.liquid.ledger import LiquidLedger, litres_text
@@ -29,11 +29,6 @@ B, M, C1, C2, FRONT = (URIRef(ENV_NS + n) for n in ("B", "M", "C1", "C2", "Front
 
 def _goal(name, knowledge):
     return read_goal(GOALS / f"{name}.ttl", knowledge)
-
-
-def _litres(env) -> Decimal:
-    return sum((n.value(KG.contentLevel) for n in env.entities.values()
-                if isinstance(n.value(KG.contentLevel), Decimal)), start=Decimal(0))
 
 
 def _assert_balanced(result, initial: Decimal) -> None:
@@ -51,7 +46,7 @@ def _assert_balanced(result, initial: Decimal) -> None:
 def test_a_run_that_pours_keeps_every_litre(knowledge, kitchen):
     result = run(kitchen, _goal("interval", knowledge), knowledge)
     assert result.satisfied
-    _assert_balanced(result, _litres(kitchen))
+    _assert_balanced(result, litres_held(kitchen))
     assert result.liquid.spilled == 0 and result.liquid_events == []
     assert result.liquid.containers[B] == Decimal("0.28")
     assert "spilled" not in run_text(result).split("trace")[0]
@@ -65,7 +60,7 @@ def _tip_over_c1():
 
 def test_a_tipped_cup_spills_onto_the_table_and_is_reported(knowledge, kitchen):
     result = run(kitchen, _goal("interval", knowledge), knowledge, disturb=_tip_over_c1())
-    _assert_balanced(result, _litres(kitchen))
+    _assert_balanced(result, litres_held(kitchen))
     knocked = result.entries[1]
     assert knocked.status == FAILED and "C1 was knocked" in knocked.reason
     # the cup's 0.1 L ran out onto the front table during the step it fell in
@@ -76,7 +71,7 @@ def test_a_tipped_cup_spills_onto_the_table_and_is_reported(knowledge, kitchen):
     data = result.to_json()
     assert data["liquid"]["spilled"] == "0.1"
     assert data["liquid"]["spilled_where"] == {str(FRONT): "0.1"}
-    assert data["liquid"]["initial"] == litres_text(_litres(kitchen)) == data["liquid"]["total"]
+    assert data["liquid"]["initial"] == litres_text(litres_held(kitchen)) == data["liquid"]["total"]
     assert data["liquid"]["events"] == [{"step": 1, "description": "open M", "place": str(FRONT),
                                          "litres": "0.1", "kind": "onto"}]
     assert data["trace"][1]["liquid"]["spilled"] == "0.1"
@@ -169,7 +164,7 @@ def test_the_bundled_pour_from_the_cup_never_says_zero_skills(knowledge, kitchen
     result = run(kitchen, _goal("bowl_from_cup", knowledge), knowledge)
     assert result.satisfied
     assert "after 0 skills" not in result.message and "goal reached after 1 skill" in result.message
-    _assert_balanced(result, _litres(kitchen))
+    _assert_balanced(result, litres_held(kitchen))
 
 
 def test_a_run_that_gives_up_names_its_last_failure(knowledge, kitchen):
@@ -185,7 +180,7 @@ def test_a_run_that_gives_up_names_its_last_failure(knowledge, kitchen):
                      "was step 1 (pour 0.08 L from C1 into B): C1 slipped out of the gripper")
     assert result.to_json()["last_failure"] == {"step": 1, "description": "pour 0.08 L from C1 into B",
                                                 "reason": "C1 slipped out of the gripper"}
-    _assert_balanced(result, _litres(kitchen))
+    _assert_balanced(result, litres_held(kitchen))
 
 
 def test_falling_liquid_lands_in_the_open_container_below_on_the_table_or_on_the_floor(knowledge, kitchen):

@@ -113,6 +113,12 @@ def world_position(env: Environment, loc, depth: int = 0) -> tuple[Decimal, ...]
     return own if base is None else tuple(a + b for a, b in zip(own, base, strict=True))
 
 
+def litres_held(env: Environment) -> Decimal:
+    """Litres in all the environment's containers together."""
+    return sum((n.value(KG.contentLevel) for n in env.entities.values()
+                if isinstance(n.value(KG.contentLevel), Decimal)), start=Decimal(0))
+
+
 def free_room(node: Node) -> Decimal:
     """Litres a container can still take (0 for anything without a level and a volume)."""
     volume, level = node.value(KG.contentVolume), node.value(KG.contentLevel)

@@ -19,7 +19,7 @@ from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.terms import KG
 from kgoal.planning.skills import SkillDefinition
-from kgoal.planning.steps import free_room
+from kgoal.planning.steps import free_room, litres_held
 from kgoal.planning.targets import admitted, level_set
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.algebra import Fixed, InstanceVariation, PropertyVariation, same_value
@@ -62,9 +62,7 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
 
 def _totals(env: Environment) -> tuple[Decimal, Decimal]:
     """(litres held, litres of room) in all the environment's containers together."""
-    containers = [n for n in env.entities.values() if isinstance(n.value(KG.contentLevel), Decimal)]
-    return (sum((n.value(KG.contentLevel) for n in containers), Decimal(0)),
-            sum((free_room(n) for n in containers), Decimal(0)))
+    return litres_held(env), sum((free_room(n) for n in env.entities.values()), Decimal(0))
 
 
 def _transfer_limit(node, variation: InstanceVariation, totals: tuple[Decimal, Decimal],

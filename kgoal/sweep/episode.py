@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from decimal import Decimal
 from enum import Enum
 from pathlib import Path
@@ -19,8 +19,8 @@ from kgoal.check.verdict import check
 from kgoal.model.environment import Environment, validate_environment
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge, short
-from kgoal.model.terms import KG
 from kgoal.planning.planner import PlanStatus, plan
+from kgoal.planning.steps import litres_held
 from kgoal.rdf.environment_file import read_environment
 from kgoal.rdf.goals import GoalDocument, read_goal
 from kgoal.rdf.ontology import load_knowledge
@@ -69,7 +69,6 @@ class _Loaded:
     doc: GoalDocument
     base: Environment | None
     spec: VarySpec | None
-    folder: Path = field(repr=False, default=None)
 
 
 _LOADED: dict[str, _Loaded] = {}
@@ -82,13 +81,14 @@ def load_context(context: SweepContext) -> _Loaded:
     loaded = _LOADED.get(context.digest)
     if loaded is not None:
         return loaded
-    folder = Path(tempfile.mkdtemp(prefix="kgoal-sweep-"))
+    folder: list[Path] = []  # made only when some file is not here as it was sent
 
     def materialise(name: str, data: bytes, index: int) -> Path:
         own = Path(name)
         if own.is_file() and own.read_bytes() == data:
             return own  # on the machine that started the sweep: messages name the user's file
-        path = folder / f"{index}-{own.name}"
+        folder or folder.append(Path(tempfile.mkdtemp(prefix="kgoal-sweep-")))
+        path = folder[0] / f"{index}-{own.name}"
         path.write_bytes(data)
         return path
 
@@ -100,7 +100,7 @@ def load_context(context: SweepContext) -> _Loaded:
         base = read_environment(name, knowledge, environment=context.environment_iri, data=data)
         spec_path = materialise(*context.spec, 91) if context.spec is not None else None
         spec = read_spec(spec_path, base, knowledge)
-    loaded = _Loaded(knowledge, doc, base, spec, folder)
+    loaded = _Loaded(knowledge, doc, base, spec)
     _LOADED[context.digest] = loaded
     return loaded
 
@@ -179,7 +179,7 @@ def _ran(context, loaded, env) -> EpisodeResult:
     else:
         status = EpisodeStatus.NOT_REACHED
     failed = next((e for e in result.entries if e.status == FAILED), None)
-    ledger = result.liquid
+    ledger, initial = result.liquid, litres_held(result.initial)
     skill_seconds: dict[str, list[float]] = {}
     for before, entry in zip(result.entries, result.entries[1:], strict=False):
         skill_seconds.setdefault(short(entry.step.skill.iri), []).append(entry.simulated - before.simulated)
@@ -188,12 +188,7 @@ def _ran(context, loaded, env) -> EpisodeResult:
         plan=[s.describe() for s in first.steps] if first else [],
         failed_skill=short(failed.step.skill.iri) if failed else None,
         reason=(failed.reason if failed else None) or (None if result.satisfied else result.message),
-        litres_lost=_litres(result.initial) - _litres(result.final), replans=result.replans,
+        litres_lost=initial - litres_held(result.final), replans=result.replans,
         litres_spilled=ledger.spilled if ledger else Decimal(0),
-        litres_unaccounted=_litres(result.initial) - ledger.total if ledger else Decimal(0),
+        litres_unaccounted=initial - ledger.total if ledger else Decimal(0),
         simulated=result.simulated, skill_seconds=skill_seconds)
-
-
-def _litres(env: Environment) -> Decimal:
-    return sum((n.value(KG.contentLevel) for n in env.entities.values()
-                if isinstance(n.value(KG.contentLevel), Decimal)), start=Decimal(0))

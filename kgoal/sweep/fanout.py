@@ -86,9 +86,6 @@ class _OwningClient:
     def __init__(self, client, cluster):
         self.client, self.cluster = client, cluster
 
-    def __getattr__(self, name):
-        return getattr(self.client, name)
-
     def __enter__(self):
         return self.client
 
