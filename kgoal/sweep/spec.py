@@ -8,6 +8,7 @@ against the environment and the ontology here, so that a typo or a range the ont
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from decimal import Decimal
 from pathlib import Path
@@ -199,10 +200,8 @@ class _Resolver:
         return names if isinstance(names, list) else [names]
 
     def number(self, what: str, value: Any) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(f"{what} must be a number, not {value!r}")
-        number = float(value)
-        if number != number or number in (float("inf"), float("-inf")):
+        number = _finite(value)
+        if number is None:
             self.fail(f"{what} must be a finite number, not {value!r}")
         if number < 0:
             self.fail(f"{what} must not be negative, not {value!r}")
@@ -211,12 +210,9 @@ class _Resolver:
     def range(self, what: str, raw: Any, prop: URIRef | None) -> Range:
         if not (isinstance(raw, list) and len(raw) == 2):
             self.fail(f"{what} must be a range [low, high], not {raw!r}")
-        values = []
-        for bound in raw:
-            if isinstance(bound, bool) or not isinstance(bound, (int, float)) or bound != bound \
-                    or abs(bound) == float("inf"):
-                self.fail(f"{what} must hold two finite numbers, not {raw!r}")
-            values.append(float(bound))
+        values = [_finite(bound) for bound in raw]
+        if None in values:
+            self.fail(f"{what} must hold two finite numbers, not {raw!r}")
         low, high = values
         if low > high:
             self.fail(f"{what} [{low}, {high}] is empty: its low end is above its high end")
@@ -244,6 +240,13 @@ class _Resolver:
         if under not in self.knowledge.ancestors_of_all([iri]):
             self.fail(f"{text!r} is not a {short(under)} or a subconcept of it")
         return iri
+
+
+def _finite(value: Any) -> float | None:
+    """The value as a float if it is a finite number (YAML's .nan and .inf are not; nor a bool)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return None
+    return float(value)
 
 
 def share_of(volume: Decimal, share: float) -> Decimal:
