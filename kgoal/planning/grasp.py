@@ -20,7 +20,7 @@ from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
-from kgoal.world.layout import Shape, solid
+from kgoal.world.layout import grip_width, solid
 
 SHOWN_WIDTH = Decimal("0.1")  # centimetres: a width is reported to a millimetre
 CENTIMETRES = Decimal(100)
@@ -62,8 +62,7 @@ def width_across(node: Node, knowledge: Knowledge) -> Decimal | None:
     body = solid(node.id, node, knowledge)
     if body is None:
         return None
-    across = body.size[0] if body.shape is Shape.CYLINDER else min(body.size[0], body.size[1])
-    return Decimal(repr(across))
+    return Decimal(repr(grip_width(body.size)))
 
 
 def grasp_failures(env: Environment, step: Step, knowledge: Knowledge, gripper=...,

@@ -27,8 +27,7 @@ def joint_plan(request: PlanRequest) -> PlanResult:
     if initial.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment)
     skills = load_skills(knowledge)
-    changeable = {e.prop for s in skills.values() for e in s.effects}
-    proof = prove_unreachable(env, doc, knowledge, changeable, tuple(skills.values()))
+    proof = prove_unreachable(env, doc, knowledge, tuple(skills.values()))
     if proof is not None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof)
     problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid)
@@ -52,7 +51,7 @@ def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, e
     parts += lasting_side_effects(request.env, request.doc, request.knowledge, problem.skills)
     if search.moves.avoided:
         parts.append(explain_avoided(search.moves.avoided))
-    if search.blocked:
-        parts.append("out of reach: " + "; ".join(sorted(search.blocked)[:SHOWN_BLOCKERS]))
+    if search.moves.blocked:
+        parts.append("out of reach: " + "; ".join(sorted(search.moves.blocked)[:SHOWN_BLOCKERS]))
     parts += sorted(search.moves.ungraspable)[:SHOWN_BLOCKERS]
     return "; ".join(parts)

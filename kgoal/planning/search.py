@@ -42,11 +42,6 @@ class JointSearch:
         self._key_parts: dict[int, tuple[Node, tuple]] = {}
         self._start_parts: dict[URIRef, tuple] = {}
 
-    @property
-    def blocked(self) -> set[str]:
-        """What lay out of a robot's reach when moves were dropped."""
-        return self.moves.blocked
-
     def _part(self, node: Node) -> tuple:
         """What tells an entity's states apart: the properties skills change. Entity nodes are
         immutable and shared between states until a step replaces them, so each node's part is

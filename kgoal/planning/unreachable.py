@@ -28,12 +28,10 @@ from kgoal.variations.matching import min_cost_assignment
 
 
 def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
-                      changeable: set, skills: tuple[SkillDefinition, ...] = ()) -> str | None:
-    """A sentence saying why the goal cannot be reached, or None if no quick proof applies.
-
-    `changeable` is the set of properties some skill changes; `skills`, when given, are all of
-    them (to tell which values their effects can give).
-    """
+                      skills: tuple[SkillDefinition, ...]) -> str | None:
+    """A sentence saying why the goal cannot be reached with these skills (all of them: what
+    their effects change, and to which values), or None if no quick proof applies."""
+    changeable = {e.prop for s in skills for e in s.effects}
     variations = doc.goal.instance_variations
     needs: list[list[tuple]] = []
     totals = _totals(env)

@@ -85,6 +85,12 @@ class Layout:
     robots: tuple[URIRef, ...]
 
 
+def grip_width(size: Vector) -> float:
+    """Metres a parallel gripper closes over to hold a solid of this size: its smaller
+    horizontal extent (a cylinder's diameter, a box's narrower side)."""
+    return min(size[0], size[1])
+
+
 def number(node: Node, prop: URIRef) -> float | None:
     value = node.value(prop)
     return float(value) if isinstance(value, Decimal) else None

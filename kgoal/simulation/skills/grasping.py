@@ -21,7 +21,7 @@ from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movabl
 from kgoal.simulation.transforms import compose, invert, point_in, up_axis
 from kgoal.variations.algebra import location_parts
 from kgoal.world import rotations
-from kgoal.world.layout import Shape
+from kgoal.world.layout import Shape, grip_width
 from kgoal.world.rotations import Vector, about_vertical, from_euler
 
 GRIP_DEPTH = 0.025  # the fingertips close this far below an object's top
@@ -55,8 +55,7 @@ def grip_yaw(scene: Scene, panda: Panda, iri: URIRef) -> float:
 
 
 def width_across(scene: Scene, iri: URIRef) -> float:
-    size = scene.bodies[iri].size
-    return min(size[0], size[1])
+    return grip_width(scene.bodies[iri].size)
 
 
 def safe_height(scene: Scene, carried: float = 0.0, held: URIRef | None = None) -> float:
