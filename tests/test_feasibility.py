@@ -152,3 +152,13 @@ def test_a_destination_another_object_stands_on_is_refused_by_name(knowledge, ki
     assert verdict.infeasible == 0 and verdict.reason == "the place for C1 is taken: B stands there"
     beside = location(reference, bowl[KG.x] - Decimal("0.12"), bowl[KG.y] - Decimal("0.10"))
     assert check_plan(kitchen, knowledge, [Step(move, (("destination", beside), ("object", C1)))]).feasible
+
+
+def test_a_closed_container_moved_by_the_plan_stays_closed_in_the_private_scene(knowledge, kitchen):
+    # move the closed carton, then pour from it: the cap went with it, so the pour is refused
+    reference, carton = location_parts(kitchen.entity(M).value(KG.location))
+    moved = location(reference, carton[KG.x] + Decimal("0.10"), carton[KG.y] - Decimal("0.10"))
+    steps = [Step(load_skills(knowledge)[KG.PickAndPlace], (("destination", moved), ("object", M))),
+             _pour(knowledge, M, B)]
+    verdict = check_plan(kitchen, knowledge, steps)
+    assert verdict.infeasible == 1 and verdict.reason == "M is closed, so nothing can be poured"

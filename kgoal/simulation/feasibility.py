@@ -98,6 +98,11 @@ def _bring_to(scene: Scene, env: Environment, knowledge: Knowledge) -> None:
             frame = frames[iri]
             centre = point_in(frame, tuple(-c for c in body.offset))
             p.resetBasePositionAndOrientation(body.body, centre, frame[1], physicsClientId=scene.client)
+    for iri, cap in scene.caps.items():  # a seated cap follows its container (no physics steps here)
+        if cap.constraint is not None:
+            top = scene.top_centre(iri)
+            seated = (top[0], top[1], top[2] + cap.height / 2)
+            p.resetBasePositionAndOrientation(cap.body, seated, (0, 0, 0, 1), physicsClientId=scene.client)
     for iri in list(scene.caps):
         if env.entities[iri].value(KG.isOpen) is True and not scene.is_open(iri):
             _take_off(scene, iri)
