@@ -16,6 +16,7 @@ from rdflib.term import Identifier
 
 from kgoal.model.environment import Environment, Node, Value, validate_environment
 from kgoal.model.errors import EnvironmentDataError
+from kgoal.model.files import read_bytes
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG, canonical
 from kgoal.model.values import python_value
@@ -31,8 +32,9 @@ def read_environment(path: str | Path, knowledge: Knowledge, environment: str | 
 
     The file must hold exactly one kg:Environment, or `environment` names the one to use.
     """
+    data = read_bytes(path) if data is None else data  # read once: the triples and the prefixes
     triples = parse_turtle_values(path, data)
-    lines = (data.decode("utf-8", "replace") if data is not None else _text(path)).splitlines()
+    lines = data.decode("utf-8", "replace").splitlines()
     return environment_from_triples(triples, knowledge, source=str(path), environment=environment,
                                     prefixes=_declared_prefixes(lines))
 
@@ -113,13 +115,6 @@ class _NodeReader:
                                       and obj not in self.entity_iris):
             return self.node(obj, trail)
         return obj
-
-
-def _text(path) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError):
-        return ""
 
 
 def _declared_prefixes(lines: list[str]) -> dict[str, str]:
