@@ -21,29 +21,16 @@ from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.variations.base import Variation
 from kgoal.variations.comparison import Comparison
-from kgoal.variations.instances import InstanceVariation, PropertyVariation, domain_set
-from kgoal.variations.spans import IntervalSet
+from kgoal.variations.instances import InstanceVariation, domain_set
 from kgoal.variations.values import path_text, same_value, show, to_json
 
-__all__ = ["Comparison", "compare_values", "describe", "domain_set", "explain", "explain_instance",
-           "explain_property", "path_text", "same_tuple", "show", "to_json"]
+__all__ = ["Comparison", "compare_values", "describe", "domain_set", "explain_instance",
+           "path_text", "same_tuple", "show", "to_json"]
 
 
 def describe(variation: Variation) -> str:
     """Interval notation for numbers, plain words for the rest (each kind says its own)."""
     return variation.describe()
-
-
-def explain(value: Any, variation: Variation, knowledge: Knowledge | None = None,
-            domain: IntervalSet | None = None) -> Comparison:
-    """Why `value` is (not) a member of `variation`, as a tree down to Boolean comparisons."""
-    return variation.explain(value, knowledge, domain)
-
-
-def explain_property(node: Node, prop: PropertyVariation, knowledge: Knowledge | None,
-                     variation_id: str | None = None) -> Comparison:
-    """An instance-property comparison: carries the entity and the property path."""
-    return prop.explain(node, knowledge, variation_id)
 
 
 def explain_instance(node: Node, variation: InstanceVariation, knowledge: Knowledge | None,

@@ -23,15 +23,13 @@ from kgoal.model.terms import KG
 from kgoal.model.values import exact_number
 from kgoal.variations.algebra import KINDS, KindRegistry
 from kgoal.variations.base import META_PARAMETERS, Variation, sh_name
-from kgoal.variations.bounds import BOUND_PARAMETERS
 from kgoal.variations.extremes import WholeDomain
-from kgoal.variations.instances import InstanceVariation, PropertyVariation
+from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.logic import Intersection
 
-__all__ = ["BOUND_KEYS", "META_KEYS", "ShapeReader", "ShapeWriter", "read_variation", "sh_name",
-           "to_term", "write_goal", "write_instance_variation", "write_variation"]
+__all__ = ["META_KEYS", "ShapeReader", "ShapeWriter", "read_variation", "sh_name",
+           "to_term", "write_goal", "write_variation"]
 
-BOUND_KEYS = BOUND_PARAMETERS
 META_KEYS = META_PARAMETERS
 # Keys of a property shape itself, and SPARQL constraints kgoal leaves to SHACL engines.
 SHAPE_KEYS = frozenset({SH.path, SH.minCount, SH.sparql})
@@ -100,12 +98,6 @@ class ShapeWriter:
 def write_variation(graph: Graph, variation: Variation, node: Identifier | None = None
                     ) -> Identifier:
     """Add the SHACL constraints of `variation` to `node` (a new blank node by default)."""
-    return ShapeWriter(graph).variation(variation, node)
-
-
-def write_instance_variation(graph: Graph, variation: InstanceVariation) -> Identifier:
-    """An instance variation as a node shape (the contract's `ex:Bowlish`)."""
-    node = variation.iri if variation.iri is not None else BNode()
     return ShapeWriter(graph).variation(variation, node)
 
 
@@ -203,9 +195,6 @@ class ShapeReader:
         if not parts:
             return WholeDomain()
         return parts[0] if len(parts) == 1 else Intersection(parts)
-
-    def property_variation(self, shape: Identifier) -> PropertyVariation:
-        return PropertyVariation.read_shacl(self, shape)
 
     def instance_variation(self, node: Identifier) -> InstanceVariation:
         return InstanceVariation.read_shacl(self, node)

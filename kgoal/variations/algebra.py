@@ -43,15 +43,10 @@ KINDS = KindRegistry((
 ))
 
 
-def demands_a_value(variation: Variation) -> bool:
-    """A fixed IRI, Boolean or text is `sh:hasValue`, which fails when there is no value."""
-    return variation.demands_a_value
-
-
 __all__ = [
     "AXES", "KINDS", "BallZone", "BoxZone", "CollectionTypeA", "ConceptVariation", "Empty",
     "EnvironmentVariation", "FiniteSet", "Fixed", "Goal", "InstanceVariation", "Intersection",
     "Interval", "KindRegistry", "Negation", "PropertyVariation", "Scalar", "ShaclForm", "Union",
-    "Variation", "WholeDomain", "as_decimal", "at_least", "at_most", "closed", "demands_a_value",
+    "Variation", "WholeDomain", "as_decimal", "at_least", "at_most", "closed",
     "location_parts", "open_interval", "same_value",
 ]
