@@ -34,6 +34,7 @@ FINGER_TRAVEL = 0.04  # each finger opens 4 cm in the URDF: 8 cm between the fin
 # planning layer's terms; named here by IRI until then so the simulator reads it when present
 
 FINGER_GAP_MARGIN = 0.008  # an object must be this much narrower than the open fingers
+FIXTURE_MARGIN = 0.005  # metres the swinging links keep from the furniture along every path
 FINGER_FORCE = 40.0  # newtons each finger closes with
 ARM_GAIN = 0.3  # position gain of the arm's joint controllers
 GRASP_FORCE = 300  # newtons the grasp constraint holds with before it slips
@@ -47,6 +48,9 @@ HELD_WITHIN = 0.5  # metres: a grasped body further from the tool than this is l
 READY = (0.0, -0.6, 0.0, -2.3, 0.0, 1.7, 0.785)
 CONTROL_STEPS = 8  # physics steps per control update (30 Hz control)
 LINEAR_SPEED = 0.4  # m/s
+# m/s onto an object: the joint controllers lag the line in proportion to speed, and a lag of a
+# few millimetres across the fingers' gap pushes a box nearly as wide as the gripper over
+APPROACH_SPEED = 0.1
 ANGULAR_SPEED = 1.5  # rad/s
 POSITION_TOLERANCE = 0.004  # m, for the inverse kinematics check
 ANGLE_TOLERANCE = math.radians(2.0)
@@ -82,6 +86,9 @@ class Panda:
         self.forces = [i[10] for i in info]
         self.grasp: Grasp | None = None
         self.opening = self._opening()
+        # what never moves (tables, shelves): a path through it is no path, whatever IK says
+        self.fixtures = [b.body for b in scene.bodies.values()
+                         if p.getDynamicsInfo(b.body, -1, physicsClientId=self.client)[0] == 0]
         self._shadow = p.connect(p.DIRECT)
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self._shadow)
         com = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
@@ -188,7 +195,8 @@ class Panda:
 
     def trajectory(self, position: Vector, orientation: Quaternion, point: Vector = (0.0, 0.0, 0.0),
                    start: tuple[Vector, Quaternion] | None = None, seed: tuple[float, ...] | None = None,
-                   what: str = "the target", every: int = 1) -> list[tuple[float, ...]]:
+                   what: str = "the target", every: int = 1,
+                   speed: float = LINEAR_SPEED) -> list[tuple[float, ...]]:
         """Joint targets, one per control update, that move `point` (fixed to the tool, in the
         tool's frame; by default the tool centre) along a straight line to `position` while
         the tool turns to `orientation`. Turning about a held container's mouth keeps the
@@ -197,7 +205,7 @@ class Panda:
 
         start_pos, start_orn = start or self.point_pose(point)
         turn = angle_between(start_orn, orientation)
-        seconds = max(math.dist(start_pos, position) / LINEAR_SPEED, turn / ANGULAR_SPEED, 0.1)
+        seconds = max(math.dist(start_pos, position) / speed, turn / ANGULAR_SPEED, 0.1)
         updates = max(1, math.ceil(seconds * PHYSICS_RATE / CONTROL_STEPS))
         back = invert((point, IDENTITY))
         seed = seed or self.joints()
@@ -218,7 +226,8 @@ class Panda:
                every: int = COARSE) -> list[tuple[float, ...]] | None:
         """Joint configurations that take the tool through `poses` (of `point`) one after
         another, starting from the first, at every `every`-th control update (1: exactly as
-        it moves); None when some point is out of reach."""
+        it moves); None when some point is out of reach or puts an arm link into the
+        furniture (an elbow dipping into the table stops the arm short of its target)."""
         first = self.solve(chain(poses[0], invert((point, IDENTITY)))[0], poses[0][1])
         if first is None:
             return None
@@ -228,7 +237,7 @@ class Panda:
                 solutions += self.trajectory(*end, point, start=start, seed=solutions[-1], every=every)
         except MotionError:
             return None
-        return solutions
+        return solutions if self.arm_clear(solutions, self.fixtures, FIXTURE_MARGIN) else None
 
     def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
                    every: int = COARSE) -> bool:
@@ -260,9 +269,9 @@ class Panda:
         return True
 
     def move_to(self, position: Vector, orientation: Quaternion, what: str = "the target",
-                point: Vector = (0.0, 0.0, 0.0)) -> None:
-        """Follow `trajectory` under physics, then let the joints settle."""
-        solutions = self.trajectory(position, orientation, point, what=what)
+                point: Vector = (0.0, 0.0, 0.0), speed: float = LINEAR_SPEED) -> None:
+        """Follow `trajectory` under physics at `speed`, then let the joints settle."""
+        solutions = self.trajectory(position, orientation, point, what=what, speed=speed)
         for solution in solutions:
             self._command(solution)
             self.scene.step(CONTROL_STEPS)

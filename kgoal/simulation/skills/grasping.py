@@ -15,7 +15,7 @@ from rdflib import URIRef
 from kgoal.model.environment import Node
 from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
-from kgoal.simulation.robot import COARSE, EXACT, FINGER_GAP_MARGIN, MotionError, Panda, yaw_down
+from kgoal.simulation.robot import APPROACH_SPEED, COARSE, EXACT, FINGER_GAP_MARGIN, MotionError, Panda, yaw_down
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movable, tolerance
 from kgoal.simulation.transforms import compose, invert, point_in, up_axis
@@ -177,7 +177,7 @@ def pick(run: Execution, iri: URIRef, side: bool = False, way: Approach | None =
     panda.open_gripper()
     panda.move_to(way.route, orientation, short(iri))
     panda.move_to(way.before, orientation, short(iri))
-    panda.move_to(way.grip, orientation, short(iri))
+    panda.move_to(way.grip, orientation, short(iri), speed=APPROACH_SPEED)
     run.moment("approached")
     if panda.close_on(scene.bodies[iri].body) is None:
         raise SkillFailure(f"the gripper closed on nothing: {short(iri)} was not where it was seen",
