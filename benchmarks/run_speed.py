@@ -14,6 +14,7 @@ control and the per-step checks cost. Columns, each the median of `--repeat` run
 * RTF       - simulated seconds per wall second (the target is at least 20x)
 * physics   - real-time factor of the physics-only baseline
 * process s - `kgoal run` as a whole process, imports and file writing included
+* check s   - the feasibility check of the first plan in a private scene (`check_plan`)
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ sys.path.insert(0, str(ROOT))
 from kgoal.rdf.environment_file import read_environment  # noqa: E402
 from kgoal.rdf.goals import read_goal  # noqa: E402
 from kgoal.rdf.ontology import load_knowledge  # noqa: E402
+from kgoal.simulation.feasibility import check_plan  # noqa: E402
 from kgoal.simulation.run import run  # noqa: E402
 from kgoal.simulation.scene import build_scene  # noqa: E402
 
@@ -60,8 +62,9 @@ def main() -> None:
     args = parser.parse_args()
     knowledge = load_knowledge(())
     env = read_environment(KITCHEN / "kitchen.ttl", knowledge)
-    print("| scenario | steps | sim s | wall s | RTF | physics-only RTF (baseline) | ours / baseline | process s |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("| scenario | steps | sim s | wall s | RTF | physics-only RTF (baseline) | ours / baseline | process s "
+          "| check s |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in SCENARIOS:
         goal = KITCHEN / "goals" / f"{name}.ttl"
         doc = read_goal(goal, knowledge)
@@ -73,8 +76,10 @@ def main() -> None:
         physics = statistics.median(physics_only(env, knowledge, sim) for _ in range(args.repeat))
         process = statistics.median(process_seconds(goal) for _ in range(args.repeat))
         steps = len(results[0].entries) - 1
+        planned = results[0].plans[0].steps
+        checked = statistics.median(check_plan(env, knowledge, planned).seconds for _ in range(args.repeat))
         print(f"| {name} | {steps} | {sim:.1f} | {wall:.2f} | {rtf:.0f}x | {physics:.0f}x | "
-              f"{rtf / physics:.2f} | {process:.2f} |")
+              f"{rtf / physics:.2f} | {process:.2f} | {checked:.2f} |")
 
 
 if __name__ == "__main__":

@@ -53,5 +53,6 @@ def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, e
         parts.append(explain_avoided(search.moves.avoided))
     if search.moves.blocked:
         parts.append("out of reach: " + "; ".join(sorted(search.moves.blocked)[:SHOWN_BLOCKERS]))
+    parts += sorted(search.moves.taken)[:SHOWN_BLOCKERS]
     parts += sorted(search.moves.ungraspable)[:SHOWN_BLOCKERS]
     return "; ".join(parts)

@@ -22,6 +22,7 @@ from decimal import Decimal
 from rdflib import URIRef
 
 from kgoal.model.environment import Environment, Node, location
+from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided, first_match
 from kgoal.planning.grasp import grasp_failures
@@ -38,11 +39,13 @@ from kgoal.planning.steps import (
     reach_failures,
     world_position,
 )
-from kgoal.planning.targets import aim_points, level_gap
+from kgoal.planning.targets import aim_points, aside, crowded, level_gap, occupants, spots
 from kgoal.variations.algebra import AXES, BallZone, BoxZone, Fixed, closed, location_parts
 from kgoal.variations.intervals import IntervalSet, interval_set, is_numeric
+from kgoal.world.layout import ROOM
 
 PRECONDITION_DEPTH = 3  # sub-plans for preconditions nest at most this deep
+ASIDE_TRIES = 4  # free places tried for each thing in the way of a set-down
 REACH_MARGIN = Decimal("0.05")  # metres: how far inside a reach limit or a support's edge to place
 
 
@@ -53,7 +56,8 @@ class MoveGenerator:
         self.problem = problem
         self.blocked: set[str] = set()  # why moves were dropped: what lay out of a robot's reach,
         self.ungraspable: set[str] = set()  # what was too wide for its gripper,
-        self.avoided: set[Avoided] = set()  # and which failed steps they matched
+        self.avoided: set[Avoided] = set()  # which failed steps they matched,
+        self.taken: set[str] = set()  # and which places were taken by what could not be set aside
         self._representatives: list[list[Node]] = []
 
     def signature(self, node: Node) -> tuple:
@@ -107,12 +111,13 @@ class MoveGenerator:
         elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
             yield from assignment_steps(self.problem.skills, node.id, prop.path[0], prop.variation.value)
         elif prop.path[0] == KG.location:
-            yield from self._relocations(node)
+            yield from self._relocations(env, node)
 
-    def _relocations(self, node: Node):
+    def _relocations(self, env: Environment, node: Node):
         """Skills that assign an entity's location from a destination parameter (pick and
-        place), aimed at the middle of what every location variation of the entity allows."""
-        destination = self._destination(node)
+        place), aimed at the middle of what every location variation of the entity allows,
+        or the nearest free spot inside it when something else stands there."""
+        destination = self._destination(env, node)
         if destination is not None:
             yield from self._carrying(node.id, destination)
 
@@ -124,9 +129,11 @@ class MoveGenerator:
                         and len(skill.parameters) == 2:
                     yield Step(skill, tuple(sorted(((effect.parameter, entity), (effect.to, destination)))))
 
-    def _destination(self, node: Node) -> Node | None:
+    def _destination(self, env: Environment, node: Node) -> Node | None:
         reference, position = location_parts(node.value(KG.location))
         coords = dict(position)
+        ranges: dict[URIRef, tuple[Decimal, Decimal]] = {}
+        wanted: dict[URIRef, list[IntervalSet]] = {}
         for i, variation in enumerate(self.problem.variations):
             if node.id not in self.problem.admitted_sets[i]:
                 continue
@@ -137,15 +144,25 @@ class MoveGenerator:
                 wanted_reference, axes = target
                 reference = wanted_reference or reference
                 for axis, members in axes.items():
+                    wanted.setdefault(axis, []).append(members)
                     points = aim_points(members)
                     if members.contains(coords.get(axis, Decimal(0))):
                         continue
                     if not points:
                         return None
-                    coords[axis] = (min(points) + max(points)) / 2
+                    ranges[axis] = (min(points), max(points))
         if reference is None:
             return None
-        return location(reference, *(coords.get(a, Decimal(0)) for a in AXES))
+        inside = [{**coords, **spot} for spot in spots(ranges)
+                  if all(m.contains(spot[a]) for a in spot for m in wanted[a])]
+        # room for the fingers beside the neighbours if the zone has it, else touching them,
+        # else the middle (the simulator then says what stands there)
+        knowledge = self.problem.knowledge
+        free = next((c for c in inside if not crowded(env, knowledge, node, reference, c, ROOM)),
+                    next((c for c in inside if not crowded(env, knowledge, node, reference, c)),
+                         inside[0] if inside else
+                         {**coords, **{a: (lo + hi) / 2 for a, (lo, hi) in ranges.items()}}))
+        return location(reference, *(free.get(a, Decimal(0)) for a in AXES))
 
     def _transfers(self, env: Environment, node: Node, prop):
         level = node.value(prop.path[0])
@@ -224,22 +241,68 @@ class MoveGenerator:
             self.blocked.update(f.describe() for f in too_far if isinstance(f.value, Node))
             return None
         failures = failed_preconditions(env, step, self.problem.knowledge)
-        if not failures and not too_far:
+        placed = _placement(step)
+        in_the_way = self._in_the_way(env, placed) if placed else []
+        if not failures and not too_far and not in_the_way:
             return [step]
         if depth == 0:
             return None
-        within = self._brought_within_reach(env, too_far, depth)
+        cleared = self._cleared(env, placed, in_the_way, depth)
+        if cleared is None:
+            return None
+        state, prefix = cleared
+        within = self._brought_within_reach(state, too_far, depth)
         if within is None:
             return None
-        state, prefix = within
+        state, more = within
+        prefix += more
         fixed = self._preconditions_fixed(state, step, failures, depth)
         if fixed is None:
             return None
         state, more = fixed
         prefix += more
-        if failed_preconditions(state, step, self.problem.knowledge) or reach_failures(state, step, robot):
+        if failed_preconditions(state, step, self.problem.knowledge) or reach_failures(state, step, robot) \
+                or (placed and self._in_the_way(state, placed)):
             return None
         return prefix + [step]
+
+    def _in_the_way(self, env: Environment, placed: tuple[URIRef, Node]) -> list[URIRef]:
+        """What stands where the step sets its object down."""
+        entity, destination = placed
+        reference, position = location_parts(destination)
+        if reference is None or entity not in env.entities:
+            return []
+        return occupants(env, self.problem.knowledge, env.entities[entity], reference, position)
+
+    def _cleared(self, env: Environment, placed: tuple[URIRef, Node] | None, in_the_way: list[URIRef],
+                 depth: int) -> tuple[Environment, list[Step]] | None:
+        """Set aside first what stands where the step puts its object (the mug on the spot the
+        cup must go to), each to the nearest free place it can be carried to."""
+        prefix: list[Step] = []
+        state = env
+        for occupant in in_the_way:
+            entity, destination = placed
+            _, there = location_parts(destination)
+            sub = None
+            for tried, coords in enumerate(aside(state, self.problem.knowledge, state.entities[occupant],
+                                                 (state.entities[entity], there))):
+                if tried == ASIDE_TRIES:
+                    break
+                reference, _ = location_parts(state.entities[occupant].value(KG.location))
+                fix = next(self._carrying(occupant, location(reference, *(coords.get(a, Decimal(0))
+                                                                          for a in AXES))), None)
+                sub = self._with_preconditions(state, fix, depth - 1) if fix is not None else None
+                if sub is not None:
+                    break
+            if sub is None:
+                self.taken.add(f"the place for {short(entity)} is taken: {short(occupant)} stands there "
+                               "and cannot be set aside")
+                return None
+            state = _applied(state, sub)
+            if state is None:
+                return None
+            prefix.extend(sub)
+        return state, prefix
 
     def _brought_within_reach(self, env: Environment, too_far: list[ReachFailure], depth: int
                               ) -> tuple[Environment, list[Step]] | None:
@@ -319,6 +382,16 @@ class MoveGenerator:
                 return None
         destination = location(reference, *(local[a].quantize(POSITION_RESOLUTION) for a in AXES))
         return next(self._carrying(node.id, destination), None)
+
+
+def _placement(step: Step) -> tuple[URIRef, Node] | None:
+    """(entity, destination) of a step whose skill sets an entity's location to a place."""
+    args = dict(step.arguments)
+    for effect in step.skill.changes(KG.location):
+        if effect.direction == KG.Assign and effect.parameter and effect.to \
+                and isinstance(args.get(effect.parameter), URIRef) and isinstance(args.get(effect.to), Node):
+            return args[effect.parameter], args[effect.to]
+    return None
 
 
 def _applied(env: Environment, steps) -> Environment | None:

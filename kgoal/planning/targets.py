@@ -6,16 +6,26 @@ variation the same way (its members within the property's domain and the entity'
 
 from __future__ import annotations
 
+import itertools
+import math
+from collections.abc import Iterator
 from decimal import Decimal
 
+from rdflib import URIRef
+
 from kgoal.check.comparison import domain_set
-from kgoal.model.environment import Environment
+from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
-from kgoal.variations.algebra import InstanceVariation, PropertyVariation
+from kgoal.variations.algebra import InstanceVariation, PropertyVariation, location_parts
 from kgoal.variations.intervals import IntervalSet, Span, interval_set
+from kgoal.world.layout import ROOM, Kind, crowds, footprint_radius, solid
 
 RESOLUTION = Decimal("0.001")  # one millilitre: how far inside an open bound a plan aims
+ASIDE_RADII = (0.10, 0.14, 0.18, 0.24, 0.30)  # metres from where a thing in the way stands
+ASIDE_DIRECTIONS = 12
+EDGE = 0.05  # metres a thing set aside keeps from its support's edge
+SPREAD = (Decimal("0.5"), Decimal("0.25"), Decimal("0.75"), Decimal(0), Decimal(1))  # of a zone's span
 
 
 def admitted(variation: InstanceVariation, env: Environment, knowledge: Knowledge) -> list:
@@ -61,3 +71,75 @@ def aim_points(members: IntervalSet) -> list[Decimal]:
             elif span.lower is not None and span.upper is not None:
                 points.append((span.lower + span.upper) / 2)
     return points
+
+
+def spots(ranges: dict[URIRef, tuple[Decimal, Decimal]]) -> Iterator[dict[URIRef, Decimal]]:
+    """Coordinates inside a zone (`ranges`: axis -> lowest and highest aim point), its middle
+    first, then spread over it, nearest the middle first: where a person would set a thing
+    down when the middle is taken."""
+    axes = list(ranges)
+    grid = [[lo + (hi - lo) * share for share in SPREAD] for lo, hi in ranges.values()]
+    middle = [(lo + hi) / 2 for lo, hi in ranges.values()]
+    points = sorted(set(itertools.product(*grid)),
+                    key=lambda p: sum((a - m) ** 2 for a, m in zip(p, middle, strict=True)))
+    for point in points:
+        yield dict(zip(axes, point, strict=True))
+
+
+def occupants(env: Environment, knowledge: Knowledge, node: Node, reference: URIRef,
+              coords: dict[URIRef, Decimal], room: float = 0.0) -> list[URIRef]:
+    """The entities on `reference` that `node` set down at `coords` would come nearer than
+    `room` (see `kgoal.world.layout.crowds`): what stands where it should go."""
+    own = solid(node.id, node, knowledge)
+    if own is None:
+        return []
+    here = _xy(coords)
+    found = []
+    for other in env.entities.values():
+        if other.id == node.id:
+            continue
+        other_reference, position = location_parts(other.value(KG.location))
+        body = solid(other.id, other, knowledge) if other_reference == reference else None
+        if body is not None and body.kind is not Kind.FURNITURE and crowds(
+                here, footprint_radius(own.shape, own.size), _xy(position),
+                footprint_radius(body.shape, body.size), room):
+            found.append(other.id)
+    return found
+
+
+def crowded(env: Environment, knowledge: Knowledge, node: Node, reference: URIRef,
+            coords: dict[URIRef, Decimal], room: float = 0.0) -> bool:
+    return bool(occupants(env, knowledge, node, reference, coords, room))
+
+
+def aside(env: Environment, knowledge: Knowledge, node: Node, keep_clear: tuple[Node, dict]
+          ) -> Iterator[dict[URIRef, Decimal]]:
+    """Free places for `node` on the support it stands on, nearest first, with room for the
+    fingers beside every other entity and beside `keep_clear` (an entity and the coordinates
+    it is about to be set down at): where a person puts a thing that is in the way."""
+    reference, position = location_parts(node.value(KG.location))
+    support = env.entities.get(reference)
+    body = solid(support.id, support, knowledge) if support is not None else None
+    own = solid(node.id, node, knowledge)
+    if body is None or own is None:
+        return
+    radius = footprint_radius(own.shape, own.size)
+    other, there = keep_clear
+    other_body = solid(other.id, other, knowledge)
+    centre = _xy(position)
+    for distance in ASIDE_RADII:
+        for k in range(ASIDE_DIRECTIONS):
+            angle = 2 * math.pi * k / ASIDE_DIRECTIONS
+            spot = (centre[0] + distance * math.cos(angle), centre[1] + distance * math.sin(angle))
+            if any(abs(spot[i]) > body.size[i] / 2 - EDGE - radius for i in (0, 1)):
+                continue
+            coords = {**position, KG.x: Decimal(f"{spot[0]:.3f}"), KG.y: Decimal(f"{spot[1]:.3f}")}
+            if other_body is not None and crowds(spot, radius, _xy(there),
+                                                 footprint_radius(other_body.shape, other_body.size), ROOM):
+                continue
+            if not crowded(env, knowledge, node, reference, coords, ROOM):
+                yield coords
+
+
+def _xy(coords) -> tuple[float, float]:
+    return float(coords.get(KG.x, Decimal(0))), float(coords.get(KG.y, Decimal(0)))

@@ -29,6 +29,7 @@ FINGER_JOINTS = (9, 10)
 TOOL_LINK = 11  # panda_grasptarget: between the fingertips
 HAND_LINKS = (7, 8, 9, 10)  # flange, hand, fingers
 SWEPT_LINKS = (3, 4, 5, 6, *HAND_LINKS)  # the links that swing out over the table
+ABOVE_FINGERS = (3, 4, 5, 6, 7, 8)  # what must keep off the furniture: fingertips may graze it
 FINGER_TRAVEL = 0.04  # each finger opens 4 cm in the URDF: 8 cm between the fingers
 # kg:gripperOpening (metres between the open fingers, on the robot entity) is declared by the
 # planning layer's terms; named here by IRI until then so the simulator reads it when present
@@ -237,7 +238,7 @@ class Panda:
                 solutions += self.trajectory(*end, point, start=start, seed=solutions[-1], every=every)
         except MotionError:
             return None
-        return solutions if self.arm_clear(solutions, self.fixtures, FIXTURE_MARGIN) else None
+        return solutions if self.arm_clear(solutions, self.fixtures, FIXTURE_MARGIN, ABOVE_FINGERS) else None
 
     def can_follow(self, poses: list[tuple[Vector, Quaternion]], point: Vector = (0.0, 0.0, 0.0),
                    every: int = COARSE) -> bool:
@@ -247,10 +248,11 @@ class Panda:
             return False
         return self.follow(poses, point, every) is not None
 
-    def arm_clear(self, solutions: list[tuple[float, ...]], bodies: list[int], margin: float) -> bool:
-        """Whether the arm's links (from the elbow on) keep `margin` from each of `bodies` in
-        each configuration: what a motion through them would sweep. The arm is put in each
-        configuration and back without a physics step, so nothing moves."""
+    def arm_clear(self, solutions: list[tuple[float, ...]], bodies: list[int], margin: float,
+                  links: tuple[int, ...] = SWEPT_LINKS) -> bool:
+        """Whether the arm's `links` (by default from the elbow on) keep `margin` from each of
+        `bodies` in each configuration: what a motion through them would sweep. The arm is put
+        in each configuration and back without a physics step, so nothing moves."""
         import pybullet as p
 
         client = self.client
@@ -261,7 +263,7 @@ class Panda:
                     p.resetJointState(self.body, joint, angle, physicsClientId=client)
                 for body in bodies:
                     near = p.getClosestPoints(self.body, body, margin, physicsClientId=client)
-                    if any(point[3] in SWEPT_LINKS for point in near):
+                    if any(point[3] in links for point in near):
                         return False
         finally:
             for joint, (angle, velocity, *_) in zip(ARM_JOINTS, saved, strict=True):
@@ -283,9 +285,32 @@ class Panda:
                 return
             self.scene.step(CONTROL_STEPS)
 
-    def go_ready(self) -> None:
+    def go_ready(self, clear_height: float = 0.0) -> None:
+        """Back to the ready configuration, first up to `clear_height`, across above the ready
+        pose and down to it in straight lines: a swing in joint space from a low pose sweeps
+        the hand through whatever stands beside it. Where no straight way exists (an arm
+        folded oddly after a failure), the joints are driven there directly."""
+        ready = self._ready_pose()
+        position, orientation = self.tool_pose()
+        height = max(clear_height, position[2], ready[0][2])
+        try:
+            self.move_to((position[0], position[1], height), orientation, "the way back")
+            self.move_to((ready[0][0], ready[0][1], height), ready[1], "the way back")
+            self.move_to(*ready, "the way back")
+        except MotionError:
+            pass
         self._command(READY)
         self._settle(READY, 2.0)
+
+    def _ready_pose(self) -> tuple[Vector, Quaternion]:
+        """The tool's pose in the ready configuration (forward kinematics on the shadow arm)."""
+        import pybullet as p
+
+        for joint, angle in zip(ARM_JOINTS, READY, strict=True):
+            p.resetJointState(self._shadow_body, joint, angle, physicsClientId=self._shadow)
+        state = p.getLinkState(self._shadow_body, TOOL_LINK, computeForwardKinematics=True,
+                               physicsClientId=self._shadow)
+        return state[4], state[5]
 
     # --- gripper ----------------------------------------------------------------------------
 
@@ -346,9 +371,11 @@ class Panda:
             self._command(self.joints(), FINGER_TRAVEL)
 
     def release(self) -> None:
+        """Open the fingers, then let go: fingers that still squeeze an object when the grasp
+        lets go push it aside as they spring apart."""
         import pybullet as p
 
+        self.open_gripper()
         if self.grasp is not None and self.holding():
             p.removeConstraint(self.grasp.constraint, physicsClientId=self.client)
         self.grasp = None
-        self.open_gripper()

@@ -15,7 +15,7 @@ when given). People are not laid out; robots have a frame but no solid.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from decimal import Decimal
 from enum import Enum, StrEnum
@@ -89,6 +89,22 @@ def grip_width(size: Vector) -> float:
     """Metres a parallel gripper closes over to hold a solid of this size: its smaller
     horizontal extent (a cylinder's diameter, a box's narrower side)."""
     return min(size[0], size[1])
+
+
+ROOM = 0.02  # metres a planner leaves between footprints when it has the choice: room for the fingers
+
+
+def footprint_radius(shape: Shape, size: Vector) -> float:
+    """The radius of the circle around a solid's footprint."""
+    return math.hypot(size[0], size[1]) / 2 if shape is Shape.BOX else size[0] / 2
+
+
+def crowds(at: Sequence[float], radius: float, other: Sequence[float], other_radius: float,
+           room: float = 0.0) -> bool:
+    """Whether a footprint of `radius` at `at` comes nearer another than `room` (x, y only): the
+    one rule the planner and the simulator use for "the place is taken". Footprints may not
+    overlap at all: an object set down on a neighbour's rim tips over."""
+    return math.dist(at[:2], other[:2]) < radius + other_radius + room
 
 
 def number(node: Node, prop: URIRef) -> float | None:

@@ -18,10 +18,10 @@ from kgoal.model.terms import KG
 from kgoal.simulation.robot import APPROACH_SPEED, COARSE, EXACT, FINGER_GAP_MARGIN, MotionError, Panda, yaw_down
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movable, tolerance
-from kgoal.simulation.transforms import compose, invert, point_in, up_axis
+from kgoal.simulation.transforms import compose, invert, point_in, rotate, up_axis
 from kgoal.variations.algebra import location_parts
 from kgoal.world import rotations
-from kgoal.world.layout import Shape, grip_width
+from kgoal.world.layout import Shape, crowds, footprint_radius, grip_width
 from kgoal.world.rotations import Vector, about_vertical, from_euler
 
 GRIP_DEPTH = 0.025  # the fingertips close this far below an object's top
@@ -37,7 +37,6 @@ SPOT_RADII = (0.0, 0.06, 0.10, 0.14, 0.18, 0.24, 0.30)  # metres from a preferre
 SPOT_DIRECTIONS = 12
 EDGE = 0.03  # metres a set-down object keeps from its support's edge
 APART = 0.02  # metres a set-down object keeps from every other object's footprint
-NUDGE = 0.01  # metres of overlap a set-down object may push a neighbour aside by
 # degrees from the line out of the robot's base: a Panda reaches across better than straight out
 PREFERRED_HEADINGS = (60, -60, 90, -90, 30, -30, 0, 120, -120)
 
@@ -111,7 +110,7 @@ def approaches(scene: Scene, panda: Panda, iri: URIRef, side_only: bool, every: 
         lifted = (grip[0], grip[1], safe_height(scene, hold.grip_height, iri))
         poses = [panda.tool_pose(), (route, hold.orientation), (before, hold.orientation),
                  (grip, hold.orientation), (lifted, hold.orientation)]
-        if clear(scene, panda, iri, poses[2:4]) and panda.can_follow(poses, every=every):
+        if clear_path(scene, panda, poses, every, iri):
             yield Approach(route, before, grip, lifted, hold)
 
 
@@ -195,28 +194,40 @@ def check_holding(run: Execution, iri: URIRef) -> None:
         raise SkillFailure(f"{short(iri)} slipped out of the gripper", lasting=False)
 
 
-def place_poses(scene: Scene, iri: URIRef, bottom: Vector, hold: Hold) -> list[tuple[Vector, tuple]]:
+def place_poses(scene: Scene, iri: URIRef, bottom: Vector, hold: Hold,
+                held: Vector | None = None) -> list[tuple[Vector, tuple]]:
     """The tool poses of setting the held object down at `bottom`: over it at the carrying
-    height, down, backed off, up again."""
+    height, down, backed off, up again. `held` is where the object's bottom is in the tool's
+    frame once grasped (a grasp that pushed it a little holds it off centre); by default
+    the hold's grip height straight below the tool."""
     carry = safe_height(scene, hold.grip_height, iri)
-    grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height + SET_DOWN)
+    if held is None:
+        grip = (bottom[0], bottom[1], bottom[2] + hold.grip_height + SET_DOWN)
+    else:
+        below = rotate(hold.orientation, held)
+        grip = (bottom[0] - below[0], bottom[1] - below[1], bottom[2] + SET_DOWN - below[2])
     away = hold.back_off(grip)
     return [((p[0], p[1], p[2]), hold.orientation) for p in
             ((bottom[0], bottom[1], carry), grip, away, (away[0], away[1], carry))]
 
 
 def can_place(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector, hold: Hold,
-              every: int = COARSE) -> bool:
+              every: int = COARSE, start: tuple | None = None) -> bool:
     """Whether the arm can set the held object down at `bottom` and back off, by inverse
-    kinematics alone, with the hand clear of everything else there."""
+    kinematics alone, with the arm clear of everything else all the way (from `start`, the
+    tool pose it is carried from, when given)."""
     poses = place_poses(scene, iri, bottom, hold)
-    return clear(scene, panda, iri, poses[1:3]) and panda.can_follow(poses, every=every)
+    return clear_path(scene, panda, [start, *poses] if start else poses, every, iri)
 
 
 def place(run: Execution, iri: URIRef, bottom: Vector, hold: Hold) -> None:
     """Carry the held object above `bottom`, set it down there, let go and back off."""
-    panda = run.panda
-    over, grip, away, up = place_poses(run.scene, iri, bottom, hold)
+    panda, scene = run.panda, run.scene
+    held = point_in(invert(panda.tool_pose()), scene.world_frame(iri)[0])
+    poses = place_poses(scene, iri, bottom, hold, held)
+    if panda.follow([panda.tool_pose(), *poses], every=EXACT) is None:
+        poses = place_poses(scene, iri, bottom, hold)  # as checked before the grasp
+    over, grip, away, up = poses
     what = f"the place for {short(iri)}"
     panda.move_to(*over, what)
     check_holding(run, iri)
@@ -247,22 +258,22 @@ def free_spots(scene: Scene, iri: URIRef, near: Vector, radii=SPOT_RADII, apart:
                 local = point_in(invert(scene.world_frame(reference)), spot)
                 if any(abs(local[i]) > support.size[i] / 2 - EDGE - own for i in (0, 1)):
                     continue
-            if all(math.dist(spot[:2], at[:2]) >= own + size + apart for at, size in others):
+            if not any(crowds(spot, own, at, size, apart) for at, size in others):
                 yield spot
 
 
 def occupants(scene: Scene, iri: URIRef, bottom: Vector) -> list[URIRef]:
-    """The other objects whose footprints overlap `iri`'s by more than a nudge if it stood at
-    `bottom`: what stands where it should go (a destination inside the bowl cannot be had)."""
+    """The other objects whose footprints `iri`'s would overlap if it stood at `bottom`: what
+    stands where it should go (a destination inside the bowl cannot be had)."""
     own = footprint(scene, iri)
     return [o for o in scene.bodies if o != iri and movable(scene, o)
-            and math.dist(bottom[:2], scene.world_frame(o)[0][:2]) < own + footprint(scene, o) - NUDGE]
+            and crowds(bottom, own, scene.world_frame(o)[0], footprint(scene, o))]
 
 
 def footprint(scene: Scene, iri: URIRef) -> float:
     """The radius of the circle around an object's footprint."""
-    size = scene.bodies[iri].size
-    return math.hypot(size[0], size[1]) / 2 if scene.bodies[iri].shape is Shape.BOX else size[0] / 2
+    body = scene.bodies[iri]
+    return footprint_radius(body.shape, body.size)
 
 
 def set_down_safely(run: Execution) -> bool:
@@ -281,6 +292,18 @@ def set_down_safely(run: Execution) -> bool:
                     return False
                 return True
     return False
+
+
+def clear_path(scene: Scene, panda: Panda, poses, every: int, *ignored: URIRef) -> bool:
+    """Whether the tool can go through `poses` with the arm's links keeping HAND_MARGIN from
+    every object but `ignored` in every configuration on the way, not only where it stops: a
+    hand rising from beside a cup sweeps past the carton next to it. With `every` finer than
+    COARSE, checked coarsely first (most candidates fail there, cheaply)."""
+    if every < COARSE and not clear_path(scene, panda, poses, COARSE, *ignored):
+        return False
+    solutions = panda.follow(poses, every=every)
+    bodies = [scene.bodies[o].body for o in scene.bodies if o not in ignored and movable(scene, o)]
+    return solutions is not None and panda.arm_clear(solutions, bodies, HAND_MARGIN)
 
 
 def clear(scene: Scene, panda: Panda, iri: URIRef | None, poses, also: URIRef | None = None) -> bool:

@@ -70,7 +70,7 @@ def open_container(run: Execution, step: Step) -> None:
     panda.release()
     scene.step(SETTLE_STEPS)
     panda.move_to((spot[0], spot[1], safe_height(scene)), twisted, "the retreat")
-    panda.go_ready()
+    panda.go_ready(safe_height(scene))
     if not scene.is_open(iri):
         raise SkillFailure(f"the cap fell back onto {short(iri)}", lasting=False)
 

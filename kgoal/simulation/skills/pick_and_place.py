@@ -25,6 +25,7 @@ from kgoal.simulation.skills.grasping import (
     occupants,
     pick,
     place,
+    safe_height,
     world_point,
 )
 from kgoal.simulation.transforms import compose
@@ -39,7 +40,7 @@ def pick_and_place(run: Execution, step: Step) -> None:
     way, carried = _way(run.scene, run.panda, iri, bottom, EXACT)
     pick(run, iri, way=way)
     place(run, iri, bottom, carried)
-    run.panda.go_ready()
+    run.panda.go_ready(safe_height(run.scene))
     arrived(run, step.skill.iri, iri, bottom, "its destination")
 
 
@@ -67,7 +68,7 @@ def _way(scene: Scene, panda: Panda, iri: URIRef, bottom: Vector,
         for turn in TURNS:
             turned = compose(about_vertical(math.radians(turn)), way.hold.orientation)
             carried = Hold(turned, way.hold.grip_height)
-            if can_place(scene, panda, iri, bottom, carried, every):
+            if can_place(scene, panda, iri, bottom, carried, every, (way.lifted, way.hold.orientation)):
                 return way, carried
     if not found:
         raise SkillFailure(f"the Panda cannot reach {short(iri)} to grasp it")

@@ -60,7 +60,7 @@ START_EVERY = 2  # control updates between the points checked on the way to a po
 GRASPS_TRIED = 3  # side grasps of the source tried for a pouring pose before giving up
 PATH_SAMPLES = 6  # points along a held container's axis checked for clearance
 SWEEP_SAMPLES = 4  # poses between two checked for clearance as a held container moves
-COARSE_STEPS, FINE_STEPS = 12, 48  # physics steps after each tilt, before and after the first sphere
+COARSE_STEPS, FINE_STEPS = 12, 12  # physics steps between counts, before and after the first sphere
 LANDING_STEPS = 120  # physics steps to let poured spheres land
 
 
@@ -76,6 +76,17 @@ class PourPose:
     entry: Vector
     tip_at_entry: bool
     via: Vector | None = None
+
+    def poses(self, start: tuple, low: Vector) -> list:
+        """The mouth's poses from `start` (where it is now) through the pour at `low` and back
+        up upright, as the pour moves (the way back is solved from where the way there ends,
+        so it is checked too)."""
+        upright, tipped = self.over.orientation, _tipped(self.over, self.sign, POUR_TILT)
+        if self.tip_at_entry:
+            return [start, (self.entry, upright), (self.entry, tipped), (low, tipped),
+                    (self.entry, tipped), (self.entry, upright)]
+        return [start, (self.via, upright), (self.entry, upright), (low, tipped),
+                (self.entry, upright), (self.via, upright)]
 
 
 @dataclass(frozen=True)
@@ -95,7 +106,7 @@ def pour(run: Execution, step: Step) -> None:
     pour_phase = PHASES[scene.liquid.name]
     hold = pick(run, source, way=planned.way)
     mouth = point_in(invert(panda.tool_pose()), scene.top_centre(source))
-    pose = _as_grasped(scene, source, target, planned.pose)
+    pose = _as_grasped(scene, panda, source, target, planned.pose, hold)
     what = f"the place above {short(target)}"
     if pose.via is not None:
         panda.move_to(pose.via, pose.over.orientation, what, point=mouth)
@@ -105,16 +116,27 @@ def pour(run: Execution, step: Step) -> None:
     if pose.via is not None:
         panda.move_to(pose.via, pose.over.orientation, what, point=mouth)
     place(run, source, home, hold)
-    panda.go_ready()
+    panda.go_ready(safe_height(scene))
 
 
-def _as_grasped(scene: Scene, source: URIRef, target: URIRef, pose: PourPose) -> PourPose:
-    """The planned pose (checked exactly with the planned grasp), high above the target
-    measured again now that the source is held: the physics of the grasp moves things by
-    fractions of a millimetre."""
-    if not pose.tip_at_entry:
+def _as_grasped(scene: Scene, panda: Panda, source: URIRef, target: URIRef, pose: PourPose,
+                hold: Hold) -> PourPose:
+    """The planned pose checked again, exactly, with the source as it is now held (high above
+    the target measured again): a grasp shifts the source by millimetres, and at the edge of
+    the workspace that decides. When the planned pose no longer fits, another is found the
+    same way; SkillFailure when none is."""
+    if pose.tip_at_entry:
+        pose = replace(pose, entry=_above(scene, source, target))
+    grip = invert(panda.tool_pose())
+    held = (point_in(grip, scene.top_centre(source)), point_in(grip, scene.world_frame(source)[0]))
+    start = panda.point_pose(held[0])
+    if _follows(scene, panda, source, target, pose.poses(start, _pouring_mouth(scene, target)), held[0], EXACT):
         return pose
-    return replace(pose, entry=_above(scene, source, target))
+    found = pouring_pose(scene, panda, source, target, hold, held, start, EXACT)
+    if found is None:
+        raise SkillFailure(f"no pose above {short(target)} the arm reaches holding {short(source)} "
+                           "as it is now held")
+    return found
 
 
 def _above(scene: Scene, source: URIRef, target: URIRef) -> Vector:
@@ -229,11 +251,15 @@ def _pour_particles(run: Execution, step: Step, pose: PourPose, mouth: Vector) -
     panda.move_to(above, _tipped(over, sign, angle), what, point=mouth)
     panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
     run.moment("tipped")
-    left = 0
+    left, before = 0, -1
     while left < wanted and angle < PARTICLE_MAX_TILT:
-        # coarse steps until the first sphere runs out, then fine ones: they come in a rush
-        angle = min(angle + (PARTICLE_TILT_STEP if left == 0 else PARTICLE_TILT_STEP / 3), PARTICLE_MAX_TILT)
-        panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
+        # coarse steps until the first sphere runs out, then fine ones, and only once the
+        # flow has stopped: as a person holds the tilt while it still pours
+        if left == before:
+            angle = min(angle + (PARTICLE_TILT_STEP if left == 0 else PARTICLE_TILT_STEP / 3),
+                        PARTICLE_MAX_TILT)
+            panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
+        before = left
         scene.step(COARSE_STEPS if left == 0 else FINE_STEPS)
         check_holding(run, source)
         left = count_left(scene, source, above[2] - LANDED_BELOW) - left_before
@@ -280,11 +306,11 @@ def pouring_pose(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hol
     low = _pouring_mouth(scene, target)
     above = _above(scene, source, target)
     for over, sign in _upright_holds(scene, panda, hold, low, PREFERRED_HEADINGS):
-        tipped = _tipped(over, sign, POUR_TILT)
-        poses = [start, (above, over.orientation), (above, tipped), (low, tipped)]
+        pose = PourPose(over, sign, above, True)
+        poses = pose.poses(start, low)
         if _swept_clear(scene, source, target, held, poses[1:]) and _follows(
                 scene, panda, source, target, poses, held[0], every):
-            return PourPose(over, sign, above, True)
+            return pose
     return _beside(scene, panda, source, target, hold, held, start, every)
 
 
@@ -325,8 +351,8 @@ def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Ho
             height = scene.bodies[source].size[2]
             if entry[2] - height < floor or not _column_clear(scene, source, entry, via, height):
                 continue
-            poses = [start, (via, over.orientation), (entry, over.orientation), (low, tipped),
-                     (entry, over.orientation), (via, over.orientation)]
+            pose = PourPose(over, sign, entry, False, via)
+            poses = pose.poses(start, low)
             tools = [chain(pose, invert((mouth, IDENTITY))) for pose in poses[2:4]]
             if not clear(scene, panda, source, tools[:1]) or not clear(scene, panda, source, tools[1:],
                                                                        target):
@@ -334,7 +360,7 @@ def _beside(scene: Scene, panda: Panda, source: URIRef, target: URIRef, hold: Ho
             if not _swept_clear(scene, source, target, held, poses[2:4]):
                 continue
             if _follows(scene, panda, source, target, poses, mouth, every):
-                return PourPose(over, sign, entry, False, via)
+                return pose
     return None
 
 

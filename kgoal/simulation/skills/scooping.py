@@ -71,7 +71,7 @@ def scoop(run: Execution, step: Step) -> None:
             model.tip_off(scene, spoon, point_in(panda.tool_pose(), tip), target)
     run.measured[run.step_index] = moved
     place(run, spoon, home, hold)  # put back; where exactly is no effect the skill declares
-    panda.go_ready()
+    panda.go_ready(safe_height(scene))
 
 
 def scoop_volume(knowledge: Knowledge, scene: Scene, spoon: URIRef) -> Decimal:
