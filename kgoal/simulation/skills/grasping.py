@@ -15,7 +15,15 @@ from rdflib import URIRef
 from kgoal.model.environment import Node
 from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
-from kgoal.simulation.robot import APPROACH_SPEED, COARSE, EXACT, FINGER_GAP_MARGIN, MotionError, Panda, yaw_down
+from kgoal.simulation.robot import (
+    APPROACH_SPEED,
+    COARSE,
+    EXACT,
+    FINGER_GAP_MARGIN,
+    MotionError,
+    Panda,
+    yaw_down,
+)
 from kgoal.simulation.scene import Scene
 from kgoal.simulation.skills.base import TIPPED, Execution, SkillFailure, movable, tolerance
 from kgoal.simulation.transforms import compose, invert, point_in, rotate, up_axis

@@ -13,11 +13,10 @@ from kgoal.model.knowledge import short
 from kgoal.planning.steps import Step
 from kgoal.simulation.robot import COARSE, EXACT, Panda, yaw_down
 from kgoal.simulation.scene import Scene
-from kgoal.simulation.skills.base import Execution, SkillFailure, movable
+from kgoal.simulation.skills.base import Execution, SkillFailure
 from kgoal.simulation.skills.grasping import (
-    HAND_MARGIN,
     SETTLE_STEPS,
-    clear,
+    clear_path,
     free_spots,
     grip_yaw,
     safe_height,
@@ -96,7 +95,6 @@ def opening_plan(scene: Scene, panda: Panda, iri: URIRef, every: int = COARSE) -
     candidates = [yaw_down(grip_yaw(scene, panda, iri))]
     candidates += [compose(about_vertical(UNSCREW), candidates[0]), compose(about_vertical(-UNSCREW),
                                                                             candidates[0])]
-    obstacles = [scene.bodies[o].body for o in scene.bodies if movable(scene, o)]
     reached = False
     for orientation in candidates:
         twisted = compose(about_vertical(UNSCREW), orientation)
@@ -104,7 +102,7 @@ def opening_plan(scene: Scene, panda: Panda, iri: URIRef, every: int = COARSE) -
                   (cap_pos, orientation),
                   ((cap_pos[0], cap_pos[1], cap_pos[2] + CAP_LIFT), twisted),
                   ((cap_pos[0], cap_pos[1], safe), twisted)]
-        if not panda.can_follow(taking, every=every):
+        if not clear_path(scene, panda, taking, every, iri):
             continue
         reached = True
         spots = free_spots(scene, iri, scene.world_frame(iri)[0], SPOT_RADII, APART, _radius(scene, cap.body))
@@ -112,11 +110,7 @@ def opening_plan(scene: Scene, panda: Panda, iri: URIRef, every: int = COARSE) -
             down = (spot[0], spot[1], spot[2] + cap.height / 2 + CAP_SET_DOWN)
             putting = [taking[-1], ((spot[0], spot[1], safe), twisted), (down, twisted),
                        ((spot[0], spot[1], safe), twisted)]
-            if not clear(scene, panda, None, putting[2:3]):
-                continue
-            solutions = panda.follow(putting)
-            if solutions is not None and panda.arm_clear(solutions, obstacles, HAND_MARGIN) and (
-                    every == COARSE or panda.can_follow(putting, every=every)):
+            if clear_path(scene, panda, putting, every):
                 return Opening(orientation, twisted, cap_pos, spot)
     if not reached:
         raise SkillFailure(f"the Panda cannot reach the cap of {short(iri)} to unscrew it")

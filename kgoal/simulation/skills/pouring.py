@@ -130,7 +130,8 @@ def _as_grasped(scene: Scene, panda: Panda, source: URIRef, target: URIRef, pose
     grip = invert(panda.tool_pose())
     held = (point_in(grip, scene.top_centre(source)), point_in(grip, scene.world_frame(source)[0]))
     start = panda.point_pose(held[0])
-    if _follows(scene, panda, source, target, pose.poses(start, _pouring_mouth(scene, target)), held[0], EXACT):
+    poses = pose.poses(start, _pouring_mouth(scene, target))
+    if _follows(scene, panda, source, target, poses, held[0], EXACT):
         return pose
     found = pouring_pose(scene, panda, source, target, hold, held, start, EXACT)
     if found is None:
