@@ -53,6 +53,10 @@ LINEAR_SPEED = 0.4  # m/s
 # few millimetres across the fingers' gap pushes a box nearly as wide as the gripper over
 APPROACH_SPEED = 0.1
 ANGULAR_SPEED = 1.5  # rad/s
+# radians a joint may turn between two control updates of a straight-line motion (and at most
+# between two checked points): more is inverse kinematics jumping to another branch, a swing
+# of the whole arm that the joint controllers cannot follow along the line
+JOINT_STEP, JOINT_JUMP = 0.3, 1.0
 POSITION_TOLERANCE = 0.004  # m, for the inverse kinematics check
 ANGLE_TOLERANCE = math.radians(2.0)
 DOWN: Quaternion = (1.0, 0.0, 0.0, 0.0)  # tool pointing straight down
@@ -210,6 +214,7 @@ class Panda:
         updates = max(1, math.ceil(seconds * PHYSICS_RATE / CONTROL_STEPS))
         back = invert((point, IDENTITY))
         seed = seed or self.joints()
+        jump = min(JOINT_STEP * every, JOINT_JUMP)
         solutions = []
         for i in [*range(every, updates, every), updates]:
             t = i / updates
@@ -217,9 +222,12 @@ class Panda:
             waypoint = tuple(a + (b - a) * t for a, b in zip(start_pos, position, strict=True))
             orn = slerp(start_orn, orientation, t)
             solution = self.solve(chain((waypoint, orn), back)[0], orn, seed)
+            where = ", ".join(f"{c:.2f}" for c in waypoint)
             if solution is None:
-                raise MotionError(f"the Panda cannot reach {what} at "
-                                  f"({', '.join(f'{c:.2f}' for c in waypoint)}) m within its joint limits")
+                raise MotionError(f"the Panda cannot reach {what} at ({where}) m within its joint limits")
+            if max(abs(a - b) for a, b in zip(solution, seed, strict=True)) > jump:
+                raise MotionError(f"the Panda cannot move to {what} in a straight line: its arm would "
+                                  f"have to turn over near ({where}) m")
             solutions.append(seed := solution)
         return solutions
 
