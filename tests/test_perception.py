@@ -63,7 +63,8 @@ def test_tags_are_found_and_posed_within_5_mm_at_1_m(setting, poured):
     observation = observe(poured, read_camera(CAMERA), kitchen, knowledge, MAP)
     rates = {i: n / observation.frames for i, n in observation.seen.items()}
     assert rates[1] == rates[2] == rates[3] == 1.0  # bowl, carton and cup C1 in every frame
-    assert observation.unseen == (URIRef(ENV_NS + "C2"),)  # 1.6 m away on the back table: 15 px
+    assert rates[4] == 1.0  # C2 too, 1.6 m away on the back table (15 px): found by a second, enlarged look
+    assert observation.unseen == ()
     positions, angles = pose_errors(observation.tracks, poured)
     assert statistics.median(positions) < 5.0
     assert statistics.median(angles) < 2.0

@@ -1,8 +1,9 @@
 """AprilTag (tag36h11) detection with OpenCV, each tag's 6-DoF pose from its four corners.
 
-A detection's pose comes from the corners by `solvePnP` with `SOLVEPNP_IPPE_SQUARE`; with a
-depth image, the tag's distance is taken from the depth under it instead, as an RGB-D camera
-allows (far more precise than the tag's size), and its face from the surface there.
+OpenCV's detector finds each tag's outline; its corners are then refined by aligning the tag's
+known pattern (`refine`), and the pose comes from them by `solvePnP` with
+`SOLVEPNP_IPPE_SQUARE`. With a depth image, the tag's distance is taken from the depth under it
+instead, as an RGB-D camera allows, and its face from the surface there.
 """
 
 from __future__ import annotations
@@ -11,11 +12,21 @@ import numpy as np
 
 from kgoal.perception.camera import Camera
 from kgoal.perception.detectors.base import Detector
+from kgoal.perception.detectors.refine import refine_corners
 from kgoal.perception.markers import Detection, Marker, dictionary
 from kgoal.world.frames import chain
-from kgoal.world.rotations import compose, from_matrix, inverse, up_axis
+from kgoal.world.rotations import from_matrix
 
 MIN_DEPTH_POINTS = 12  # depth pixels under a tag needed to fit its surface
+# IPPE's two poses are told apart by their reprojection errors when the worse is at least this
+# many times the better (and worse by at least CLEAR_PIXELS); closer than that, the corners
+# cannot say, and the depth or the track decides
+AMBIGUITY_RATIO = 1.5
+CLEAR_PIXELS = 0.002
+# a quad OpenCV finds but cannot decode, if no larger than this (pixels of perimeter), is looked at
+# again enlarged UPSCALE times: the bits of a small tag seen at a slant are a pixel or two wide
+SMALL_QUAD = 160
+UPSCALE = 3
 
 
 class AprilTagDetector(Detector):
@@ -37,21 +48,41 @@ class AprilTagDetector(Detector):
         import cv2
 
         grey = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
-        corners, ids, _ = self._detector.detectMarkers(grey)
         found = []
-        for quad, marker_id in zip(corners, ids.ravel() if ids is not None else (), strict=False):
+        for quad, marker_id in self._quads(grey):
             marker = self.markers.get(int(marker_id))
             if marker is None:
                 found.append(Detection(int(marker_id), quad[0], None, None, float("inf")))
                 continue
-            found.append(self._pose(marker, quad[0].astype(np.float64), depth))
+            corners = refine_corners(grey, marker.id, quad[0].astype(np.float64))
+            found.append(self._pose(marker, corners, depth))
         return found
 
+    def _quads(self, grey: np.ndarray) -> list[tuple[np.ndarray, int]]:
+        """(corners as 1 x 4 x 2, id) of every tag found, small undecoded ones again enlarged."""
+        import cv2
+
+        corners, ids, rejected = self._detector.detectMarkers(grey)
+        quads = list(zip(corners, ids.ravel() if ids is not None else (), strict=False))
+        known = {int(i) for _, i in quads}
+        for candidate in rejected:
+            points = candidate.reshape(4, 2)
+            if cv2.arcLength(points.astype(np.float32), True) > SMALL_QUAD:
+                continue
+            middle, reach = points.mean(axis=0), np.ptp(points, axis=0).max()
+            low = np.maximum(np.floor(middle - reach), 0).astype(int)
+            high = np.minimum(np.ceil(middle + reach), (grey.shape[1], grey.shape[0])).astype(int)
+            crop = cv2.resize(grey[low[1]:high[1], low[0]:high[0]], None, fx=UPSCALE, fy=UPSCALE,
+                              interpolation=cv2.INTER_CUBIC)
+            more, more_ids, _ = self._detector.detectMarkers(crop)
+            for quad, marker_id in zip(more, more_ids.ravel() if more_ids is not None else (), strict=False):
+                if int(marker_id) not in known:  # back to the image's pixels (centres at integers)
+                    known.add(int(marker_id))
+                    quads.append(((quad + 0.5) / UPSCALE - 0.5 + low, marker_id))
+        return quads
+
     def _pose(self, marker: Marker, corners: np.ndarray, depth) -> Detection:
-        """IPPE gives two poses for a small square (a tilt one way or the other looks alike):
-        with depth the one whose face matches the measured surface is kept; without it the one
-        nearer the tag's last pose or, the first time, the one that stands its entity upright
-        (things are first seen standing on something)."""
+        """The tag's pose from its corners (and the depth under it, when known)."""
         import cv2
 
         marker_id = marker.id
@@ -60,15 +91,11 @@ class AprilTagDetector(Detector):
         distortion = np.array(self.camera.distortion, dtype=np.float64)
         _, rvecs, tvecs, errors = cv2.solvePnPGeneric(points, corners, self.camera.matrix, distortion,
                                                       flags=cv2.SOLVEPNP_IPPE_SQUARE)
-        choice = 0
+        if not rvecs:
+            return Detection(marker_id, corners, None, None, float("inf"))
         normal = self._surface_normal(corners, depth) if depth is not None else None
         rotations = [cv2.Rodrigues(r)[0] for r in rvecs]
-        if normal is not None and len(rvecs) > 1:
-            choice = int(np.argmax([float(np.dot(r[:, 2], normal)) for r in rotations]))
-        elif marker_id in self._last and len(rvecs) > 1:  # no depth: the one nearer the last pose
-            choice = int(np.argmax([np.trace(self._last[marker_id].T @ r) for r in rotations]))
-        elif len(rvecs) > 1:
-            choice = int(np.argmax([self._uprightness(marker, r) for r in rotations]))
+        choice = self._settle(marker_id, rotations, np.ravel(errors), normal)
         self._last[marker_id] = rotations[choice]
         rvec, tvec = rvecs[choice], tvecs[choice]
         error = float(np.ravel(errors)[choice])
@@ -85,10 +112,23 @@ class AprilTagDetector(Detector):
                                       (tuple(float(c) for c in np.ravel(tvec)), from_matrix(rotation)))
         return Detection(marker_id, corners, position, orientation, error)
 
-    def _uprightness(self, marker: Marker, rotation: np.ndarray) -> float:
-        """How vertical the entity's up axis is if the tag has this rotation in the camera."""
-        in_world = compose(self.camera.orientation, from_matrix(rotation))
-        return up_axis(compose(in_world, inverse(marker.orientation)))[2]
+    def _settle(self, marker_id: int, rotations: list[np.ndarray], errors: np.ndarray,
+                normal: np.ndarray | None) -> int:
+        """Which of IPPE's poses (a square tilted one way or the other looks alike) is the tag's:
+        the one that fits the corners clearly better; when neither does, the one whose face
+        matches the measured surface, else the one nearer the tag's last pose, else the better
+        fit. How the entity stands is never assumed (tags sit on sides, lids and slopes)."""
+        if len(rotations) == 1:
+            return 0
+        best = int(np.argmin(errors))
+        worse = float(np.max(errors))
+        if worse >= AMBIGUITY_RATIO * float(errors[best]) and worse - float(errors[best]) >= CLEAR_PIXELS:
+            return best
+        if normal is not None:
+            return int(np.argmax([float(np.dot(r[:, 2], normal)) for r in rotations]))
+        if marker_id in self._last:
+            return int(np.argmax([np.trace(self._last[marker_id].T @ r) for r in rotations]))
+        return best
 
     def _surface_normal(self, corners: np.ndarray, depth: np.ndarray) -> np.ndarray | None:
         """The unit normal (towards the camera) of the surface under the tag, fitted to the depth
