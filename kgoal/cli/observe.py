@@ -16,8 +16,14 @@ DESCRIPTION = ("Detect AprilTags in a recording, track the tagged entities, reco
 
 def add_arguments(parser) -> None:
     parser.add_argument("recording", metavar="RECORDING",
-                        help="a folder of frames (frames.csv with times, optional depth) or a video")
-    parser.add_argument("--camera", metavar="CAM", required=True, help="camera file (YAML or JSON)")
+                        help="a folder of frames (frames.csv with times, optional depth), a video, or a "
+                             "ROS 2 bag (MCAP or sqlite3: its folder or storage file)")
+    parser.add_argument("--camera", metavar="CAM",
+                        help="camera file (YAML or JSON); for a bag optional, its pose used instead of "
+                             "/tf_static (the intrinsics come from camera_info)")
+    parser.add_argument("--topics", metavar="TOPIC", nargs="+",
+                        help="a bag's colour image topic (and its aligned depth and camera_info topics) "
+                             "when it holds several cameras")
     parser.add_argument("--markers", metavar="MAP", required=True,
                         help="marker map: the environment before, its entities' tags (Turtle)")
     parser.add_argument("-o", "--output", metavar=("BEFORE", "AFTER"), nargs=2, required=True,
@@ -42,9 +48,9 @@ def run(args) -> int:
     if args.fps <= 0:
         raise InputFileError(f"--fps must be positive, not {args.fps}", file=args.recording)
     knowledge = load_knowledge(args.ontology)
-    camera = read_camera(args.camera)
+    camera = read_camera(args.camera) if args.camera else None
     env = read_environment(args.markers, knowledge)
-    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps)
+    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps, topics=args.topics)
     result.before.write(outputs[0], knowledge)
     result.after.write(outputs[1], knowledge)
     if args.skills:

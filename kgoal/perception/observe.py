@@ -8,6 +8,8 @@ open or closed after come from the recognised skills' effects, as the ontology d
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +23,7 @@ from kgoal.perception.camera import Camera
 from kgoal.perception.detectors import DEFAULT, detector
 from kgoal.perception.markers import entity_pose, marker_map
 from kgoal.perception.recognition import Geometry, RecognisedSkill, recognise, rest_location
-from kgoal.perception.recording import frames
+from kgoal.perception.recording import Frame, frames
 from kgoal.perception.tracks import Rest, Sample, Track
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step
@@ -44,29 +46,34 @@ class Observation:
                 "unseen": [str(u) for u in self.unseen]}
 
 
-def observe(recording: str | Path, camera: Camera, env: Environment, knowledge: Knowledge,
-            map_file: str | Path, fps: float = 10.0, detector_name: str = DEFAULT) -> Observation:
+def observe(recording: str | Path, camera: Camera | None, env: Environment, knowledge: Knowledge,
+            map_file: str | Path, fps: float = 10.0, detector_name: str = DEFAULT,
+            topics: list[str] | None = None) -> Observation:
+    """Observe a folder of frames, a video or a ROS 2 bag. `camera` is required for the first
+    two; for a bag the intrinsics come from its camera_info, and `camera`, when given, supplies
+    the pose (else /tf_static does). `topics` picks one camera's topics in a bag."""
     markers = marker_map(env, map_file)
-    finder = detector(detector_name, camera, markers)
     raw: dict[URIRef, Track] = {}
     seen = {m: 0 for m in markers}
     count = 0
-    for frame in frames(recording, fps):
-        count += 1
-        if frame.image.shape[:2] != (camera.height, camera.width):
-            raise InputFileError(f"frame is {frame.image.shape[1]}x{frame.image.shape[0]} pixels but the "
-                                 f"camera file says {camera.width}x{camera.height}", file=frame.source)
-        for detection in finder.detect(frame.image, frame.depth):
-            marker = markers.get(detection.id)
-            if marker is None:
-                raise InputFileError(f"marker id {detection.id} is seen but the marker map ({map_file}) "
-                                     "has no entity with that kg:markerId", file=frame.source)
-            seen[detection.id] += 1
-            if not detection.posed:
-                continue
-            position, orientation = entity_pose(detection, marker)
-            raw.setdefault(marker.entity, Track(marker.entity)).samples.append(
-                Sample(frame.time, position, orientation))
+    with _opened(recording, camera, fps, topics) as (camera, stream):
+        finder = detector(detector_name, camera, markers)
+        for frame in stream:
+            count += 1
+            if frame.image.shape[:2] != (camera.height, camera.width):
+                raise InputFileError(f"frame is {frame.image.shape[1]}x{frame.image.shape[0]} pixels but the "
+                                     f"camera file says {camera.width}x{camera.height}", file=frame.source)
+            for detection in finder.detect(frame.image, frame.depth):
+                marker = markers.get(detection.id)
+                if marker is None:
+                    raise InputFileError(f"marker id {detection.id} is seen but the marker map ({map_file}) "
+                                         "has no entity with that kg:markerId", file=frame.source)
+                seen[detection.id] += 1
+                if not detection.posed:
+                    continue
+                position, orientation = entity_pose(detection, marker)
+                raw.setdefault(marker.entity, Track(marker.entity)).samples.append(
+                    Sample(frame.time, position, orientation))
     if not raw:
         raise InputFileError("no marker of the map is ever seen in the recording", file=recording)
     tracks = {iri: track.smoothed() for iri, track in raw.items()}
@@ -85,6 +92,25 @@ def observe(recording: str | Path, camera: Camera, env: Environment, knowledge: 
     after = _with_effects(after, recognised, skills)
     unseen = tuple(m.entity for m in markers.values() if m.entity not in tracks)
     return Observation(before, after, tuple(recognised), tracks, count, seen, unseen)
+
+
+@contextmanager
+def _opened(recording: str | Path, camera: Camera | None, fps: float,
+            topics: list[str] | None) -> Iterator[tuple[Camera, Iterator[Frame]]]:
+    """The recording's camera and frames, whatever kind of recording it is."""
+    from kgoal.perception.bags import BagRecording, is_bag
+
+    path = Path(recording)
+    if is_bag(path):
+        pose = (camera.position, camera.orientation) if camera is not None else None
+        with BagRecording(path, topics, pose) as bag:
+            yield bag.camera, bag.frames()
+        return
+    if topics:
+        raise InputFileError("--topics is for ROS 2 bags, and this is not one", file=path)
+    if camera is None:
+        raise InputFileError("a folder of frames or a video needs a camera file (--camera)", file=path)
+    yield camera, frames(path, fps)
 
 
 def _as_rest(sample: Sample) -> Rest:
