@@ -6,8 +6,9 @@ that is centimetres of depth. Every printed tag36h11 is a known picture, though:
 that carries the picture onto the image, fitted by OpenCV's enhanced correlation coefficient
 (ECC) over all the tag's pixels, puts the corners within about a hundredth of a pixel on
 clean frames. ECC matches brightness and contrast itself, so uneven lighting does not bias it.
-A fit that correlates poorly (a hand over the tag) or drifts far from the outline is refused
-and the outline's corners kept.
+The fit runs coarse to fine (a blurred pattern first, which a blurred frame or a poor outline
+still pulls in, then a sharp one). A fit that correlates poorly (a hand over the tag) or drifts
+far from the outline is refused and the outline's corners kept.
 """
 
 from __future__ import annotations
@@ -21,9 +22,13 @@ from kgoal.perception.markers import dictionary
 CELL = 8  # template pixels per bit of the tag
 BITS = 8  # tag36h11's 6 x 6 data bits inside a one-bit black border
 MARGIN = 1  # bits of white quiet zone around the black square in the template
-SENSOR_BLUR = 0.35  # image pixels: the template is blurred as a camera's optics blur edges
+# image pixels the template is blurred by: first much (a blurred or badly outlined tag still
+# pulls the fit in), then as a camera's optics blur edges
+BLURS = (1.5, 0.35)
 MIN_CORRELATION = 0.8  # a fit below this is not trusted
-MAX_SHIFT = 1.5  # image pixels a refined corner may move from the outline's
+# how far a refined corner may move from the outline's: pixels, or this share of the tag's side
+# if more (a blurred tag's outline is off by a tenth of its side)
+MAX_SHIFT, MAX_SHIFT_SHARE = 1.5, 0.15
 ROI_MARGIN = 0.4  # share of the tag's side the image crop extends beyond its corners
 ITERATIONS, EPSILON = 50, 1e-6
 
@@ -59,18 +64,23 @@ def refine_corners(grey: np.ndarray, marker_id: int, corners: np.ndarray) -> np.
                       (grey.shape[1], grey.shape[0])).astype(int)
     crop = np.ascontiguousarray(grey[low[1]:high[1], low[0]:high[0]], dtype=np.float32)
     scale = side / (BITS * CELL)  # image pixels per template pixel
-    template = cv2.GaussianBlur(_template(marker_id), (0, 0), max(SENSOR_BLUR / scale, 0.1))
-    start = cv2.getPerspectiveTransform(_CORNERS, (corners - low).astype(np.float32))
-    start = (start / start[2, 2]).astype(np.float32)
+    warp = cv2.getPerspectiveTransform(_CORNERS, (corners - low).astype(np.float32))
+    warp = (warp / warp[2, 2]).astype(np.float32)
     criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, ITERATIONS, EPSILON)
-    try:
-        correlation, warp = cv2.findTransformECC(template, crop, start, cv2.MOTION_HOMOGRAPHY,
-                                                 criteria, None, 1)
-    except cv2.error:  # did not converge
+    fitted = None
+    for blur in BLURS:  # coarse to fine: a blurred pattern pulls in from further, a sharp one pins
+        template = cv2.GaussianBlur(_template(marker_id), (0, 0), max(blur / scale, 0.1))
+        try:
+            correlation, found = cv2.findTransformECC(template, crop, warp.copy(), cv2.MOTION_HOMOGRAPHY,
+                                                      criteria, None, 1)
+        except cv2.error:  # did not converge
+            continue
+        if correlation >= MIN_CORRELATION:
+            warp = fitted = found
+    if fitted is None:
         return corners
-    if correlation < MIN_CORRELATION:
-        return corners
+    warp = fitted
     refined = cv2.perspectiveTransform(_CORNERS[None].astype(np.float64), warp.astype(np.float64))[0] + low
-    if not np.isfinite(refined).all() or np.abs(refined - corners).max() > MAX_SHIFT:
+    if not np.isfinite(refined).all() or np.abs(refined - corners).max() > max(MAX_SHIFT, MAX_SHIFT_SHARE * side):
         return corners
     return refined
