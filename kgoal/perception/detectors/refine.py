@@ -79,8 +79,8 @@ def refine_corners(grey: np.ndarray, marker_id: int, corners: np.ndarray) -> np.
             warp = fitted = found
     if fitted is None:
         return corners
-    warp = fitted
-    refined = cv2.perspectiveTransform(_CORNERS[None].astype(np.float64), warp.astype(np.float64))[0] + low
-    if not np.isfinite(refined).all() or np.abs(refined - corners).max() > max(MAX_SHIFT, MAX_SHIFT_SHARE * side):
+    refined = cv2.perspectiveTransform(_CORNERS[None].astype(np.float64), fitted.astype(np.float64))[0] + low
+    reach = max(MAX_SHIFT, MAX_SHIFT_SHARE * side)
+    if not np.isfinite(refined).all() or np.abs(refined - corners).max() > reach:
         return corners
     return refined
