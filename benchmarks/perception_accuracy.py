@@ -36,10 +36,11 @@ sys.path.insert(0, str(ROOT))
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
+from rdflib import URIRef  # noqa: E402
 
 from kgoal.perception.camera import Camera  # noqa: E402
 from kgoal.perception.detectors.apriltag import AprilTagDetector  # noqa: E402
-from kgoal.perception.markers import Marker, dictionary  # noqa: E402
+from kgoal.perception.markers import Marker, dictionary, tag_corners  # noqa: E402
 from kgoal.perception.synthetic import Mounting, Shot, shot  # noqa: E402
 from kgoal.world.frames import chain  # noqa: E402
 from kgoal.world.rotations import from_matrix  # noqa: E402
@@ -52,6 +53,7 @@ NEAR = 1.5  # metres: the target's range
 F = 240 / math.tan(math.radians(25))
 INTRINSICS = Camera(640, 480, F, F, 320.0, 240.0, (0.0,) * 5, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 SKIN = (224, 172, 140)
+ENTITY = URIRef("urn:benchmark:entity")
 
 
 # --- image degradations (each a function of the image, the shot and a random generator) ------
@@ -123,8 +125,7 @@ def fingertip(image, shot_: Shot, rng):
 
 
 def _true_corners(shot_: Shot) -> np.ndarray:
-    half = shot_.view.size / 2
-    points = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]])
+    points = tag_corners(shot_.view.size)
     projected = (shot_.camera.matrix @ (points @ shot_.view.rotation.T + shot_.view.position).T).T
     return projected[:, :2] / projected[:, 2:]
 
@@ -136,15 +137,9 @@ CONDITIONS = {"clean": clean, "motion blur 7 px": motion_blur, "noise σ 6": sen
 # --- the three methods -------------------------------------------------------------------------
 
 def kgoal_pose(shot_: Shot, image):
-    marker = Marker(TAG, URIRef_placeholder(), SIZE, *shot_.mounting.marker_pose)
+    marker = Marker(TAG, ENTITY, SIZE, *shot_.mounting.marker_pose)
     found = [d for d in AprilTagDetector(shot_.camera, {TAG: marker}).detect(image) if d.id == TAG and d.posed]
     return (found[0].position, found[0].orientation) if found else None
-
-
-def URIRef_placeholder():
-    from rdflib import URIRef
-
-    return URIRef("urn:benchmark:entity")
 
 
 def _opencv(refinement, generic):
@@ -152,8 +147,7 @@ def _opencv(refinement, generic):
     if refinement is not None:
         parameters.cornerRefinementMethod = refinement
     detector = cv2.aruco.ArucoDetector(dictionary(), parameters)
-    half = SIZE / 2
-    points = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]])
+    points = tag_corners(SIZE)
 
     def pose(shot_: Shot, image):
         corners, ids, _ = detector.detectMarkers(cv2.cvtColor(image, cv2.COLOR_RGB2GRAY))

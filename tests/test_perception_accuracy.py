@@ -63,11 +63,10 @@ def test_plain_opencv_on_the_same_frames_is_far_worse(errors):
     """The baseline the benchmark compares with: default detector and solvePnP."""
     import cv2
 
-    from kgoal.perception.markers import dictionary
+    from kgoal.perception.markers import dictionary, tag_corners
 
     rng = np.random.default_rng(15)
-    half = SIZE / 2
-    points = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]])
+    points = tag_corners(SIZE)
     plain = []
     for _ in range(6):
         s = shot(INTRINSICS, TAG, SIZE, 1.0, 30, Mounting.SIDE, rng)

@@ -73,6 +73,13 @@ def marker_map(env: Environment, source: str | Path) -> dict[int, Marker]:
     return markers
 
 
+def tag_corners(size: float) -> np.ndarray:
+    """The black square's corners in the tag's frame (4 x 3 metres), in the order detectors
+    give them in images: top left, top right, bottom right, bottom left."""
+    half = size / 2
+    return np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]], np.float64)
+
+
 def dictionary():
     """OpenCV's AprilTag 36h11 family, the tags kgoal prints and detects."""
     import cv2

@@ -13,7 +13,7 @@ import numpy as np
 from kgoal.perception.camera import Camera
 from kgoal.perception.detectors.base import Detector
 from kgoal.perception.detectors.refine import refine_corners
-from kgoal.perception.markers import Detection, Marker, dictionary
+from kgoal.perception.markers import Detection, Marker, dictionary, tag_corners
 from kgoal.world.frames import chain
 from kgoal.world.rotations import from_matrix
 
@@ -86,8 +86,7 @@ class AprilTagDetector(Detector):
         import cv2
 
         marker_id = marker.id
-        half = marker.size / 2
-        points = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]])
+        points = tag_corners(marker.size)
         distortion = np.array(self.camera.distortion, dtype=np.float64)
         _, rvecs, tvecs, errors = cv2.solvePnPGeneric(points, corners, self.camera.matrix, distortion,
                                                       flags=cv2.SOLVEPNP_IPPE_SQUARE)
