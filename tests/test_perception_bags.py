@@ -207,3 +207,49 @@ def test_a_bag_with_an_unreadable_encoding_or_the_wrong_size(frames, tmp_path, m
     code, _, err = _observe(wrong, tmp_path)
     assert code == 2
     assert "is 160x120 pixels but its camera_info (/camera/color/camera_info) says 320x240" in err
+
+
+def _cameras(frames, path, names):
+    """A bag as a driver with everything switched on records it: colour and its /compressed
+    twin, infrared (mono8), raw and aligned depth, for each named camera."""
+    from rosbags.rosbag2 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from kgoal.perception.bag_export import _Messages
+
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    messages = _Messages(store)
+    image = np.asarray(Image.open(frames / "f0.png").convert("RGB"))
+    depth = np.load(frames / "d0.npy")
+    with Writer(path, version=9) as writer:
+        writer.write(writer.add_connection("/tf_static", "tf2_msgs/msg/TFMessage", typestore=store), 0,
+                     messages.tf((SMALL.position, SMALL.orientation)))
+        for name in names:
+            def put(topic, kind, data, name=name):
+                writer.write(writer.add_connection(f"/{name}/{topic}", kind, typestore=store), 1, data)
+            put("color/image_raw", "sensor_msgs/msg/Image", messages.colour(image, 1, BagLayout()))
+            put("color/image_raw/compressed", "sensor_msgs/msg/CompressedImage",
+                messages.colour(image, 1, BagLayout(colour="jpeg")))
+            put("color/camera_info", "sensor_msgs/msg/CameraInfo", messages.info(SMALL, 1))
+            raw = "sensor_msgs/msg/Image"
+            put("infra1/image_rect_raw", raw, messages.colour(image, 1, BagLayout("mono8")))
+            put("depth/image_rect_raw", raw, messages.depth(depth[::2, ::2], 1, "16UC1"))
+            put("aligned_depth_to_color/image_raw", raw, messages.depth(depth, 1, "16UC1"))
+    return path
+
+
+def test_a_drivers_extra_topics_are_passed_over(frames, tmp_path):
+    with BagRecording(_cameras(frames, tmp_path / "one", ("front",))) as recording:
+        assert recording.topics.colour == "/front/color/image_raw"
+        assert recording.topics.depth == "/front/aligned_depth_to_color/image_raw"
+
+
+def test_a_bag_of_two_cameras_needs_topics_and_then_finds_the_rest(frames, tmp_path):
+    bag = _cameras(frames, tmp_path / "two", ("front", "side"))
+    with pytest.raises(InputFileError, match=r"2 colour image topics \(/front/color/image_raw, "
+                                             r"/side/color/image_raw\); choose one camera with --topics"):
+        BagRecording(bag)
+    with BagRecording(bag, ["/side/color/image_raw", "/side/aligned_depth_to_color/image_raw"]) as recording:
+        assert recording.topics.info == "/side/color/camera_info"
+        (frame,) = recording.frames()
+        assert frame.depth is not None and frame.depth.shape == (120, 160)

@@ -106,8 +106,13 @@ class BagRecording:
                 raise InputFileError(f"the bag has no topic {', '.join(unknown)} (it has "
                                      f"{', '.join(sorted(types))})", file=self.path)
             images = [t for t in asked if types[t] in (IMAGE, COMPRESSED)]
-        depth = [t for t in images if types[t] == IMAGE and self._encoding(t) in DEPTH_TYPES]
-        colour = [t for t in images if t not in depth]
+        formats = {t: self._format(t) for t in images}
+        depth = [t for t in images if formats[t] in DEPTH_TYPES]
+        colour = [t for t in images if formats[t] not in DEPTH_TYPES and "compresseddepth" not in formats[t]]
+        if not asked:  # a driver's usual extras: a raw topic's /compressed twin, infrared, raw depth
+            colour = [t for t in colour if not (t.endswith("/compressed") and _base(t) in colour)]
+            colour = [t for t in colour if formats[t] != "mono8"] or colour
+            depth = [t for t in depth if "aligned" in t] or depth
         if not colour:
             raise InputFileError("the bag has no colour image topic (sensor_msgs/Image in "
                                  f"{', '.join(COLOUR_CHANNELS)} or CompressedImage)"
@@ -125,9 +130,12 @@ class BagRecording:
                                  "name it with --topics)", file=self.path)
         return BagTopics(colour[0], depth[0] if depth else None, info)
 
-    def _encoding(self, topic: str) -> str | None:
+    def _format(self, topic: str) -> str:
+        """An Image's encoding as given, a CompressedImage's format in lower case."""
         message = self._first(topic)
-        return getattr(message, "encoding", None)
+        if message is None:
+            return ""
+        return message.encoding if hasattr(message, "encoding") else message.format.lower()
 
     def _camera(self, pose: Pose | None) -> Camera:
         info = self._first(self.topics.info)
