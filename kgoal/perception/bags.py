@@ -33,6 +33,7 @@ DEPTH_TYPES = {"16UC1": np.uint16, "32FC1": np.float32}
 MILLIMETRE = 0.001
 MAX_DEPTH_LAG = 0.05  # seconds a depth frame may lie from its colour frame
 TF_STATIC = "/tf_static"
+PENDING_SECONDS = 1.0  # a colour frame waits no longer than this for a later depth frame (a stalled stream)
 
 
 @dataclass(frozen=True)
@@ -187,7 +188,8 @@ class BagRecording:
                 pending.append((stamp, self._colour(message, topic), f"{self.path}#{count}"))
             else:
                 depths = [*depths[-1:], (stamp, self._depth(message))]
-            while pending and (not self.topics.depth or (depths and depths[-1][0] >= pending[0][0])):
+            while pending and (not self.topics.depth or (depths and depths[-1][0] >= pending[0][0])
+                               or stamp - pending[0][0] > PENDING_SECONDS):
                 yield self._frame(pending.pop(0), depths, start)
         for entry in pending:
             yield self._frame(entry, depths, start)
