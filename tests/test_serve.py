@@ -261,6 +261,26 @@ def test_an_update_past_the_time_limit_is_stopped_and_changes_nothing(endpoint):
     assert _post(f"{endpoint}/query", {"query": "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }"})[1] == before
 
 
+def test_queries_in_flight_when_a_slow_update_starts_are_not_held_up_by_it(endpoint):
+    """The update's child must not keep the pipes (or sockets) of queries running beside it."""
+    stop, statuses = threading.Event(), []
+
+    def client():
+        while not stop.is_set():
+            statuses.append(_post(f"{endpoint}/query", {"query": "ASK { ?s a kg:Bowl }"})[0])
+
+    with ThreadPoolExecutor(6) as pool:
+        clients = [pool.submit(client) for _ in range(6)]
+        try:
+            for _ in range(2):
+                assert _post(f"{endpoint}/update", {"update": HEAVY_UPDATE}, token=TOKEN)[0] == 503
+        finally:
+            stop.set()
+        for running in clients:
+            running.result()
+    assert statuses and set(statuses) == {200}
+
+
 def test_slow_queries_run_side_by_side_not_one_behind_another(endpoint):
     started = time.monotonic()
     with ThreadPoolExecutor(5) as pool:

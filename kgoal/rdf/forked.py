@@ -52,7 +52,7 @@ def run_forked(work: Callable[[], object], *, time_limit: float, max_bytes: int,
     if pid == 0:  # the child: never returns into the caller's code
         code = 1
         try:
-            os.close(read_end)
+            _keep_only(write_end)
             _confine(memory, offline)
             _write_all(write_end, pickle.dumps(work(), protocol=pickle.HIGHEST_PROTOCOL))
             code = 0
@@ -95,6 +95,13 @@ def _write_all(fd: int, payload: bytes) -> None:
     while view:
         view = view[os.write(fd, view):]
     os.close(fd)
+
+
+def _keep_only(fd: int) -> None:
+    """Close every inherited descriptor but stdio and `fd`: a sibling's pipe or a client's socket
+    held open here would keep that sibling's reader (or that client) waiting until this child ends."""
+    os.closerange(3, fd)
+    os.closerange(fd + 1, os.sysconf("SC_OPEN_MAX"))
 
 
 def _confine(memory: int | None, offline: bool) -> None:
