@@ -25,6 +25,8 @@ from dataclasses import dataclass
 CLONE_NEWUSER = 0x10000000
 CLONE_NEWNET = 0x40000000
 _PAGE = os.sysconf("SC_PAGE_SIZE")
+LONG_RUNNING = 0.5  # seconds after which a child counts as heavy work
+NICER = 10  # how much lower its CPU priority then goes
 _LIBC = ctypes.CDLL(None, use_errno=True)
 
 
@@ -59,7 +61,7 @@ def run_forked(work: Callable[[], object], *, time_limit: float, max_bytes: int,
         finally:
             os._exit(code)
     os.close(write_end)
-    ending, chunks = _collect(read_end, time.monotonic() + time_limit, max_bytes)
+    ending, chunks = _collect(read_end, pid, time.monotonic() + time_limit, max_bytes)
     if ending is not None:
         os.kill(pid, signal.SIGKILL)
     _, status = os.waitpid(pid, 0)
@@ -70,15 +72,22 @@ def run_forked(work: Callable[[], object], *, time_limit: float, max_bytes: int,
     return Forked(Ending.DONE, pickle.loads(b"".join(chunks)))
 
 
-def _collect(read_end: int, deadline: float, max_bytes: int) -> tuple[Ending | None, list[bytes]]:
+def _collect(read_end: int, pid: int, deadline: float, max_bytes: int) -> tuple[Ending | None, list[bytes]]:
     chunks, size = [], 0
     poller = select.poll()
     poller.register(read_end, select.POLLIN)
+    patient = time.monotonic() + LONG_RUNNING
     try:
         while True:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0 or not poller.poll(remaining * 1000):
+            now = time.monotonic()
+            if now >= deadline:
                 return Ending.TIMED_OUT, chunks
+            wake = min(deadline, patient) if patient else deadline
+            if not poller.poll(max(0.0, wake - now) * 1000):
+                if patient and time.monotonic() >= patient:
+                    _yield_to_short_work(pid)
+                    patient = None
+                continue
             chunk = os.read(read_end, 1 << 20)
             if not chunk:
                 return None, chunks
@@ -88,6 +97,15 @@ def _collect(read_end: int, deadline: float, max_bytes: int) -> tuple[Ending | N
             chunks.append(chunk)
     finally:
         os.close(read_end)
+
+
+def _yield_to_short_work(pid: int) -> None:
+    """A child still running after LONG_RUNNING seconds gets a lower CPU priority, so that on a
+    small machine one heavy query or update does not slow every short one beside it."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, pid, os.getpriority(os.PRIO_PROCESS, 0) + NICER)
+    except OSError:
+        pass  # it has just ended
 
 
 def _write_all(fd: int, payload: bytes) -> None:
