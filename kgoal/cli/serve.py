@@ -45,6 +45,8 @@ def run(args) -> int:
     for flag, value in (("--timeout", args.timeout), ("--request-timeout", args.request_timeout)):
         if not (math.isfinite(value) and value > 0):
             raise KGoalError(f"{flag} must be a positive number of seconds, not {value}")
+    if not 0 <= args.port <= 65535:
+        raise KGoalError(f"--port must be between 0 and 65535, not {args.port}")
     if not 1 <= args.workers <= 1024:
         raise KGoalError(f"--workers must be between 1 and 1024, not {args.workers}")
     remote = not is_loopback(args.host)
