@@ -8,6 +8,7 @@ import sys
 
 from kgoal.cli import options
 from kgoal.cli.options import EXIT_YES
+from kgoal.rdf.serve_settings import PORT, REQUEST_TIMEOUT, TIME_LIMIT, WORKERS
 
 NAME = "serve"
 HELP = "a SPARQL 1.1 endpoint over the ontology and DATA"
@@ -20,16 +21,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     parser.add_argument("--allow-remote", action="store_true",
                         help="allow a --host other than loopback (the token then travels in plain HTTP)")
-    parser.add_argument("--port", type=int, default=7879, help="port (default 7879)")
+    parser.add_argument("--port", type=int, default=PORT, help=f"port (default {PORT})")
     parser.add_argument("--update-token", metavar="TOKEN",
                         help="allow updates from clients sending 'Authorization: Bearer TOKEN' "
                              "(default: read-only; also taken from $KGOAL_UPDATE_TOKEN)")
-    parser.add_argument("--timeout", type=float, default=5.0,
-                        help="seconds a query or an update may run (default 5)")
-    parser.add_argument("--request-timeout", type=float, default=5.0,
-                        help="seconds a client has to send its whole request (default 5)")
-    parser.add_argument("--workers", type=int, default=32,
-                        help="requests served at once; more wait in the listen queue (default 32)")
+    parser.add_argument("--timeout", type=float, default=TIME_LIMIT,
+                        help=f"seconds a query or an update may run (default {TIME_LIMIT:g})")
+    parser.add_argument("--request-timeout", type=float, default=REQUEST_TIMEOUT,
+                        help=f"seconds a client has to send its whole request (default {REQUEST_TIMEOUT:g})")
+    parser.add_argument("--workers", type=int, default=WORKERS,
+                        help=f"requests served at once; more wait in the listen queue (default {WORKERS})")
     parser.add_argument("--allow-service", metavar="PREFIX", action="append", default=[],
                         help="let SERVICE call IRIs under PREFIX (repeatable; default: no SERVICE)")
     parser.add_argument("--allow-load", metavar="PREFIX", action="append", default=[],

@@ -40,6 +40,7 @@ import pyoxigraph as ox
 from kgoal.model.knowledge import Knowledge
 from kgoal.rdf import sparql_guard
 from kgoal.rdf.forked import Ending, can_go_offline, run_forked
+from kgoal.rdf.serve_settings import BACKLOG, PORT, REQUEST_TIMEOUT, TIME_LIMIT, WORKERS
 from kgoal.rdf.sparql import PREFIXES, load
 
 JSON = "application/sparql-results+json"
@@ -48,9 +49,6 @@ CHILD_MEMORY = 1 << 30  # what one query or update may allocate beyond the serve
 MAX_ANSWER = 64 << 20  # bytes of one answer
 MAX_STORE = 512 << 20  # bytes of the whole store as N-Quads, which an update sends back
 MAX_BODY = 4 * sparql_guard.MAX_BYTES  # a form-encoded query may triple in size
-WORKERS = 32
-BACKLOG = 256
-REQUEST_TIMEOUT = 5.0
 
 
 @dataclass(frozen=True)
@@ -73,7 +71,7 @@ class Policy:
     bounds of a text, and the IRI prefixes SERVICE and LOAD may reach."""
 
     token: str | None = None
-    time_limit: float = 5.0
+    time_limit: float = TIME_LIMIT
     limits: sparql_guard.QueryLimits = field(default_factory=sparql_guard.QueryLimits)
     allow_service: tuple[str, ...] = ()
     allow_load: tuple[str, ...] = ()
@@ -370,7 +368,7 @@ def is_loopback(host: str) -> bool:
     return bool(found) and all(ipaddress.ip_address(info[4][0].split("%")[0]).is_loopback for info in found)
 
 
-def serve(endpoint: Endpoint, host: str = "127.0.0.1", port: int = 7879, ready=None, *,
+def serve(endpoint: Endpoint, host: str = "127.0.0.1", port: int = PORT, ready=None, *,
           workers: int = WORKERS, request_timeout: float = REQUEST_TIMEOUT) -> None:
     """Serve until interrupted."""
     with BoundedServer((host, port), handler_for(endpoint, request_timeout), workers) as server:
