@@ -194,6 +194,7 @@ FEDERATED = [
     "SELECT * WHERE {{ ?s ?p ?o OPTIONAL {{ SERVICESILENT<{url}/silent-glued>{{ ?x ?y ?z }} }} }}",
     "SELECT * WHERE {{ # SERVICE in a comment does not hide the next line\n SERVICE <{url}/after-comment> {{ ?x ?y ?z }} }}",
     "SELECT * WHERE {{ BIND(CONCAT(STR(?a<?b),'x>') AS ?z) SERVICE <{url}/hidden> {{ ?s ?p ?o }} }} # '",
+    "SELECT * WHERE {{ BIND(1<<{url}/x#> AS ?z) SERVICE <{url}/double-angle> {{ ?x ?y ?z }} }} #",
     "SELECT * WHERE {{ \\u0053ERVICE <{url}/escaped> {{ ?x ?y ?z }} }}",
     "BASE <{url}/> SELECT * WHERE {{ SERVICE <relative> {{ ?x ?y ?z }} }}",
     "SELECT * WHERE {{ BIND(<{url}/var> AS ?far) SERVICE ?far {{ ?x ?y ?z }} }}",

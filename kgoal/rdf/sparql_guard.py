@@ -94,7 +94,8 @@ _TOKENS = [
     ("blank", rf"_:[\w\u00B7\u0300-\u036F\u203F\u2040](?:[\w.\-\u00B7\u0300-\u036F\u203F\u2040]*[\w\-])?"),
     ("word", rf"(?:{_NAME})?:(?:{_LOCAL})?|[^\W\d]\w*"),
     ("lang", r"@[A-Za-z]+(?:-[A-Za-z0-9]+)*(?:--[A-Za-z]+)?"),
-    ("punct", r"\^\^|<=|>=|!=|&&|\|\||<<|>>|\{\||\|\}|[{}()\[\],;.*/+\-!=<>|^?~]"),
+    # `<` alone, never `<<`: the next `<` must get its chance to start an IRI, as in a parser.
+    ("punct", r"\^\^|<=|>=|!=|&&|\|\||\{\||\|\}|[{}()\[\],;.*/+\-!=<>|^?~]"),
 ]
 _LEXER = re.compile("|".join(f"(?P<{name}>{pattern})" for name, pattern in _TOKENS))
 _OPEN, _CLOSE = ("{", "(", "["), ("}", ")", "]")
@@ -214,7 +215,7 @@ def _keywords(scan: _Scan, words, index, value, line) -> None:
     if upper == "PREFIX" and index + 2 < len(words) and words[index + 2][0] == "iri":
         scan.prefixes[words[index + 1][1].rstrip(":")] = _unescape(words[index + 2][1][1:-1])
     head, colon, local = value.partition(":")
-    checked = head if colon and re.fullmatch(r"[\w.:%\\-]*", local) else value
+    checked = head if colon and re.fullmatch(r"[A-Za-z0-9_.:%\\-]*", local) else value
     for keyword in FEDERATION:
         if keyword in checked.upper():
             exact = upper == keyword
