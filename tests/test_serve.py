@@ -341,10 +341,19 @@ def test_an_idle_or_half_sent_connection_is_cut_off_and_blocks_no_one(server):
                 break
             time.sleep(0.2)
         assert idle.recv(4096) == b""
+        assert _closed(trickle)
         assert time.monotonic() - started < 4.0
     finally:
         for sock in (idle, trickle, half):
             sock.close()
+
+
+def _closed(sock: socket.socket) -> bool:
+    """Has the server closed this connection (rather than left it waiting)?"""
+    try:
+        return sock.recv(4096) == b""
+    except ConnectionResetError:
+        return True
 
 
 @pytest.mark.parametrize(("length", "status"), [("abc", 400), ("-5", 400), ("1e3", 400), ("٣", 400),
