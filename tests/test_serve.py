@@ -158,7 +158,8 @@ class _Recorder:
         class Handler(http.server.BaseHTTPRequestHandler):
             def do_GET(self):
                 hits.append(self.path)
-                body = b'{"head":{"vars":["x"]},"results":{"bindings":[{"x":{"type":"literal","value":"far"}}]}}'
+                body = (b'{"head":{"vars":["x"]},"results":{"bindings":'
+                        b'[{"x":{"type":"literal","value":"far"}}]}}')
                 self.send_response(200)
                 self.send_header("Content-Type", "application/sparql-results+json")
                 self.send_header("Content-Length", str(len(body)))
@@ -192,7 +193,8 @@ FEDERATED = [
     "PREFIX far: <{url}/> SELECT * WHERE {{ SERVICE far:prefixed {{ ?x ?y ?z }} }}",
     "PREFIX far: <{url}/> SELECT * WHERE {{ SERVICEfar:glued{{ ?x ?y ?z }} }}",
     "SELECT * WHERE {{ ?s ?p ?o OPTIONAL {{ SERVICESILENT<{url}/silent-glued>{{ ?x ?y ?z }} }} }}",
-    "SELECT * WHERE {{ # SERVICE in a comment does not hide the next line\n SERVICE <{url}/after-comment> {{ ?x ?y ?z }} }}",
+    "SELECT * WHERE {{ # SERVICE in a comment hides nothing on the next line\n"
+    " SERVICE <{url}/after-comment> {{ ?x ?y ?z }} }}",
     "SELECT * WHERE {{ BIND(CONCAT(STR(?a<?b),'x>') AS ?z) SERVICE <{url}/hidden> {{ ?s ?p ?o }} }} # '",
     "SELECT * WHERE {{ BIND(1<<{url}/x#> AS ?z) SERVICE <{url}/double-angle> {{ ?x ?y ?z }} }} #",
     "SELECT * WHERE {{ \\u0053ERVICE <{url}/escaped> {{ ?x ?y ?z }} }}",
@@ -360,8 +362,8 @@ def _closed(sock: socket.socket) -> bool:
                                                 ("99999999999999", 413), ("", 400), (None, 411)])
 def test_a_bad_content_length_is_answered_not_a_dropped_connection(server, length, status):
     header = b"" if length is None else f"Content-Length: {length}\r\n".encode()
-    answer = _raw(server.port, b"POST /query HTTP/1.1\r\nHost: x\r\nContent-Type: application/sparql-query\r\n"
-                  + header + b"\r\nASK {}")
+    head = b"POST /query HTTP/1.1\r\nHost: x\r\nContent-Type: application/sparql-query\r\n"
+    answer = _raw(server.port, head + header + b"\r\nASK {}")
     assert answer.startswith(f"HTTP/1.0 {status} ".encode()), answer
     assert b"Content-Length" in answer.split(b"\r\n\r\n", 1)[1] or status == 413
 

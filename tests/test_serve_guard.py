@@ -63,15 +63,20 @@ def test_an_offline_child_cannot_reach_a_service_even_unguarded(recorder, offlin
     "SELECT * WHERE { ?s ?p ?o FILTER(?o = <http://a#x> || ?o IN (<http://b#y>, <http://c#z>)) }",
     "SELECT * WHERE { ?s ?p ?o FILTER(?o<?o) FILTER(?o < <http://a#b>) }",
     "SELECT * WHERE { VALUES (?a ?b) { (<http://x#1> <http://y#2>) (UNDEF 'it''s') } }",
-    "INSERT DATA { <http://s#a> <http://p#b> (<http://a#x> <http://b#y>) ; rdfs:label '''LOAD the\nSERVICE''' }",
+    "INSERT DATA { <http://s#a> <http://p#b> (<http://a#x> <http://b#y>) ;"
+    " rdfs:label '''LOAD the\nSERVICE''' }",
     "SELECT ?service ?load WHERE { ?service kg:load ?load ; kg:serviceLevel ?x } # SERVICE LOAD",
-    "PREFIX ex: <http://example.org/> SELECT (COUNT(DISTINCT ?x) AS ?n) WHERE { ?x ex:p \"SERVICE <x> {\"@en }",
+    "PREFIX ex: <http://example.org/> SELECT (COUNT(DISTINCT ?x) AS ?n)"
+    " WHERE { ?x ex:p \"SERVICE <x> {\"@en }",
 ])
 def test_ordinary_queries_pass(text):
     sparql_guard.check(text, default_prefixes=PREFIXES)
 
 
-@pytest.mark.parametrize("path", sorted(ROOT.glob("queries/*.rq")) + sorted(ROOT.glob("kgoal/rdf/queries/*.rq")))
+SHIPPED = sorted(ROOT.glob("queries/*.rq")) + sorted(ROOT.glob("kgoal/rdf/queries/*.rq"))
+
+
+@pytest.mark.parametrize("path", SHIPPED)
 def test_the_shipped_queries_pass(path):
     sparql_guard.check(path.read_text(encoding="utf-8"), default_prefixes=PREFIXES)
 

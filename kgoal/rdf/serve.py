@@ -263,7 +263,8 @@ def handler_for(endpoint: Endpoint, request_timeout: float = REQUEST_TIMEOUT, ma
             try:
                 body = self.rfile.read(length)
             except TimeoutError:
-                raise _BodyError(_text(408, f"the body did not arrive within {request_timeout:g} s")) from None
+                sentence = f"the body did not arrive within {request_timeout:g} s"
+                raise _BodyError(_text(408, sentence)) from None
             if len(body) < length:
                 raise _BodyError(_text(400, f"the body ended after {len(body)} of its {length} bytes"))
             return body

@@ -91,7 +91,7 @@ _TOKENS = [
     ("string", f"{_LONG1}|{_LONG2}|{_SHORT1}|{_SHORT2}"),
     ("var", r"[?$][\w\u00B7\u0300-\u036F\u203F\u2040]+"),
     ("number", r"[0-9]+\.[0-9]*(?:[eE][+-]?[0-9]+)?|\.[0-9]+(?:[eE][+-]?[0-9]+)?|[0-9]+(?:[eE][+-]?[0-9]+)?"),
-    ("blank", rf"_:[\w\u00B7\u0300-\u036F\u203F\u2040](?:[\w.\-\u00B7\u0300-\u036F\u203F\u2040]*[\w\-])?"),
+    ("blank", r"_:[\w\u00B7\u0300-\u036F\u203F\u2040](?:[\w.\-\u00B7\u0300-\u036F\u203F\u2040]*[\w\-])?"),
     ("word", rf"(?:{_NAME})?:(?:{_LOCAL})?|[^\W\d]\w*"),
     ("lang", r"@[A-Za-z]+(?:-[A-Za-z0-9]+)*(?:--[A-Za-z]+)?"),
     # `<` alone, never `<<`: the next `<` must get its chance to start an IRI, as in a parser.
@@ -132,7 +132,7 @@ def inspect(text: str, limits: QueryLimits = QueryLimits(), *, default_prefixes=
     words = [(kind, value, start) for kind, value, start in tokens if kind not in ("space", "comment")]
     for index, (kind, value, start) in enumerate(words):
         previous = words[index - 1] if index else (None, "", 0)
-        _step(scan, words, index, kind, value, previous, lambda: _line(text, start))
+        _step(scan, words, index, kind, value, previous, lambda at=start: _line(text, at))
     return Inspection(scan.depth, scan.terms, tuple(scan.reaches))
 
 
@@ -244,16 +244,16 @@ def _target(scan: _Scan, words, index) -> str | None:
 
 
 def _unescape(text: str) -> str:
-    return re.sub(r"\\u([0-9A-Fa-f]{4})|\\U([0-9A-Fa-f]{8})", lambda m: chr(int(m.group(1) or m.group(2), 16)),
-                  text)
+    return re.sub(r"\\u([0-9A-Fa-f]{4})|\\U([0-9A-Fa-f]{8})",
+                  lambda m: chr(int(m.group(1) or m.group(2), 16)), text)
 
 
 def _line(text: str, position: int) -> int:
     return text.count("\n", 0, position) + 1
 
 
-def check(text: str, limits: QueryLimits = QueryLimits(), *, allowed: dict[str, tuple[str, ...]] | None = None,
-          default_prefixes=None) -> Inspection:
+def check(text: str, limits: QueryLimits = QueryLimits(), *,
+          allowed: dict[str, tuple[str, ...]] | None = None, default_prefixes=None) -> Inspection:
     """`inspect`, then refuse every SERVICE or LOAD whose target is not under a prefix the
     operator allowed for that keyword (`allowed` maps "SERVICE"/"LOAD" to IRI prefixes)."""
     found = inspect(text, limits, default_prefixes=default_prefixes)
