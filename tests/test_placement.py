@@ -16,7 +16,7 @@ from kgoal.model.terms import KG
 from kgoal.planning.planner import PlanStatus, plan
 from kgoal.planning.targets import occupants
 from kgoal.rdf.goals import read_goal
-from kgoal.simulation.robot import DOWN, Panda
+from kgoal.simulation.robot import DOWN, MotionError, Panda
 from kgoal.simulation.run import run
 from kgoal.simulation.scene import build_scene
 from kgoal.variations.algebra import location_parts
@@ -103,5 +103,29 @@ def test_a_path_into_the_table_is_no_path_though_inverse_kinematics_reaches_it(k
             assert panda.solve(*inside) is not None
             assert panda.follow([above, inside]) is None
             assert panda.follow([above, ((0.0, 0.0, top + 0.10), DOWN)]) is not None
+        finally:
+            panda.close()
+
+
+def test_a_motion_whose_inverse_kinematics_jumps_branch_is_refused(knowledge, kitchen, monkeypatch):
+    with build_scene(kitchen, knowledge) as scene:
+        panda = Panda(scene, next(iter(scene.robots.values())))
+        try:
+            start, orientation = panda.tool_pose()
+            goal = (start[0], start[1], start[2] - 0.10)
+            assert len(panda.trajectory(goal, orientation)) > 3  # a plain 10 cm line down
+            solve = panda.solve
+            calls = []
+
+            def flipping(position, orientation, seed=None):
+                found = solve(position, orientation, seed)
+                calls.append(found)
+                if len(calls) == 3 and found is not None:  # the wrist turned over half way
+                    found = (*found[:6], found[6] - 2.5)
+                return found
+
+            monkeypatch.setattr(panda, "solve", flipping)
+            with pytest.raises(MotionError, match="turn over"):
+                panda.trajectory(goal, orientation)
         finally:
             panda.close()
