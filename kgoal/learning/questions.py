@@ -14,6 +14,9 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from kgoal.model.errors import KGoalError
+from kgoal.model.files import read_text
+from kgoal.model.limits import number_problem
+from kgoal.model.values import show_literal
 
 
 class AnswerError(KGoalError):
@@ -46,7 +49,7 @@ class Question:
         keys = [k for k, _ in self.choices]
         if self.kind == "choice":
             value = str(raw).strip()
-            if value.isdigit() and 1 <= int(value) <= len(keys) and value not in keys:
+            if _is_choice_number(value, keys):
                 return keys[int(value) - 1]
             if value not in keys:
                 raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer {self.allowed()}")
@@ -56,7 +59,7 @@ class Question:
             out = []
             for item in items:
                 item = str(item).strip()
-                if item.isdigit() and 1 <= int(item) <= len(keys) and item not in keys:
+                if _is_choice_number(item, keys):
                     item = keys[int(item) - 1]
                 if item not in keys:
                     raise AnswerError(f"question {self.id}: {item!r} is not allowed; answer {self.allowed()}")
@@ -67,8 +70,9 @@ class Question:
                 number = Decimal(repr(raw)) if isinstance(raw, float) else Decimal(str(raw).strip())
             except InvalidOperation:
                 raise AnswerError(f"question {self.id}: {raw!r} is not a number") from None
-            if not number.is_finite():
-                raise AnswerError(f"question {self.id}: {raw!r} is not a finite number")
+            problem = number_problem(number)
+            if problem is not None:
+                raise AnswerError(f"question {self.id}: {show_literal(str(raw))} {problem}")
             return number
         text = str(raw).strip().lower() if not isinstance(raw, bool) else ("yes" if raw else "no")
         if text in ("y", "yes", "true"):
@@ -76,6 +80,13 @@ class Question:
         if text in ("n", "no", "false"):
             return False
         raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer yes or no")
+
+
+def _is_choice_number(text: str, keys: list[str]) -> bool:
+    """Whether `text` is the number of a choice (1, 2, ...) rather than its name; checked on
+    ASCII digits and a short string, since int() refuses other digits and very long numbers."""
+    return (text.isascii() and text.isdigit() and len(text) <= 6 and 1 <= int(text) <= len(keys)
+            and text not in keys)
 
 
 @dataclass
@@ -89,10 +100,7 @@ class ScriptedAnswers:
 
     @staticmethod
     def read(path: str | Path, defaults: bool = False) -> ScriptedAnswers:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise KGoalError(f"cannot be read ({exc.strerror})", file=path) from None
+        text = read_text(path, "an answers file")
         try:
             if str(path).endswith(".json"):
                 data = json.loads(text)

@@ -23,7 +23,7 @@ from kgoal.model.errors import EnvironmentDataError, UnknownTermError
 from kgoal.model.files import write_graph
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
-from kgoal.model.values import INTEGER_DATATYPES
+from kgoal.model.values import INTEGER_DATATYPES, show_literal, value_problem
 
 Value = Any  # Decimal | bool | str | URIRef | Literal | Node
 
@@ -266,10 +266,6 @@ class _Validator:
         for prop, values in node.values.items():
             if not self.is_known(prop):
                 self.fail(UnknownTermError, f"{short(owner)} uses unknown property {short(prop)}", prop)
-            for value in values:
-                if isinstance(value, Decimal) and not value.is_finite():
-                    self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {value}, which "
-                              "is not a finite number", prop)
             info = knowledge.properties.get(prop)
             if info is None:
                 continue
@@ -294,7 +290,7 @@ class _Validator:
         if domain in _NUMERIC_DOMAINS:
             if not isinstance(value, Decimal):
                 self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {_show(value)}, "
-                          "not a number", prop)
+                          f"which {value_problem(value)}", prop)
             if value < 0 and (domain == KG.NonNegativeNumber
                               or info.range == XSD.nonNegativeInteger):
                 self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {value}, but it "
@@ -319,4 +315,4 @@ def _show(value: Value) -> str:
         return "a node"
     if isinstance(value, URIRef):
         return short(value)
-    return repr(value) if isinstance(value, str) else str(value)
+    return show_literal(value)

@@ -19,8 +19,9 @@ from rdflib.namespace import SH, XSD
 from rdflib.term import Identifier
 
 from kgoal.model.errors import GoalFormatError
+from kgoal.model.limits import MAX_NESTING
 from kgoal.model.terms import KG
-from kgoal.model.values import exact_number
+from kgoal.model.values import exact_number, show_literal, value_problem
 from kgoal.variations.algebra import KINDS, KindRegistry
 from kgoal.variations.base import META_PARAMETERS, Variation, sh_name
 from kgoal.variations.extremes import WholeDomain
@@ -118,6 +119,7 @@ class ShapeReader:
         self.graph = graph
         self.source = source
         self.kinds = kinds
+        self._open: list[Identifier] = []  # the shapes being read, outermost first
 
     def fail(self, message: str, term=None):
         raise GoalFormatError(message, file=self.source, term=str(term) if term else None)
@@ -143,8 +145,15 @@ class ShapeReader:
             return None
         number = exact_number(term) if isinstance(term, Literal) else None
         if number is None or not number.is_finite():
-            self.fail(f"{sh_name(key)} {term} is not a finite number", key)
+            self.fail(f"{sh_name(key)} {_shown(term)} {_number_problem(term)}", key)
         return number
+
+    def count(self, node: Identifier, key: URIRef) -> int | None:
+        """A cardinality (sh:minCount, sh:qualifiedMinCount): a whole number, 0 or more."""
+        number = self.number(node, key)
+        if number is not None and (number < 0 or number != number.to_integral_value()):
+            self.fail(f"{sh_name(key)} {number} must be a whole number, 0 or more", key)
+        return None if number is None else int(number)
 
     def path(self, shape: Identifier) -> tuple[URIRef, ...]:
         path = self.single(shape, SH.path)
@@ -165,7 +174,7 @@ class ShapeReader:
             number = exact_number(term)
             if number is not None:
                 if not number.is_finite():
-                    self.fail(f"{term} is not a finite number")
+                    self.fail(f"{_shown(term)} {_number_problem(term)}")
                 return number
             if term.datatype == XSD.boolean:
                 return bool(term.toPython())
@@ -185,7 +194,22 @@ class ShapeReader:
         return found
 
     def variation(self, node: Identifier) -> Variation:
-        """The variation a shape node expresses (value-level constraints only)."""
+        """The variation a shape node expresses (value-level constraints only).
+
+        Shapes nest (sh:not, sh:and, sh:or, sh:node); a shape that contains itself or nests
+        deeper than MAX_NESTING is refused here, before reading it could recurse without end."""
+        if node in self._open:
+            self.fail(f"shape {_shown(node)} contains itself (through sh:not, sh:and, sh:or or "
+                      "sh:node), so it describes no set of values", node)
+        if len(self._open) >= MAX_NESTING:
+            self.fail(f"shapes nest more than {MAX_NESTING} deep", node)
+        self._open.append(node)
+        try:
+            return self._variation(node)
+        finally:
+            self._open.pop()
+
+    def _variation(self, node: Identifier) -> Variation:
         keys = {p for p in self.graph.predicates(node, None) if str(p).startswith(str(SH))}
         unknown = keys - self.kinds.parameters - META_KEYS - SHAPE_KEYS
         if unknown:
@@ -198,6 +222,16 @@ class ShapeReader:
 
     def instance_variation(self, node: Identifier) -> InstanceVariation:
         return InstanceVariation.read_shacl(self, node)
+
+
+def _shown(term: Identifier) -> str:
+    return show_literal(term) if isinstance(term, Literal) else str(term)
+
+
+def _number_problem(term: Identifier) -> str:
+    if isinstance(term, Literal) and exact_number(term) is not None:
+        return value_problem(term) or "is not a finite number"
+    return "is not a finite number"
 
 
 def read_variation(graph: Graph, node: Identifier) -> Variation:

@@ -18,7 +18,7 @@ from rdflib.term import Identifier
 from kgoal.model.errors import TurtleSyntaxError
 from kgoal.model.files import read_bytes
 from kgoal.model.terms import VOCABULARY
-from kgoal.model.values import _XSD_STRING, NUMERIC_DATATYPES, literal_value
+from kgoal.model.values import _XSD_STRING, NUMERIC_DATATYPES, literal_value, quiet_literals
 
 Triple = tuple[Identifier, Identifier, Identifier]
 
@@ -43,8 +43,9 @@ def parse_turtle(path: str | Path, data: bytes | None = None, format=ox.RdfForma
         raise _syntax_error(exc, path, _kind(format)) from None
     except ValueError as exc:
         raise TurtleSyntaxError(f"malformed {_kind(format)}: {exc}", file=path) from None
-    for quad in quads:
-        yield _term(quad.subject), _term(quad.predicate), _term(quad.object)
+    with quiet_literals():
+        triples = [(_term(q.subject), _term(q.predicate), _term(q.object)) for q in quads]
+    yield from triples
 
 
 def parse_turtle_values(path: str | Path, data: bytes | None = None) -> list[tuple]:

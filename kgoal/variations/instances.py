@@ -114,12 +114,12 @@ class PropertyVariation:
     @staticmethod
     def read_shacl(reader: ShapeSource, shape) -> PropertyVariation:
         path = reader.path(shape)
-        min_count = reader.single(shape, SH.minCount)
-        if min_count is not None and int(min_count) > 1:
+        min_count = reader.count(shape, SH.minCount)
+        if min_count is not None and min_count > 1:
             reader.fail(f"sh:minCount {min_count} on {short(path[-1])}: properties here take one "
                         "value, so only sh:minCount 1 is meaningful", path[-1])
         return PropertyVariation(path, reader.variation(shape),
-                                 min_count is not None and int(min_count) >= 1,
+                                 min_count is not None and min_count >= 1,
                                  _comment(reader, shape))
 
 
