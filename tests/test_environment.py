@@ -132,13 +132,14 @@ def test_missing_file(knowledge, tmp_path):
 
 
 def test_two_environments_need_a_choice(tmp_path, knowledge):
-    text = KITCHEN_ENV.read_text() + "\nenv:Other a kg:Environment ; kg:hasEntity env:B .\n"
+    # B stands on the front table, so env:Other lists it too (a location must refer to an entity)
+    text = KITCHEN_ENV.read_text() + "\nenv:Other a kg:Environment ; kg:hasEntity env:B, env:FrontTable .\n"
     path = tmp_path / "two.ttl"
     path.write_text(text)
     with pytest.raises(EnvironmentDataError, match="--environment"):
         read_environment(path, knowledge)
     other = read_environment(path, knowledge, environment=ENV_NS + "Other")
-    assert list(other.entities) == [B]
+    assert list(other.entities) == [B, URIRef(ENV_NS + "FrontTable")]
 
 
 def test_build_checks_too(knowledge):

@@ -11,8 +11,11 @@ stderr and exit 2; `--debug` shows the traceback instead.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
 
 from kgoal.cli import check, demo, learn, observe, ontology, plan, query, run, serve, skills, store, sweep
 from kgoal.cli.options import EXIT_ERROR, EXIT_YES
@@ -45,25 +48,49 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = None
     try:
         args = build_parser().parse_args(argv)
-        return args.run(args)
+        with _quiet_libraries(args.debug):
+            return args.run(args)
     except SystemExit as exc:  # --help has been printed
         return EXIT_YES if exc.code in (0, None) else EXIT_ERROR
     except BrokenPipeError:  # the reader went away (| head): nothing more to say
         sys.stderr.close()
         return EXIT_YES
-    except Exception as exc:
+    except (Exception, MemoryError) as exc:  # out of memory is an error (2), never "no" (1)
         if args is not None and args.debug:
             raise
         print(f"kgoal: {_sentence(exc)}", file=sys.stderr)
         return EXIT_ERROR
 
 
-def _sentence(exc: Exception) -> str:
+@contextlib.contextmanager
+def _quiet_libraries(debug: bool) -> Iterator[None]:
+    """Library warnings and log records kept off stderr while a command runs (--debug shows
+    them): kgoal checks what it uses from its inputs and says so in its own sentence, so what a
+    library says besides (NumPy's RuntimeWarnings, imageio's notes, rdflib's literal complaints)
+    only buries that sentence."""
+    if debug:
+        yield
+        return
+    root = logging.getLogger()
+    quiet = logging.NullHandler()  # a handler on the root keeps logging's last resort silent
+    root.addHandler(quiet)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            yield
+    finally:
+        root.removeHandler(quiet)
+
+
+def _sentence(exc: BaseException) -> str:
     from kgoal.model.errors import KGoalError
 
     if isinstance(exc, KGoalError):
         return str(exc)
-    return f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)"
+    if isinstance(exc, MemoryError):
+        return "ran out of memory; the input is too large for this machine"
+    first = (str(exc).strip().splitlines() or ["no message"])[0][:200]
+    return f"internal error, a bug in kgoal and not in your files: {first} (run with --debug for the traceback)"
 
 
 if __name__ == "__main__":

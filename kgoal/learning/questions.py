@@ -160,7 +160,7 @@ class TerminalAnswers:
         while True:
             out.write(f"{question.id} [{shown}]: " if default is not None else f"{question.id}: ")
             out.flush()
-            line = self.input.readline()
+            line = self._line()
             if not line or line.strip().lower() in ("q", "quit"):
                 raise LearningAborted("learning aborted; no goal written")
             line = line.strip()
@@ -173,6 +173,16 @@ class TerminalAnswers:
                 return question.parse(line)
             except AnswerError as exc:
                 out.write(f"  {exc.detail}\n")
+
+    def _line(self) -> str:
+        """The next answer; "" at the end of input, also when there is no input at all (stdin
+        closed, or not text)."""
+        if self.input is None or self.input.closed:
+            raise LearningAborted("there is no input to read answers from; give --answers FILE")
+        try:
+            return self.input.readline()
+        except (OSError, ValueError, UnicodeDecodeError):
+            raise LearningAborted("the answers typed cannot be read as text; give --answers FILE") from None
 
     def check_all_used(self, known: set[str]) -> None:
         return None

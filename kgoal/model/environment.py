@@ -233,6 +233,32 @@ class _Validator:
                           f"its contentVolume {volume}", KG.contentLevel)
             for loc in node.values.get(KG.location, ()):
                 self.location(iri, loc)
+        self.references(env)
+
+    def references(self, env: Environment) -> None:
+        """Every location refers to an entity of the environment, and following references
+        from any entity ends at one that has no location: what placing the entities in the
+        world needs, refused here so that check and plan refuse it as run does."""
+        settled: set[URIRef] = set()
+        for start in env.entities:
+            trail: list[URIRef] = []
+            iri = start
+            while iri not in settled:
+                if iri in trail:
+                    loop = " -> ".join(short(t) for t in trail[trail.index(iri):] + [iri])
+                    self.fail(EnvironmentDataError, f"the locations of {short(iri)} refer to each "
+                              f"other in a loop ({loop})", KG.reference)
+                trail.append(iri)
+                loc = env.entities[iri].value(KG.location)
+                if not isinstance(loc, Node):
+                    break
+                reference = loc.value(KG.reference)
+                if not isinstance(reference, URIRef) or reference not in env.entities:
+                    shown = short(reference.id) if isinstance(reference, Node) else _show(reference)
+                    self.fail(EnvironmentDataError, f"{short(iri)}'s location refers to {shown}, which is not an entity of the environment "
+                              "(list it with kg:hasEntity)", KG.reference)
+                iri = reference
+            settled.update(trail)
 
     def location(self, iri: URIRef, loc: Value) -> None:
         """A location is a reference other than the entity itself plus a pose whose orientation,

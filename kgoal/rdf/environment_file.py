@@ -63,6 +63,9 @@ def environment_from_triples(triples: list, knowledge: Knowledge, source: str | 
         env_iri = URIRef(environment)
         if env_iri not in by_subject:
             raise EnvironmentDataError(f"no environment {environment} in the file", file=source)
+        if env_iri not in envs:
+            raise EnvironmentDataError(f"{environment} is not a kg:Environment (it has no rdf:type "
+                                       "kg:Environment)", file=source, term=environment)
     elif len(envs) == 1:
         env_iri = envs[0]
     elif not envs:

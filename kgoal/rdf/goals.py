@@ -17,7 +17,8 @@ from kgoal.model.errors import GoalFormatError, UnknownTermError
 from kgoal.model.files import write_graph
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG, KGOAL_NS
-from kgoal.rdf.shacl import ShapeReader, write_goal
+from kgoal.model.values import exact_number
+from kgoal.rdf.shacl import META_KEYS, ShapeReader, sh_name, write_goal
 from kgoal.rdf.turtle import read_graph
 from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation
 
@@ -65,8 +66,11 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     else:
         node = goals[0]
     check_goal_terms(graph, knowledge, source)
+    _only_keys(reader, node, GOAL_KEYS, f"goal {short(node)}")
     found: list[tuple[Identifier, InstanceVariation]] = []
     for shape in graph.objects(node, SH.property):
+        reader.check_shape(shape, "a property shape")
+        _only_keys(reader, shape, ENTITY_SHAPE_KEYS, f"goal {short(node)}'s kg:hasEntity shape")
         path = reader.path(shape)
         if path != (KG.hasEntity,):
             raise GoalFormatError(
@@ -76,8 +80,9 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
         if target is None:
             raise GoalFormatError(f"goal {short(node)}: a kg:hasEntity shape needs "
                                   "sh:qualifiedValueShape naming an instance variation", file=source)
+        reader.check_shape(target, "an instance variation")
         count = reader.single(shape, SH.qualifiedMinCount)
-        if not isinstance(count, Literal) or count.toPython() != 1:
+        if not isinstance(count, Literal) or exact_number(count) != 1:
             raise GoalFormatError(
                 f"goal {short(node)}: instance variation {short(target)} needs "
                 f"sh:qualifiedMinCount 1 (found {count}); to ask for two entities, give two "
@@ -95,6 +100,19 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
         node if isinstance(node, URIRef) else None, collection,
         comment=str(comment) if comment is not None else None)
     return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes))
+
+
+# What the goal node and its kg:hasEntity shapes may say; anything else (sh:sparql, sh:not,
+# sh:maxCount ...) would be ignored by one engine and obeyed by the other, so it is refused.
+GOAL_KEYS = frozenset({SH.targetClass, SH.property}) | META_KEYS
+ENTITY_SHAPE_KEYS = frozenset({SH.path, SH.qualifiedValueShape, SH.qualifiedMinCount}) | META_KEYS
+
+
+def _only_keys(reader: ShapeReader, node: Identifier, allowed: frozenset, what: str) -> None:
+    unknown = {p for p in reader.graph.predicates(node, None) if str(p).startswith(str(SH))} - allowed
+    if unknown:
+        names = ", ".join(sorted(sh_name(k) for k in unknown))
+        reader.fail(f"{what} uses {names}, which kgoal goals do not express", sorted(unknown)[0])
 
 
 def check_goal_terms(graph: Graph, knowledge: Knowledge, source: str | None) -> None:

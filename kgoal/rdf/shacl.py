@@ -19,6 +19,7 @@ from rdflib.namespace import SH, XSD
 from rdflib.term import Identifier
 
 from kgoal.model.errors import GoalFormatError
+from kgoal.model.knowledge import short
 from kgoal.model.limits import MAX_NESTING
 from kgoal.model.terms import KG
 from kgoal.model.values import exact_number, show_literal, value_problem
@@ -32,8 +33,9 @@ __all__ = ["META_KEYS", "ShapeReader", "ShapeWriter", "read_variation", "sh_name
            "to_term", "write_goal", "write_variation"]
 
 META_KEYS = META_PARAMETERS
-# Keys of a property shape itself, and SPARQL constraints kgoal leaves to SHACL engines.
-SHAPE_KEYS = frozenset({SH.path, SH.minCount, SH.sparql})
+# Keys of a property shape itself. sh:sparql is not one: the native engine cannot run it, so a
+# goal using it would get different answers from the two engines (zones write theirs elsewhere).
+SHAPE_KEYS = frozenset({SH.path, SH.minCount})
 
 
 # --- writing ---------------------------------------------------------------------------------
@@ -203,11 +205,20 @@ class ShapeReader:
                       "sh:node), so it describes no set of values", node)
         if len(self._open) >= MAX_NESTING:
             self.fail(f"shapes nest more than {MAX_NESTING} deep", node)
+        self.check_shape(node)
         self._open.append(node)
         try:
             return self._variation(node)
         finally:
             self._open.pop()
+
+    def check_shape(self, node: Identifier, role: str = "a shape") -> None:
+        """`node` can be a shape: an IRI or blank node the file describes (a literal, or an
+        IRI with no triples, would otherwise read as the whole domain: "anything")."""
+        if isinstance(node, Literal):
+            self.fail(f"{_shown(node)} is a literal where {role} is expected", node)
+        if node != RDF.nil and (node, None, None) not in self.graph:
+            self.fail(f"{_shown(node)} is used as {role}, but the file does not describe it", node)
 
     def _variation(self, node: Identifier) -> Variation:
         keys = {p for p in self.graph.predicates(node, None) if str(p).startswith(str(SH))}
@@ -225,7 +236,7 @@ class ShapeReader:
 
 
 def _shown(term: Identifier) -> str:
-    return show_literal(term) if isinstance(term, Literal) else str(term)
+    return show_literal(term) if isinstance(term, Literal) else short(term)
 
 
 def _number_problem(term: Identifier) -> str:
