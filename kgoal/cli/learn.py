@@ -36,7 +36,7 @@ def run(args) -> int:
     from kgoal.rdf.ontology import load_knowledge
 
     output = Path(args.output)
-    options.check_writable(output)
+    options.check_outputs([output], args.before_file, args.after_file, args.answers, args.ontology)
     knowledge = load_knowledge(args.ontology)
     before = read_environment(args.before_file, knowledge)
     after = read_environment(args.after_file, knowledge)

@@ -29,26 +29,26 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from kgoal.cli.recording_inputs import camera_file, check_recording
     from kgoal.model.errors import InputFileError
-    from kgoal.model.files import write_text_atomically
-    from kgoal.perception.camera import read_camera
+    from kgoal.model.files import write_together
     from kgoal.perception.observe import observe
     from kgoal.rdf.environment_file import read_environment
     from kgoal.rdf.ontology import load_knowledge
 
     outputs = [Path(p) for p in (*args.output, *([args.skills] if args.skills else []))]
-    for path in outputs:
-        options.check_writable(path)
+    options.check_outputs(outputs, args.recording, args.camera, args.markers, args.ontology)
     if args.fps <= 0:
         raise InputFileError(f"--fps must be positive, not {args.fps}", file=args.recording)
     knowledge = load_knowledge(args.ontology)
-    camera = read_camera(args.camera)
+    camera = camera_file(args.camera)
+    check_recording(args.recording, camera)
     env = read_environment(args.markers, knowledge)
     result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps)
-    result.before.write(outputs[0], knowledge)
-    result.after.write(outputs[1], knowledge)
+    texts = [result.before.turtle(knowledge), result.after.turtle(knowledge)]
     if args.skills:
-        write_text_atomically(outputs[2], json.dumps(result.to_json(), indent=2))
+        texts.append(json.dumps(result.to_json(), indent=2))
+    write_together(dict(zip(outputs, texts, strict=True)))
     _say(result)
     print("wrote " + ", ".join(str(p) for p in outputs))
     return EXIT_YES

@@ -123,12 +123,18 @@ def read_environment_option(args: argparse.Namespace, knowledge: Knowledge) -> E
     return read_environment(args.environment_file, knowledge, environment=args.environment, data=data)
 
 
-def check_writable(path: Path) -> None:
-    """A file the command will write must have an existing folder, checked before any work."""
-    from kgoal.model.errors import InputFileError
+def check_outputs(outputs, *inputs) -> None:
+    """Every file the command will write, checked before any work (kgoal.model.files); inputs
+    are the command's input files (None for an option not given; lists are flattened)."""
+    from kgoal.model.files import check_outputs as check
 
-    if not path.parent.is_dir():
-        raise InputFileError(f"cannot be written: folder {path.parent} does not exist", file=path)
+    flat = [p for i in inputs for p in (i if isinstance(i, list | tuple) else [i]) if p is not None]
+    check(outputs, flat)
+
+
+def problem_inputs(args: argparse.Namespace) -> list:
+    """The files check, plan and run read (ENV is a graph name with --store, not a file)."""
+    return [None if args.store else args.environment_file, args.goal_file, *args.ontology]
 
 
 def print_json(data) -> None:

@@ -9,6 +9,7 @@ from pathlib import Path
 from kgoal.cli import options
 from kgoal.cli.options import EXIT_NO, EXIT_YES
 
+OUTPUTS = ("final.ttl", "trace.ttl", "trace.json")  # in the output folder, in this order
 NAME = "run"
 HELP = "plan, execute with a simulated Panda, verify (exit 0 only when the final state is in the goal)"
 DESCRIPTION = ("Plan into the goal, execute the plan with a Franka Panda in PyBullet, read the state "
@@ -41,14 +42,16 @@ def run(args) -> int:
     output = Path(args.output)
     if output.exists() and not output.is_dir():
         raise InputFileError("cannot be used as the output folder: it is a file", file=output)
+    files = [output / name for name in OUTPUTS] if output.is_dir() else []  # else made at the end
+    options.check_outputs(files + ([args.record] if args.record else []), options.problem_inputs(args))
     problem = options.read_problem(args)
     recorder = Recorder(args.record) if args.record else None
     result = execute(problem.environment, problem.goal, problem.knowledge, metric=args.metric, gui=args.gui,
                      realtime=args.realtime, particles=args.particles, max_replans=args.max_replans,
                      progress=TerminalProgress(sys.stderr), observers=(recorder,) if recorder else ())
-    written = _write(args, output, problem, result)
-    if recorder is not None:
-        written.append(recorder.write())
+    # the video first: it is the output most likely to fail, and then no other file is written
+    video = [recorder.write()] if recorder is not None else []
+    written = _write(args, output, problem, result) + video
     if args.json:
         options.print_json(result.to_json())
     else:
@@ -61,21 +64,21 @@ def _write(args, output: Path, problem: options.Problem, result) -> list:
     """final.ttl, trace.ttl and trace.json in the output folder, and with --store into the store."""
     from rdflib import URIRef
 
-    from kgoal.model.files import write_text_atomically
+    from kgoal.model.files import write_together
 
     output.mkdir(parents=True, exist_ok=True)
-    result.final.write(output / "final.ttl", problem.knowledge)
     # in a shared store the environment's graph names the run (every kitchen may be env:Kitchen)
     trace_iri = URIRef(f"{args.environment_file}/trace" if args.store else f"{problem.environment.iri}/run")
+    final = result.final.turtle(problem.knowledge)
     trace = result.trace_graph(trace_iri, problem.goal.goal.iri).serialize(format="turtle")
-    write_text_atomically(output / "trace.ttl", trace)
-    write_text_atomically(output / "trace.json", json.dumps(result.to_json(), indent=2, ensure_ascii=False))
-    written: list = [output / "final.ttl", output / "trace.ttl", output / "trace.json"]
+    report = json.dumps(result.to_json(), indent=2, ensure_ascii=False)
+    written: list = [output / name for name in OUTPUTS]
+    write_together(dict(zip(written, (final, trace, report), strict=True)))
     if args.store:
         from kgoal.rdf.store import open_store
 
         store = open_store(args.store)
-        store.put(f"{args.environment_file}/final", (output / "final.ttl").read_bytes())
-        store.put(f"{args.environment_file}/trace", (output / "trace.ttl").read_bytes())
+        store.put(f"{args.environment_file}/final", final.encode("utf-8"))
+        store.put(f"{args.environment_file}/trace", trace.encode("utf-8"))
         written.append(f"{args.store} graphs {args.environment_file}/final and /trace")
     return written

@@ -37,9 +37,11 @@ def _put(store, args) -> None:
 
 
 def _get(store, args) -> None:
-    from kgoal.model.files import write_text_atomically
+    from kgoal.model.files import check_outputs, decode_text, write_text_atomically
 
-    text = store.get(_graph(args)).decode("utf-8")
+    if args.file:
+        check_outputs([args.file])
+    text = decode_text(store.get(_graph(args)), f"{args.store} graph {_graph(args)}")
     if args.file:
         write_text_atomically(Path(args.file), text)
     else:

@@ -102,6 +102,10 @@ class Environment:
             add_node(graph, node, knowledge)
         return graph
 
+    def turtle(self, knowledge: Knowledge | None = None) -> str:
+        """The state as Turtle text, for writing it together with other files."""
+        return self.to_graph(knowledge).serialize(format="turtle")
+
     def write(self, path: str | Path, knowledge: Knowledge | None = None) -> None:
         """Write as Turtle, atomically (a failed write leaves no half file)."""
         write_graph(self.to_graph(knowledge), path)

@@ -10,6 +10,7 @@ camera and written as PNG, with its depth in metres (NumPy .npy) and its time in
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import tempfile
@@ -21,6 +22,7 @@ import numpy as np
 from rdflib import URIRef
 
 from kgoal.model.environment import Environment
+from kgoal.model.files import write_together
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.perception.camera import GL_TO_CV, Camera
 from kgoal.perception.markers import QUIET_ZONE, Marker, tag_image
@@ -179,11 +181,13 @@ def render(env: Environment, knowledge: Knowledge, markers: dict[int, Marker], s
             rows.append((index, f"{time:.3f}", name, depth_name))
             truth.append({"time": round(time, 3), "poses": {str(k): [list(v[0]), list(v[1])]
                                                             for k, v in poses.items()}})
-    with open(folder / "frames.csv", "w", newline="") as out:
-        writer = csv.writer(out)
-        writer.writerow(("index", "time", "image", "depth"))
-        writer.writerows(rows)
-    (folder / "truth.json").write_text(json.dumps({"skills": script.skills, "frames": truth}, indent=1))
+    listing = io.StringIO(newline="")
+    writer = csv.writer(listing)
+    writer.writerow(("index", "time", "image", "depth"))
+    writer.writerows(rows)
+    # replaced, not rewritten in place: a recording that is being read keeps its own listing
+    write_together({folder / "frames.csv": listing.getvalue(),
+                    folder / "truth.json": json.dumps({"skills": script.skills, "frames": truth}, indent=1)})
     return folder
 
 
