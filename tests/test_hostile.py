@@ -33,6 +33,8 @@ ZONE = GOALS / "zone.ttl"
 XSD = "http://www.w3.org/2001/XMLSchema#"
 NOISE = re.compile(r"Traceback|\b[A-Z]\w*(Error|Exception|Warning)\b|internal error|pybullet build time")
 LEVEL_BOUNDS = "sh:minInclusive 0.28 ; sh:maxInclusive 0.32"
+MIN, MAX = LEVEL_BOUNDS.split(" ; ")
+UPPER, LOWER = "upper.B.contentLevel", "lower.B.contentLevel"
 
 
 def contract_breaches(code: int, err: str, expected: int | None = 2) -> list[str]:
@@ -86,10 +88,12 @@ def learn_with_answers(content: str | bytes) -> Callable[[Path], tuple]:
                         "--answers", write(tmp, "answers.yaml", content), "-o", tmp / "goal.ttl")
 
 
-def answers(old: str, new: str) -> str:
+def answers(question: str, answer: str) -> str:
+    """The pour's answers with one question's answer replaced."""
     text = (POUR / "answers.yaml").read_text()
-    assert old in text
-    return text.replace(old, new, 1)
+    line = re.search(rf"^{re.escape(question)}: .*$", text, re.M)
+    assert line is not None, question
+    return text[:line.start()] + f"{question}: {answer}" + text[line.end():]
 
 
 def frames(tmp: Path, count: int = 2, size=(640, 480), csv: str | None = None) -> Path:
@@ -143,12 +147,12 @@ CASES = [
         "contains itself"),
     Case("self-referencing sh:node", check_goal(
         LEVEL_BOUNDS, "sh:node ex:Loop ] .\nex:Loop sh:node ex:Loop .\nex:Z ex:q [ "), "contains itself"),
-    Case("bound 1e999999999", check_goal("sh:maxInclusive 0.32", "sh:maxInclusive 1e999999999"), "too large"),
-    Case("bound 1e999999999, pyshacl", check_goal("sh:maxInclusive 0.32", "sh:maxInclusive 1e999999999", "--engine", "pyshacl"),
+    Case("bound 1e999999999", check_goal(MAX, f"{MAX[:-5]} 1e999999999"), "too large"),
+    Case("bound 1e999999999, pyshacl", check_goal(MAX, f"{MAX[:-5]} 1e999999999", "--engine", "pyshacl"),
          "too large"),
-    Case("bound of 5000 digits", check_goal("sh:maxInclusive 0.32", "sh:maxInclusive " + "9" * 5000), "too long"),
-    Case("bound of 50 significant digits", check_goal("sh:maxInclusive 0.32", "sh:maxInclusive 0." + "3" * 50), "digits"),
-    Case("bound 1e-999999999", check_goal("sh:minInclusive 0.28", "sh:minInclusive 1e-999999999"), "too small"),
+    Case("bound of 5000 digits", check_goal(MAX, f"{MAX[:-5]} {'9' * 5000}"), "too long"),
+    Case("bound of 50 significant digits", check_goal(MAX, f"{MAX[:-5]} 0.{'3' * 50}"), "digits"),
+    Case("bound 1e-999999999", check_goal(MIN, f"{MIN[:-5]} 1e-999999999"), "too small"),
     Case("sh:minCount \"x\"", check_goal("sh:minCount 1", 'sh:minCount "x"'), "sh:minCount"),
     Case("sh:minCount INF", check_goal("sh:minCount 1", f'sh:minCount "INF"^^<{XSD}integer>'),
          "sh:minCount"),
@@ -175,13 +179,12 @@ CASES = [
     Case("binary answers", learn_with_answers(b"\xff\xfe\x00kind"), "not UTF-8"),
     Case("answers are a folder", lambda tmp: ("learn", POUR / "before.ttl", POUR / "after.ttl",
                                               "--answers", tmp, "-o", tmp / "goal.ttl"), "directory"),
-    Case("answer 1e999999999", learn_with_answers(answers("upper.B.contentLevel: 0.32", "upper.B.contentLevel: 1e999999999")), "too large"),
-    Case("answer -1e999999999", learn_with_answers(answers("lower.B.contentLevel: 0.28", "lower.B.contentLevel: '-1e999999999'")), "too large"),
-    Case("answer of 5000 digits", learn_with_answers(answers("upper.B.contentLevel: 0.32", "upper.B.contentLevel: " + "9" * 5000)), "answers.yaml"),
-    Case("answer of 5000 digits quoted", learn_with_answers(answers("upper.B.contentLevel: 0.32", "upper.B.contentLevel: '" + "9" * 5000 + "'")),
+    Case("answer 1e999999999", learn_with_answers(answers(UPPER, "1e999999999")), "too large"),
+    Case("answer -1e999999999", learn_with_answers(answers(LOWER, "'-1e999999999'")), "too large"),
+    Case("answer of 5000 digits", learn_with_answers(answers(UPPER, "9" * 5000)), "answers.yaml"),
+    Case("answer of 5000 digits quoted", learn_with_answers(answers(UPPER, "'" + "9" * 5000 + "'")),
          "digits"),
-    Case("choice of 5000 digits", learn_with_answers(answers("kind.B.contentLevel: closed",
-                                                             "kind.B.contentLevel: '" + "1" * 5000 + "'")),
+    Case("choice of 5000 digits", learn_with_answers(answers("kind.B.contentLevel", "'" + "1" * 5000 + "'")),
          "not allowed"),
     Case("binary camera", observe(lambda tmp: frames(tmp), lambda tmp: CORPUS / "binary.bin"), "not UTF-8"),
     Case("camera is a folder", observe(lambda tmp: frames(tmp), lambda tmp: tmp), "directory"),

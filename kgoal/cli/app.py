@@ -58,7 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (Exception, MemoryError) as exc:  # out of memory is an error (2), never "no" (1)
         if args is not None and args.debug:
             raise
-        print(f"kgoal: {_sentence(exc)}", file=sys.stderr)
+        print(f"kgoal: {_one_line(_sentence(exc))}", file=sys.stderr)
         return EXIT_ERROR
 
 
@@ -82,6 +82,16 @@ def _quiet_libraries(debug: bool) -> Iterator[None]:
         root.removeHandler(quiet)
 
 
+LONGEST_SENTENCE = 400  # characters: a parser's list of what it expected can run to pages
+
+
+def _one_line(message: str) -> str:
+    """The message on one line (parsers quote the offending text with its line breaks), cut to
+    LONGEST_SENTENCE characters."""
+    line = " ".join(message.split())
+    return line if len(line) <= LONGEST_SENTENCE else line[:LONGEST_SENTENCE - 3] + "..."
+
+
 def _sentence(exc: BaseException) -> str:
     from kgoal.model.errors import KGoalError
 
@@ -90,7 +100,8 @@ def _sentence(exc: BaseException) -> str:
     if isinstance(exc, MemoryError):
         return "ran out of memory; the input is too large for this machine"
     first = (str(exc).strip().splitlines() or ["no message"])[0][:200]
-    return f"internal error, a bug in kgoal and not in your files: {first} (run with --debug for the traceback)"
+    return (f"internal error, a bug in kgoal and not in your files: {first} "
+            "(run with --debug for the traceback)")
 
 
 if __name__ == "__main__":

@@ -38,8 +38,8 @@ def run(args) -> int:
 
     outputs = [Path(p) for p in (*args.output, *([args.skills] if args.skills else []))]
     options.check_outputs(outputs, args.recording, args.camera, args.markers, args.ontology)
-    if args.fps <= 0:
-        raise InputFileError(f"--fps must be positive, not {args.fps}", file=args.recording)
+    if not 0 < args.fps < float("inf"):  # also NaN
+        raise InputFileError(f"--fps must be a positive number, not {args.fps}", file=args.recording)
     knowledge = load_knowledge(args.ontology)
     camera = camera_file(args.camera)
     check_recording(args.recording, camera)

@@ -52,7 +52,7 @@ class Question:
             if _is_choice_number(value, keys):
                 return keys[int(value) - 1]
             if value not in keys:
-                raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer {self.allowed()}")
+                raise AnswerError(f"question {self.id}: {show_literal(raw)} is not allowed; answer {self.allowed()}")
             return value
         if self.kind == "multi":
             items = raw if isinstance(raw, list) else [p for p in str(raw).replace(",", " ").split() if p]
@@ -62,14 +62,14 @@ class Question:
                 if _is_choice_number(item, keys):
                     item = keys[int(item) - 1]
                 if item not in keys:
-                    raise AnswerError(f"question {self.id}: {item!r} is not allowed; answer {self.allowed()}")
+                    raise AnswerError(f"question {self.id}: {show_literal(item)} is not allowed; answer {self.allowed()}")
                 out.append(item)
             return list(dict.fromkeys(out))
         if self.kind == "number":
             try:
                 number = Decimal(repr(raw)) if isinstance(raw, float) else Decimal(str(raw).strip())
             except InvalidOperation:
-                raise AnswerError(f"question {self.id}: {raw!r} is not a number") from None
+                raise AnswerError(f"question {self.id}: {show_literal(raw)} is not a number") from None
             problem = number_problem(number)
             if problem is not None:
                 raise AnswerError(f"question {self.id}: {show_literal(str(raw))} {problem}")
@@ -79,7 +79,7 @@ class Question:
             return True
         if text in ("n", "no", "false"):
             return False
-        raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer yes or no")
+        raise AnswerError(f"question {self.id}: {show_literal(raw)} is not allowed; answer yes or no")
 
 
 def _is_choice_number(text: str, keys: list[str]) -> bool:

@@ -259,8 +259,9 @@ class _Validator:
                 reference = loc.value(KG.reference)
                 if not isinstance(reference, URIRef) or reference not in env.entities:
                     shown = short(reference.id) if isinstance(reference, Node) else _show(reference)
-                    self.fail(EnvironmentDataError, f"{short(iri)}'s location refers to {shown}, which is not an entity of the environment "
-                              "(list it with kg:hasEntity)", KG.reference)
+                    self.fail(EnvironmentDataError, f"{short(iri)}'s location refers to {shown}, which "
+                              "is not an entity of the environment (list it with kg:hasEntity)",
+                              KG.reference)
                 iri = reference
             settled.update(trail)
 

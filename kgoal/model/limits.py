@@ -43,7 +43,7 @@ def number_problem(number: Decimal) -> str | None:
     return None
 
 
-def bracket_depth(text: str, open_: str = "{(", close: str = "})") -> int:
+def bracket_depth(text: str, open_: str = "{([", close: str = "})]") -> int:
     """The deepest nesting of brackets in `text`, ignoring those in quoted strings, comments and
     IRIs, so a query's group depth is known before a parser recurses into it."""
     depth = deepest = 0

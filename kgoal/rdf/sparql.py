@@ -21,8 +21,8 @@ import pyoxigraph as ox
 
 from kgoal.model.errors import InputFileError, KGoalError
 from kgoal.model.files import read_bytes, read_text
-from kgoal.model.limits import MAX_NESTING, bracket_depth
 from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.limits import MAX_NESTING, bracket_depth
 from kgoal.model.resources import data_dir
 from kgoal.rdf.turtle import _kind, _syntax_error, rdf_format
 
