@@ -32,6 +32,7 @@ INTERVAL = GOALS / "interval.ttl"
 ZONE = GOALS / "zone.ttl"
 XSD = "http://www.w3.org/2001/XMLSchema#"
 NOISE = re.compile(r"Traceback|\b[A-Z]\w*(Error|Exception|Warning)\b|internal error|pybullet build time")
+SWEEP = ("sweep", KITCHEN_ENV, INTERVAL, "--mode", "check", "--variants", "1")
 LEVEL_BOUNDS = "sh:minInclusive 0.28 ; sh:maxInclusive 0.32"
 MIN, MAX = LEVEL_BOUNDS.split(" ; ")
 UPPER, LOWER = "upper.B.contentLevel", "lower.B.contentLevel"
@@ -125,6 +126,10 @@ def nested(depth: int) -> str:
 
 
 def unreadable(tmp: Path) -> Path:
+    """A file that cannot be read: mode 000, or for root (who reads those) a file whose read
+    fails, /proc/self/mem at offset 0."""
+    if os.geteuid() == 0:
+        return Path("/proc/self/mem")
     path = write(tmp, "locked.ttl", INTERVAL.read_text())
     path.chmod(0)
     return path
@@ -200,6 +205,12 @@ CASES = [
         tmp, 1, csv=f"index,time,image,depth\n0,0.0,frame_000.png,{CORPUS / 'tiny_depth.npy'}\n")),
         "depth frame has shape (10, 10)"),
     Case("binary frames.csv", observe(lambda tmp: _binary_listing(tmp)), "not UTF-8"),
+    Case("observe --fps nan", lambda tmp: ("observe", frames(tmp), "--camera", CAMERA, "--markers", MAP,
+                                           "--fps", "nan", "-o", tmp / "b.ttl", tmp / "a.ttl"), "--fps"),
+    Case("sweep --variants 1e26", lambda tmp: (*SWEEP, "--variants", "9" * 26, "-o", tmp / "s"), "--variants"),
+    Case("sweep -o a file", lambda tmp: (*SWEEP, "-o", write(tmp, "file", "x")), "it is a file"),
+    Case("binary sweep --vary", lambda tmp: (*SWEEP, "--vary", CORPUS / "binary.bin", "-o", tmp / "s"),
+         "binary.bin"),
     # --- library noise ---------------------------------------------------------------------
     Case("weird boolean in the environment", check_env(
         "kg:isOpen false", f'kg:isOpen "maybe"^^<{XSD}boolean>', INTERVAL, "check", "--engine", "pyshacl"),
@@ -283,8 +294,6 @@ def _binary_listing(tmp: Path) -> Path:
 
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
 def test_a_hostile_input_is_one_sentence_and_exit_2(case, tmp_path):
-    if case.name == "goal cannot be read" and os.geteuid() == 0:
-        pytest.skip("root reads every file")
     argv = case.argv(tmp_path)
     before = _snapshot(tmp_path)
     code, _, err = run_cli(*argv)

@@ -37,12 +37,10 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from kgoal.model.errors import InputFileError
+    from kgoal.cli.options import output_folder
     from kgoal.rdf.ontology import load_knowledge
 
-    if Path(args.output).exists() and not Path(args.output).is_dir():
-        raise InputFileError("cannot be used as the output folder: it is a file", file=args.output)
-    result = demo(args.output, load_knowledge(), video=not args.no_video)
+    result = demo(output_folder(args.output), load_knowledge(), video=not args.no_video)
     print(("SATISFIED" if result.satisfied else "NOT SATISFIED") + f": the demonstrated goal, run on "
           f"another kitchen; everything is in {result.folder}")
     return EXIT_YES if result.satisfied else EXIT_NO

@@ -12,6 +12,7 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -129,6 +130,16 @@ def check_outputs(outputs, *inputs) -> None:
 
     flat = [p for i in inputs for p in (i if isinstance(i, list | tuple) else [i]) if p is not None]
     check(outputs, flat)
+
+
+def output_folder(path: str) -> Path:
+    """The folder a command writes into: it may not exist yet, but it must not be a file."""
+    from kgoal.model.errors import InputFileError
+
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise InputFileError("cannot be used as the output folder: it is a file", file=folder)
+    return folder
 
 
 def problem_inputs(args: argparse.Namespace) -> list:

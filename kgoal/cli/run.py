@@ -33,15 +33,13 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from kgoal.cli.report import TerminalProgress, run_text
-    from kgoal.model.errors import InputFileError, KGoalError
+    from kgoal.model.errors import KGoalError
     from kgoal.simulation.recording import Recorder
     from kgoal.simulation.run import run as execute
 
     if args.max_replans < 0:
         raise KGoalError(f"--max-replans must be 0 or more, not {args.max_replans}")
-    output = Path(args.output)
-    if output.exists() and not output.is_dir():
-        raise InputFileError("cannot be used as the output folder: it is a file", file=output)
+    output = options.output_folder(args.output)
     files = [output / name for name in OUTPUTS] if output.is_dir() else []  # else made at the end
     options.check_outputs(files + ([args.record] if args.record else []), options.problem_inputs(args))
     problem = options.read_problem(args)

@@ -52,6 +52,9 @@ def add_arguments(parser) -> None:
     options.add_metric_option(parser)
 
 
+MOST = 1_000_000  # variants, workers, batch or replans: past this a number is a typo, not a plan
+
+
 def run(args) -> int:
     from kgoal.model.errors import KGoalError
     from kgoal.sweep.episode import Mode
@@ -66,6 +69,11 @@ def run(args) -> int:
                          f" (got {len(args.files)} file{'s' if len(args.files) != 1 else ''})")
     if args.workers < 0 or (args.batch is not None and args.batch < 1) or args.max_replans < 0:
         raise KGoalError("--workers and --max-replans must be 0 or more, --batch 1 or more")
+    for flag, value in (("--variants", args.variants), ("--workers", args.workers),
+                        ("--batch", args.batch or 1), ("--max-replans", args.max_replans)):
+        if value > MOST:
+            raise KGoalError(f"{flag} {value} is more than kgoal sweeps ({MOST})")
+    options.output_folder(args.output)
     common = {"mode": Mode(args.mode), "ontology": args.ontology, "metric": args.metric,
               "particles": args.particles, "max_replans": args.max_replans, "goal_iri": args.goal_iri,
               "workers": Workers(args.workers, args.scheduler), "batch": args.batch}

@@ -52,7 +52,8 @@ class Question:
             if _is_choice_number(value, keys):
                 return keys[int(value) - 1]
             if value not in keys:
-                raise AnswerError(f"question {self.id}: {show_literal(raw)} is not allowed; answer {self.allowed()}")
+                raise AnswerError(f"question {self.id}: {show_literal(raw)} is not allowed; "
+                                  f"answer {self.allowed()}")
             return value
         if self.kind == "multi":
             items = raw if isinstance(raw, list) else [p for p in str(raw).replace(",", " ").split() if p]
@@ -62,7 +63,8 @@ class Question:
                 if _is_choice_number(item, keys):
                     item = keys[int(item) - 1]
                 if item not in keys:
-                    raise AnswerError(f"question {self.id}: {show_literal(item)} is not allowed; answer {self.allowed()}")
+                    raise AnswerError(f"question {self.id}: {show_literal(item)} is not allowed; "
+                                      f"answer {self.allowed()}")
                 out.append(item)
             return list(dict.fromkeys(out))
         if self.kind == "number":
