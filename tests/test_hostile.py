@@ -234,6 +234,11 @@ CASES = [
         'sh:sparql [ sh:select "SELECT $this WHERE { }" ] ;'), "sh:sparql"),
     Case("sh:maxCount on the kg:hasEntity shape", check_goal(
         "sh:qualifiedMinCount 1", "sh:qualifiedMinCount 1 ; sh:maxCount 3"), "sh:maxCount"),
+    Case("a targeted shape beside the goal", check_goal("ex:Bowlish a", "ex:Other a sh:NodeShape ; "
+                                                        "sh:targetClass kg:Cup .\nex:Bowlish a"), "only goals"),
+    Case("a targeted shape beside the goal, pyshacl", check_goal(
+        "ex:Bowlish a", "ex:Other a sh:NodeShape ; sh:targetClass kg:Cup .\nex:Bowlish a", "--engine", "pyshacl"),
+        "only goals"),
     Case("sh:qualifiedValueShape \"x\"", check_goal("sh:qualifiedValueShape ex:Bowlish",
                                                     'sh:qualifiedValueShape "x"'), "literal"),
     Case("sh:qualifiedValueShape naming nothing", check_goal(

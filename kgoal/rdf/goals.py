@@ -66,6 +66,7 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     else:
         node = goals[0]
     check_goal_terms(graph, knowledge, source)
+    _only_goals_have_targets(reader, goals)
     _only_keys(reader, node, GOAL_KEYS, f"goal {short(node)}")
     found: list[tuple[Identifier, InstanceVariation]] = []
     for shape in graph.objects(node, SH.property):
@@ -106,6 +107,18 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
 # sh:maxCount ...) would be ignored by one engine and obeyed by the other, so it is refused.
 GOAL_KEYS = frozenset({SH.targetClass, SH.property}) | META_KEYS
 ENTITY_SHAPE_KEYS = frozenset({SH.path, SH.qualifiedValueShape, SH.qualifiedMinCount}) | META_KEYS
+
+
+TARGETS = (SH.targetClass, SH.targetNode, SH.targetSubjectsOf, SH.targetObjectsOf, SH.target)
+
+
+def _only_goals_have_targets(reader: ShapeReader, goals: list[Identifier]) -> None:
+    """A shape with a target is checked by a SHACL engine on its own; kgoal checks only goals,
+    so such a shape elsewhere in the file would count for one engine and not the other."""
+    for key in TARGETS:
+        for shape in sorted(set(reader.graph.subjects(key, None)) - set(goals), key=str):
+            reader.fail(f"shape {short(shape)} has {sh_name(key)} but is not a kg:Goal; only goals "
+                        "may have targets (the rest are reached from a goal)", key)
 
 
 def _only_keys(reader: ShapeReader, node: Identifier, allowed: frozenset, what: str) -> None:
