@@ -32,6 +32,7 @@ INTERVAL = GOALS / "interval.ttl"
 ZONE = GOALS / "zone.ttl"
 XSD = "http://www.w3.org/2001/XMLSchema#"
 NOISE = re.compile(r"Traceback|\b[A-Z]\w*(Error|Exception|Warning)\b|internal error|pybullet build time")
+TARGETED = "ex:Other a sh:NodeShape ; sh:targetClass kg:Cup .\nex:Bowlish a"
 SWEEP = ("sweep", KITCHEN_ENV, INTERVAL, "--mode", "check", "--variants", "1")
 LEVEL_BOUNDS = "sh:minInclusive 0.28 ; sh:maxInclusive 0.32"
 MIN, MAX = LEVEL_BOUNDS.split(" ; ")
@@ -234,11 +235,9 @@ CASES = [
         'sh:sparql [ sh:select "SELECT $this WHERE { }" ] ;'), "sh:sparql"),
     Case("sh:maxCount on the kg:hasEntity shape", check_goal(
         "sh:qualifiedMinCount 1", "sh:qualifiedMinCount 1 ; sh:maxCount 3"), "sh:maxCount"),
-    Case("a targeted shape beside the goal", check_goal("ex:Bowlish a", "ex:Other a sh:NodeShape ; "
-                                                        "sh:targetClass kg:Cup .\nex:Bowlish a"), "only goals"),
-    Case("a targeted shape beside the goal, pyshacl", check_goal(
-        "ex:Bowlish a", "ex:Other a sh:NodeShape ; sh:targetClass kg:Cup .\nex:Bowlish a", "--engine", "pyshacl"),
-        "only goals"),
+    Case("a targeted shape beside the goal", check_goal("ex:Bowlish a", TARGETED), "only goals"),
+    Case("a targeted shape beside the goal, pyshacl", check_goal("ex:Bowlish a", TARGETED, "--engine", "pyshacl"),
+         "only goals"),
     Case("sh:qualifiedValueShape \"x\"", check_goal("sh:qualifiedValueShape ex:Bowlish",
                                                     'sh:qualifiedValueShape "x"'), "literal"),
     Case("sh:qualifiedValueShape naming nothing", check_goal(
