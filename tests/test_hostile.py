@@ -236,8 +236,8 @@ CASES = [
     Case("sh:maxCount on the kg:hasEntity shape", check_goal(
         "sh:qualifiedMinCount 1", "sh:qualifiedMinCount 1 ; sh:maxCount 3"), "sh:maxCount"),
     Case("a targeted shape beside the goal", check_goal("ex:Bowlish a", TARGETED), "only goals"),
-    Case("a targeted shape beside the goal, pyshacl", check_goal("ex:Bowlish a", TARGETED, "--engine", "pyshacl"),
-         "only goals"),
+    Case("a targeted shape beside the goal, pyshacl",
+         check_goal("ex:Bowlish a", TARGETED, "--engine", "pyshacl"), "only goals"),
     Case("sh:qualifiedValueShape \"x\"", check_goal("sh:qualifiedValueShape ex:Bowlish",
                                                     'sh:qualifiedValueShape "x"'), "literal"),
     Case("sh:qualifiedValueShape naming nothing", check_goal(
