@@ -196,6 +196,10 @@ CASES = [
     Case("camera is a folder", observe(lambda tmp: frames(tmp), lambda tmp: tmp), "directory"),
     Case("camera width 1e400", observe(lambda tmp: frames(tmp), camera("width: 640", "width: 1.0e+400")),
          "camera"),
+    Case("camera width of 5000 digits",
+         observe(lambda tmp: frames(tmp), camera("width: 640", "width: " + "9" * 5000)), "camera"),
+    Case("query default binding <>", lambda tmp: (
+        "query", write(tmp, "q.rq", "# default: p=<>\nSELECT ?p WHERE { }"), KITCHEN_ENV), "absolute IRI"),
     Case("camera NaN focal length", observe(lambda tmp: frames(tmp), camera("fx: 514.6816609222941",
                                                                             "fx: .nan")), "fx"),
     Case("camera infinite position", observe(lambda tmp: frames(tmp), camera("- 1.25", "- .inf")),

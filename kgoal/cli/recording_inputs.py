@@ -32,6 +32,8 @@ def camera_file(path: str | Path):
         camera = read_camera(path)
     except OverflowError:
         raise InputFileError("camera width or height is too large a number", file=path) from None
+    except ValueError as exc:  # YAML's integers past Python's 4300-digit limit
+        raise InputFileError(f"is not a readable camera file ({exc})", file=path) from None
     check_camera(camera, path)
     return camera
 

@@ -98,7 +98,10 @@ def binding(text: str) -> tuple[ox.Variable, object]:
         raise QueryError(f"--bind {text!r} is not NAME=VALUE")
     value = value.strip()
     if value.startswith("<") and value.endswith(">"):
-        term = ox.NamedNode(value[1:-1])
+        try:
+            term = ox.NamedNode(value[1:-1])
+        except ValueError as exc:
+            raise QueryError(f"--bind {text!r}: {value} is not an absolute IRI ({exc})") from None
     elif re.fullmatch(r"[A-Za-z][\w-]*:[\w.-]*", value) and value.split(":")[0] in PREFIXES:
         prefix, local = value.split(":", 1)
         term = ox.NamedNode(PREFIXES[prefix] + local)
