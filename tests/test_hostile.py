@@ -379,3 +379,78 @@ def test_learn_with_no_input_to_ask_on_says_so(tmp_path, monkeypatch):
     code, _, err = run_cli("learn", POUR / "before.ttl", POUR / "after.ttl", "-o", tmp_path / "g.ttl")
     assert contract_breaches(code, err) == [], err
     assert "--answers" in err and not (tmp_path / "g.ttl").exists()
+
+
+# --- library noise stays off stderr, --debug shows it ---------------------------------------
+
+def _noisy_command(args):
+    import logging
+    import warnings
+
+    warnings.warn("a library's RuntimeWarning", RuntimeWarning, stacklevel=1)
+    logging.getLogger("imageio_ffmpeg").warning("a library's logged warning")
+    return 0
+
+
+def test_library_warnings_are_kept_off_stderr(monkeypatch):
+    import warnings
+
+    from kgoal.cli import check
+
+    monkeypatch.setattr(check, "run", _noisy_command)
+    with warnings.catch_warnings(record=True) as shown:
+        warnings.simplefilter("always")
+        assert run_cli("check", KITCHEN_ENV, INTERVAL)[0] == 0
+    assert shown == []
+
+
+def test_library_logs_are_kept_off_stderr():
+    """In a process of its own: pytest's log capture would hide what logging's last resort prints."""
+    import subprocess
+
+    script = ("import sys; sys.path.insert(0, 'tests'); import test_hostile\n"
+              "from kgoal.cli import check, main\ncheck.run = test_hostile._noisy_command\nsys.exit(main(['check', 'x', 'y']))")
+    quiet = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT)
+    loud = subprocess.run([sys.executable, "-c", script.replace("['check'", "['--debug', 'check'")],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert (quiet.returncode, quiet.stderr) == (0, "")
+    assert "a library's logged warning" in loud.stderr
+
+
+def test_debug_lets_library_warnings_through(monkeypatch):
+    from kgoal.cli import check
+
+    monkeypatch.setattr(check, "run", _noisy_command)
+    with pytest.warns(RuntimeWarning, match="a library's RuntimeWarning"):
+        run_cli("--debug", "check", KITCHEN_ENV, INTERVAL)
+
+
+# --- the limits themselves -------------------------------------------------------------------
+
+@pytest.mark.parametrize("text,depth", [
+    ("SELECT * WHERE { ?s ?p ?o }", 1),
+    ("SELECT * WHERE { { ?s ?p [ ?q ( 1 2 ) ] } }", 4),
+    ('SELECT * WHERE { ?s ?p "{{{{ (((( [[[[" }', 1),  # brackets in a string do not nest
+    ("SELECT * WHERE { ?s ?p '''{ \\n {''' }", 1),
+    ("# {{{{{{{{\nSELECT * WHERE { ?s <urn:x(y> ?o }", 1),  # nor in a comment or an IRI
+    ("", 0),
+])
+def test_bracket_depth_counts_only_brackets_that_nest(text, depth):
+    from kgoal.model.limits import bracket_depth
+
+    assert bracket_depth(text) == depth
+
+
+@pytest.mark.parametrize("number,problem", [
+    ("0.3", None), ("0", None), ("-12.5", None), ("1e14", None), ("1e-40", None),
+    ("1e15", "too large"), ("-1e15", "too large"), ("1e-41", "too small"),
+    ("0." + "1" * 41, "digits"), ("NaN", "finite"), ("-Infinity", "finite"),
+    ("1e999999999", "too large"),
+])
+def test_number_limits(number, problem):
+    from decimal import Decimal
+
+    from kgoal.model.limits import number_problem
+
+    found = number_problem(Decimal(number))
+    assert (found is None) if problem is None else (problem in found), found
