@@ -409,7 +409,8 @@ def test_library_logs_are_kept_off_stderr():
     import subprocess
 
     script = ("import sys; sys.path.insert(0, 'tests'); import test_hostile\n"
-              "from kgoal.cli import check, main\ncheck.run = test_hostile._noisy_command\nsys.exit(main(['check', 'x', 'y']))")
+              "from kgoal.cli import check, main\ncheck.run = test_hostile._noisy_command\n"
+              "sys.exit(main(['check', 'x', 'y']))")
     quiet = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT)
     loud = subprocess.run([sys.executable, "-c", script.replace("['check'", "['--debug', 'check'")],
                           capture_output=True, text=True, cwd=ROOT)
