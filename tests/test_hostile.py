@@ -408,9 +408,9 @@ def test_library_logs_are_kept_off_stderr():
     """In a process of its own: pytest's log capture would hide what logging's last resort prints."""
     import subprocess
 
-    script = ("import sys; sys.path.insert(0, 'tests'); import test_hostile\n"
-              "from kgoal.cli import check, main\ncheck.run = test_hostile._noisy_command\n"
-              "sys.exit(main(['check', 'x', 'y']))")
+    script = ("import logging, sys\nfrom kgoal.cli import check, main\n"
+              "check.run = lambda args: logging.getLogger('imageio_ffmpeg').warning(\"a library's logged "
+              "warning\") or 0\nsys.exit(main(['check', 'x', 'y']))")
     quiet = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT)
     loud = subprocess.run([sys.executable, "-c", script.replace("['check'", "['--debug', 'check'")],
                           capture_output=True, text=True, cwd=ROOT)
