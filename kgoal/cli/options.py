@@ -123,12 +123,28 @@ def read_environment_option(args: argparse.Namespace, knowledge: Knowledge) -> E
     return read_environment(args.environment_file, knowledge, environment=args.environment, data=data)
 
 
-def check_writable(path: Path) -> None:
-    """A file the command will write must have an existing folder, checked before any work."""
+def check_outputs(outputs, *inputs) -> None:
+    """Every file the command will write, checked before any work (kgoal.model.files); inputs
+    are the command's input files (None for an option not given; lists are flattened)."""
+    from kgoal.model.files import check_outputs as check
+
+    flat = [p for i in inputs for p in (i if isinstance(i, list | tuple) else [i]) if p is not None]
+    check(outputs, flat)
+
+
+def output_folder(path: str) -> Path:
+    """The folder a command writes into: it may not exist yet, but it must not be a file."""
     from kgoal.model.errors import InputFileError
 
-    if not path.parent.is_dir():
-        raise InputFileError(f"cannot be written: folder {path.parent} does not exist", file=path)
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise InputFileError("cannot be used as the output folder: it is a file", file=folder)
+    return folder
+
+
+def problem_inputs(args: argparse.Namespace) -> list:
+    """The files check, plan and run read (ENV is a graph name with --store, not a file)."""
+    return [None if args.store else args.environment_file, args.goal_file, *args.ontology]
 
 
 def print_json(data) -> None:

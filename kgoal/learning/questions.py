@@ -14,6 +14,9 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from kgoal.model.errors import KGoalError
+from kgoal.model.files import read_text
+from kgoal.model.limits import number_problem
+from kgoal.model.values import show_literal
 
 
 class AnswerError(KGoalError):
@@ -46,36 +49,46 @@ class Question:
         keys = [k for k, _ in self.choices]
         if self.kind == "choice":
             value = str(raw).strip()
-            if value.isdigit() and 1 <= int(value) <= len(keys) and value not in keys:
+            if _is_choice_number(value, keys):
                 return keys[int(value) - 1]
             if value not in keys:
-                raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer {self.allowed()}")
+                raise AnswerError(f"question {self.id}: {show_literal(raw)} is not allowed; "
+                                  f"answer {self.allowed()}")
             return value
         if self.kind == "multi":
             items = raw if isinstance(raw, list) else [p for p in str(raw).replace(",", " ").split() if p]
             out = []
             for item in items:
                 item = str(item).strip()
-                if item.isdigit() and 1 <= int(item) <= len(keys) and item not in keys:
+                if _is_choice_number(item, keys):
                     item = keys[int(item) - 1]
                 if item not in keys:
-                    raise AnswerError(f"question {self.id}: {item!r} is not allowed; answer {self.allowed()}")
+                    raise AnswerError(f"question {self.id}: {show_literal(item)} is not allowed; "
+                                      f"answer {self.allowed()}")
                 out.append(item)
             return list(dict.fromkeys(out))
         if self.kind == "number":
             try:
                 number = Decimal(repr(raw)) if isinstance(raw, float) else Decimal(str(raw).strip())
             except InvalidOperation:
-                raise AnswerError(f"question {self.id}: {raw!r} is not a number") from None
-            if not number.is_finite():
-                raise AnswerError(f"question {self.id}: {raw!r} is not a finite number")
+                raise AnswerError(f"question {self.id}: {show_literal(raw)} is not a number") from None
+            problem = number_problem(number)
+            if problem is not None:
+                raise AnswerError(f"question {self.id}: {show_literal(str(raw))} {problem}")
             return number
         text = str(raw).strip().lower() if not isinstance(raw, bool) else ("yes" if raw else "no")
         if text in ("y", "yes", "true"):
             return True
         if text in ("n", "no", "false"):
             return False
-        raise AnswerError(f"question {self.id}: {raw!r} is not allowed; answer yes or no")
+        raise AnswerError(f"question {self.id}: {show_literal(raw)} is not allowed; answer yes or no")
+
+
+def _is_choice_number(text: str, keys: list[str]) -> bool:
+    """Whether `text` is the number of a choice (1, 2, ...) rather than its name; checked on
+    ASCII digits and a short string, since int() refuses other digits and very long numbers."""
+    return (text.isascii() and text.isdigit() and len(text) <= 6 and 1 <= int(text) <= len(keys)
+            and text not in keys)
 
 
 @dataclass
@@ -89,10 +102,7 @@ class ScriptedAnswers:
 
     @staticmethod
     def read(path: str | Path, defaults: bool = False) -> ScriptedAnswers:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise KGoalError(f"cannot be read ({exc.strerror})", file=path) from None
+        text = read_text(path, "an answers file")
         try:
             if str(path).endswith(".json"):
                 data = json.loads(text)
@@ -152,7 +162,7 @@ class TerminalAnswers:
         while True:
             out.write(f"{question.id} [{shown}]: " if default is not None else f"{question.id}: ")
             out.flush()
-            line = self.input.readline()
+            line = self._line()
             if not line or line.strip().lower() in ("q", "quit"):
                 raise LearningAborted("learning aborted; no goal written")
             line = line.strip()
@@ -165,6 +175,16 @@ class TerminalAnswers:
                 return question.parse(line)
             except AnswerError as exc:
                 out.write(f"  {exc.detail}\n")
+
+    def _line(self) -> str:
+        """The next answer; "" at the end of input, also when there is no input at all (stdin
+        closed, or not text)."""
+        if self.input is None or self.input.closed:
+            raise LearningAborted("there is no input to read answers from; give --answers FILE")
+        try:
+            return self.input.readline()
+        except (OSError, ValueError, UnicodeDecodeError):
+            raise LearningAborted("the answers typed cannot be read as text; give --answers FILE") from None
 
     def check_all_used(self, known: set[str]) -> None:
         return None

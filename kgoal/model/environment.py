@@ -23,7 +23,7 @@ from kgoal.model.errors import EnvironmentDataError, UnknownTermError
 from kgoal.model.files import write_graph
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
-from kgoal.model.values import INTEGER_DATATYPES
+from kgoal.model.values import INTEGER_DATATYPES, show_literal, value_problem
 
 Value = Any  # Decimal | bool | str | URIRef | Literal | Node
 
@@ -101,6 +101,10 @@ class Environment:
             graph.add((self.iri, KG.hasEntity, iri))
             add_node(graph, node, knowledge)
         return graph
+
+    def turtle(self, knowledge: Knowledge | None = None) -> str:
+        """The state as Turtle text, for writing it together with other files."""
+        return self.to_graph(knowledge).serialize(format="turtle")
 
     def write(self, path: str | Path, knowledge: Knowledge | None = None) -> None:
         """Write as Turtle, atomically (a failed write leaves no half file)."""
@@ -233,6 +237,33 @@ class _Validator:
                           f"its contentVolume {volume}", KG.contentLevel)
             for loc in node.values.get(KG.location, ()):
                 self.location(iri, loc)
+        self.references(env)
+
+    def references(self, env: Environment) -> None:
+        """Every location refers to an entity of the environment, and following references
+        from any entity ends at one that has no location: what placing the entities in the
+        world needs, refused here so that check and plan refuse it as run does."""
+        settled: set[URIRef] = set()
+        for start in env.entities:
+            trail: list[URIRef] = []
+            iri = start
+            while iri not in settled:
+                if iri in trail:
+                    loop = " -> ".join(short(t) for t in trail[trail.index(iri):] + [iri])
+                    self.fail(EnvironmentDataError, f"the locations of {short(iri)} refer to each "
+                              f"other in a loop ({loop})", KG.reference)
+                trail.append(iri)
+                loc = env.entities[iri].value(KG.location)
+                if not isinstance(loc, Node):
+                    break
+                reference = loc.value(KG.reference)
+                if not isinstance(reference, URIRef) or reference not in env.entities:
+                    shown = short(reference.id) if isinstance(reference, Node) else _show(reference)
+                    self.fail(EnvironmentDataError, f"{short(iri)}'s location refers to {shown}, which "
+                              "is not an entity of the environment (list it with kg:hasEntity)",
+                              KG.reference)
+                iri = reference
+            settled.update(trail)
 
     def location(self, iri: URIRef, loc: Value) -> None:
         """A location is a reference other than the entity itself plus a pose whose orientation,
@@ -266,10 +297,6 @@ class _Validator:
         for prop, values in node.values.items():
             if not self.is_known(prop):
                 self.fail(UnknownTermError, f"{short(owner)} uses unknown property {short(prop)}", prop)
-            for value in values:
-                if isinstance(value, Decimal) and not value.is_finite():
-                    self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {value}, which "
-                              "is not a finite number", prop)
             info = knowledge.properties.get(prop)
             if info is None:
                 continue
@@ -294,7 +321,7 @@ class _Validator:
         if domain in _NUMERIC_DOMAINS:
             if not isinstance(value, Decimal):
                 self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {_show(value)}, "
-                          "not a number", prop)
+                          f"which {value_problem(value)}", prop)
             if value < 0 and (domain == KG.NonNegativeNumber
                               or info.range == XSD.nonNegativeInteger):
                 self.fail(EnvironmentDataError, f"{short(owner)} {short(prop)} is {value}, but it "
@@ -319,4 +346,4 @@ def _show(value: Value) -> str:
         return "a node"
     if isinstance(value, URIRef):
         return short(value)
-    return repr(value) if isinstance(value, str) else str(value)
+    return show_literal(value)
