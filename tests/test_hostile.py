@@ -179,7 +179,7 @@ CASES = [
                                                KITCHEN_ENV), "not UTF-8"),
     Case("query of 3000 nested groups", lambda tmp: (
         "query", write(tmp, "q.rq", "SELECT * WHERE " + "{ " * 3000 + "?s ?p ?o" + " }" * 3000),
-        KITCHEN_ENV), "nests brackets 3000 deep"),
+        KITCHEN_ENV), "nests brackets more than 64 deep"),
     Case("binary query data", lambda tmp: ("query", "skills_changing", CORPUS / "binary.bin"),
          "binary.bin"),
     Case("binary answers", learn_with_answers(b"\xff\xfe\x00kind"), "not UTF-8"),
@@ -427,20 +427,6 @@ def test_debug_lets_library_warnings_through(monkeypatch):
 
 
 # --- the limits themselves -------------------------------------------------------------------
-
-@pytest.mark.parametrize("text,depth", [
-    ("SELECT * WHERE { ?s ?p ?o }", 1),
-    ("SELECT * WHERE { { ?s ?p [ ?q ( 1 2 ) ] } }", 4),
-    ('SELECT * WHERE { ?s ?p "{{{{ (((( [[[[" }', 1),  # brackets in a string do not nest
-    ("SELECT * WHERE { ?s ?p '''{ \\n {''' }", 1),
-    ("# {{{{{{{{\nSELECT * WHERE { ?s <urn:x(y> ?o }", 1),  # nor in a comment or an IRI
-    ("", 0),
-])
-def test_bracket_depth_counts_only_brackets_that_nest(text, depth):
-    from kgoal.model.limits import bracket_depth
-
-    assert bracket_depth(text) == depth
-
 
 @pytest.mark.parametrize("number,problem", [
     ("0.3", None), ("0", None), ("-12.5", None), ("1e14", None), ("1e-40", None),

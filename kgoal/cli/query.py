@@ -25,14 +25,12 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from kgoal.rdf import sparql
     from kgoal.rdf.ontology import load_knowledge
-    from kgoal.rdf.sparql_guard import bounded
 
     if args.list or args.query is None:
         for name, says in sparql.shipped().items():
             print(f"{name:24s} {says}")
         return EXIT_YES
     text = sparql.query_text(args.query)
-    bounded(text.text, text.source)
     if args.store:
         from kgoal.rdf.store import open_store
 

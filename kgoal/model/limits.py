@@ -41,36 +41,3 @@ def number_problem(number: Decimal) -> str | None:
     if number.adjusted() < MIN_EXPONENT:
         return f"is too small (non-zero numbers must be at least 1e{MIN_EXPONENT} in size)"
     return None
-
-
-def bracket_depth(text: str, open_: str = "{([", close: str = "})]") -> int:
-    """The deepest nesting of brackets in `text`, ignoring those in quoted strings, comments and
-    IRIs, so a query's group depth is known before a parser recurses into it."""
-    depth = deepest = 0
-    quote = None
-    i, n = 0, len(text)
-    while i < n:
-        c = text[i]
-        if quote:
-            if c == "\\":
-                i += 1
-            elif text.startswith(quote, i):
-                i += len(quote) - 1
-                quote = None
-        elif c in "\"'":
-            quote = c * 3 if text.startswith(c * 3, i) else c
-            i += len(quote) - 1
-        elif c == "#":
-            end = text.find("\n", i)
-            i = n if end < 0 else end
-        elif c == "<":
-            end = text.find(">", i)
-            if 0 < end and not any(ch in text[i + 1:end] for ch in " \n\t{}"):
-                i = end
-        elif c in open_:
-            depth += 1
-            deepest = max(deepest, depth)
-        elif c in close:
-            depth -= 1
-        i += 1
-    return deepest

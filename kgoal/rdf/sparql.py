@@ -22,8 +22,8 @@ import pyoxigraph as ox
 from kgoal.model.errors import InputFileError, KGoalError
 from kgoal.model.files import read_bytes, read_text
 from kgoal.model.knowledge import Knowledge, short
-from kgoal.model.limits import MAX_NESTING, bracket_depth
 from kgoal.model.resources import data_dir
+from kgoal.rdf.sparql_guard import bounded
 from kgoal.rdf.turtle import _kind, _syntax_error, rdf_format
 
 PREFIXES = {
@@ -58,20 +58,12 @@ def shipped() -> dict[str, str]:
     return out
 
 
-def checked_query(text: str, source: str) -> QueryText:
-    """A query whose groups nest at most MAX_NESTING deep: the SPARQL parsers recurse per
-    level, and a few thousand levels crash the process instead of raising."""
-    depth = bracket_depth(text)
-    if depth > MAX_NESTING:
-        raise InputFileError(f"nests brackets {depth} deep; kgoal runs queries nested at most "
-                             f"{MAX_NESTING} deep", file=source)
-    return QueryText(text, source)
-
-
 def query_text(name_or_path: str) -> QueryText:
     path = Path(name_or_path)
     if path.suffix == ".rq" and path.exists() or path.is_file():
-        return checked_query(read_text(path, "a query file"), str(path))
+        text = read_text(path, "a query file")
+        bounded(text, str(path))  # sizes and nesting an engine evaluates without crashing
+        return QueryText(text, str(path))
     stored = shipped_folder() / f"{name_or_path}.rq"
     if stored.is_file():
         return QueryText(stored.read_text(encoding="utf-8"), str(stored))

@@ -25,9 +25,10 @@ import urllib.parse
 from dataclasses import dataclass, field
 
 from kgoal.model.errors import KGoalError
+from kgoal.model.limits import MAX_NESTING
 
 MAX_BYTES = 1_000_000
-MAX_DEPTH = 64
+MAX_DEPTH = MAX_NESTING  # brackets; Oxigraph's parser segfaults near 3 000
 MAX_TERMS = 4_000
 FEDERATION = ("SERVICE", "LOAD")
 
