@@ -6,7 +6,9 @@ from kgoal.cli import options
 from kgoal.cli.options import EXIT_NO, EXIT_YES
 
 NAME = "plan"
-HELP = "find the cheapest plan into a goal (exit 0 planned or already there, 1 unreachable)"
+HELP = ("find the cheapest plan into a goal (exit 0 planned or already there, 1 unreachable or "
+        "no plan found within the budget)")
+DEFAULT_TIMEOUT = "20"  # seconds, as kgoal.planning.results.TIMEOUT (a test keeps them equal)
 DESCRIPTION = "Plan the skills that bring an environment into a goal."
 
 
@@ -16,6 +18,9 @@ def add_arguments(parser) -> None:
     options.add_choice(parser, "--strategy", options.STRATEGIES, "joint",
                        "joint (default, plans all variations together) or paper (the paper's "
                        "per-difference procedure)")
+    parser.add_argument("--timeout", metavar="SECONDS", type=float, default=float(DEFAULT_TIMEOUT),
+                        help=f"seconds the search may take; past them it stops and says that it "
+                             f"proved nothing (default {DEFAULT_TIMEOUT})")
 
 
 def run(args) -> int:
@@ -24,7 +29,7 @@ def run(args) -> int:
 
     problem = options.read_problem(args)
     result = plan(problem.environment, problem.goal, problem.knowledge, metric=args.metric,
-                  strategy=args.strategy)
+                  strategy=args.strategy, timeout=args.timeout)
     if args.json:
         options.print_json(result.to_json())
     else:

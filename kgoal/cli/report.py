@@ -102,6 +102,8 @@ def plan_text(result) -> str:
 
     if result.status is PlanStatus.SATISFIED:
         return "already in the goal: nothing to do"
+    if result.gave_up:
+        return f"no plan found: {result.explanation}"
     if result.status is PlanStatus.UNREACHABLE:
         return f"unreachable: {result.explanation}"
     unit = ("step" if result.cost == 1 else "steps") if result.metric == "steps" else "s"

@@ -25,29 +25,44 @@ def joint_plan(request: PlanRequest) -> PlanResult:
     env, doc, knowledge, metric = request.env, request.doc, request.knowledge, request.metric
     initial = check(env, doc, knowledge)
     if initial.satisfied:
-        return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment)
+        return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment,
+                          verified=True)
     skills = load_skills(knowledge)
     proof = prove_unreachable(env, doc, knowledge, tuple(skills.values()))
     if proof is not None:
-        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof)
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof, proven=True)
     problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid)
-    search = JointSearch(problem, request.max_expansions)
+    search = JointSearch(problem, request.max_expansions, request.timeout)
     outcome = search.search(env)
     if outcome.steps is None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=_why_not(
-            request, problem, search, outcome.exhausted), expanded=outcome.expanded)
+            request, problem, search, outcome), expanded=outcome.expanded,
+            proven=outcome.stopped is None)
     final = check(apply_plan(env, outcome.steps), doc, knowledge)
     if not final.satisfied:
         raise PlannerBugError("the joint planner returned a plan whose effects do not reach the goal")
     return PlanResult(PlanStatus.PLANNED, outcome.steps, outcome.cost, metric,
-                      assignment=final.assignment, expanded=outcome.expanded)
+                      assignment=final.assignment, expanded=outcome.expanded, verified=True)
 
 
-def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, exhausted: bool) -> str:
+BUDGETS = {  # what stopped a search, in words
+    "states": "its budget of {max_expansions} expanded states",
+    "time": "its time budget of {timeout:g} s",
+    "memory": "its memory budget of {max_generated} states held",
+}
+
+
+def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, outcome) -> str:
     """The search's verdict with what stood in its way: side effects no skill undoes, steps that
-    failed before, places out of reach, what the gripper cannot hold."""
-    parts = ["no sequence of skills reaches the goal" if exhausted else
-             f"no plan found within {request.max_expansions} expanded states"]
+    failed before, places out of reach, what the gripper cannot hold. A search that stopped at a
+    budget says that it proved nothing."""
+    if outcome.stopped is not None:
+        budget = BUDGETS[outcome.stopped].format(max_expansions=search.max_expansions,
+                                                  timeout=search.timeout or 0,
+                                                  max_generated=search.max_generated)
+        parts = [f"gave up after {outcome.expanded} states at {budget}: not proven unreachable"]
+    else:
+        parts = ["no sequence of skills reaches the goal"]  # every state its moves lead to was searched
     parts += lasting_side_effects(request.env, request.doc, request.knowledge, problem.skills)
     if search.moves.avoided:
         parts.append(explain_avoided(search.moves.avoided))

@@ -129,7 +129,7 @@ def paper_plan(request: PlanRequest) -> PlanResult:
     initial = check(env, doc, knowledge)
     if initial.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, strategy="paper",
-                          assignment=initial.assignment)
+                          assignment=initial.assignment, verified=True)
     avoid = _Avoiding(request.avoid)
     options = _options(env, doc.goal.instance_variations, knowledge, metric, avoid)
     choice = min_cost_assignment([{e: cost for e, (cost, _) in row.items()} for row in options])
@@ -137,7 +137,10 @@ def paper_plan(request: PlanRequest) -> PlanResult:
         why = "the paper's procedure finds no plan for every variation"
         if avoid.hits:
             why += "; " + explain_avoided(avoid.hits)
-        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper", explanation=why)
+        # the procedure is incomplete (no precondition solving, one order of sources): its
+        # failure proves nothing
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper", explanation=why,
+                          proven=False)
     steps = tuple(s for i, entity in enumerate(choice) for s in options[i][entity][1])
     cost = sum((options[i][entity][0] for i, entity in enumerate(choice)), Decimal(0))
     assignment = {doc.variation_id(i): str(e) for i, e in enumerate(choice)}

@@ -13,7 +13,7 @@ from kgoal.model.environment import Environment
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.planning.avoid import Avoided
-from kgoal.planning.results import MAX_EXPANSIONS, METRICS, PlanRequest, PlanResult, PlanStatus
+from kgoal.planning.results import MAX_EXPANSIONS, METRICS, TIMEOUT, PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.strategies import strategy as find_strategy
 from kgoal.planning.strategies import strategy_names
 from kgoal.rdf.goals import GoalDocument
@@ -25,18 +25,21 @@ STRATEGIES = strategy_names()
 
 def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str = "steps",
          strategy: str = "joint", max_expansions: int = MAX_EXPANSIONS,
-         avoid: Iterable[Avoided] = ()) -> PlanResult:
+         avoid: Iterable[Avoided] = (), timeout: float | None = TIMEOUT) -> PlanResult:
     """Plan into the goal. `joint` (default) is optimal for the metric and verified; `paper`
     reproduces the paper's per-difference procedure, whose plan is verified and reported as
     failing when its independent per-variation plans interfere. No strategy uses a step that
-    matches one of `avoid` (steps a run saw fail, `Avoided.of(step, reason)`)."""
+    matches one of `avoid` (steps a run saw fail, `Avoided.of(step, reason)`). A search that
+    reaches `max_expansions` states or `timeout` seconds stops and says so (`proven` False)."""
     if metric not in METRICS:
         raise KGoalError(f"unknown metric {metric!r}; choose one of {', '.join(METRICS)}")
     avoid = frozenset(avoid)
     if not all(isinstance(a, Avoided) for a in avoid):
         raise KGoalError("avoid takes Avoided steps (kgoal.planning.avoid.Avoided)")
+    if timeout is not None and not timeout > 0:
+        raise KGoalError(f"the planning timeout must be a positive number of seconds, not {timeout}")
     run = find_strategy(strategy)
-    result = run(PlanRequest(env, doc, knowledge, metric, max_expansions, avoid))
+    result = run(PlanRequest(env, doc, knowledge, metric, max_expansions, avoid, timeout))
     if not avoid:
         return result
     return replace(result, avoided=tuple(sorted(avoid, key=lambda a: (str(a.skill), a.bindings, a.reason))))

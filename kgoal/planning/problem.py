@@ -36,6 +36,8 @@ class JointProblem:
         self.skills = [s for s in skills.values() if bindable(s, env, knowledge)]
         self.metric = metric
         self.avoid = avoid
+        # the properties some skill changes: all that tells two states apart
+        self.changed = tuple(sorted({e.prop for s in self.skills for e in s.effects}, key=str))
         self.gripper = robot_gripper(env)  # no skill changes a robot's gripper or an entity's size
         self._across: dict[URIRef, Decimal | None] = {}
         self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]

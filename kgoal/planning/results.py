@@ -14,6 +14,8 @@ from kgoal.rdf.goals import GoalDocument
 
 METRICS = ("steps", "duration")
 MAX_EXPANSIONS = 20000  # states the joint search may expand before it gives up undecided
+MAX_GENERATED = 400000  # states it may hold (its memory budget) before it gives up undecided
+TIMEOUT = 20.0  # seconds the joint search may take by default before it gives up undecided
 
 
 class PlanStatus(Enum):
@@ -33,10 +35,15 @@ class PlanRequest:
     metric: str = "steps"
     max_expansions: int = MAX_EXPANSIONS
     avoid: frozenset[Avoided] = frozenset()
+    timeout: float | None = TIMEOUT  # seconds; None: no limit but the states
 
 
 @dataclass(frozen=True)
 class PlanResult:
+    """What a strategy answers. `verified` says whether the plan's effects, applied, reach the
+    goal (None when there is no plan); `proven` whether an `unreachable` is a proof (True) or
+    a search that stopped at its budget of states or time (False: not known either way)."""
+
     status: PlanStatus
     steps: tuple[Step, ...] = ()
     cost: Decimal = Decimal(0)
@@ -45,13 +52,24 @@ class PlanResult:
     assignment: dict = field(default_factory=dict)
     expanded: int = 0
     strategy: str = "joint"
-    verified: bool = True
+    verified: bool | None = None
     avoided: tuple[Avoided, ...] = ()  # the failed steps the plan was made without
+    proven: bool | None = None  # for `unreachable` only
+
+    @property
+    def gave_up(self) -> bool:
+        """No plan found and none proven impossible (a search stopped at its budget, or an
+        incomplete strategy such as the paper's found none)."""
+        return self.status is PlanStatus.UNREACHABLE and self.proven is False
 
     def to_json(self) -> dict:
         out = {"status": self.status.value, "metric": self.metric, "strategy": self.strategy,
                "cost": str(self.cost), "steps": [s.to_json() for s in self.steps],
-               "assignment": self.assignment, "verified": self.verified, "expanded": self.expanded}
+               "assignment": self.assignment, "expanded": self.expanded}
+        if self.verified is not None:
+            out["verified"] = self.verified
+        if self.status is PlanStatus.UNREACHABLE:
+            out["proven"] = bool(self.proven)
         if self.avoided:
             out["avoided"] = [a.to_json() for a in self.avoided]
         if self.explanation is not None:

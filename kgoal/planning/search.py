@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import time
 from dataclasses import dataclass
 from decimal import Decimal
 
@@ -20,25 +21,35 @@ from kgoal.model.terms import KG
 from kgoal.planning.heuristic import heuristic
 from kgoal.planning.moves import MoveGenerator, hashable_arguments
 from kgoal.planning.problem import JointProblem
-from kgoal.planning.results import MAX_EXPANSIONS
+from kgoal.planning.results import MAX_EXPANSIONS, MAX_GENERATED
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step
+
+
+CLOCK_EVERY = 64  # children generated between two looks at the clock
 
 
 @dataclass(frozen=True)
 class SearchOutcome:
+    """The plan found, or None; `stopped` names the budget that ended a search without one
+    ("states", "time", "memory"), None when every state was searched (`exhausted`)."""
+
     steps: tuple[Step, ...] | None
     cost: Decimal
     expanded: int
     exhausted: bool
+    stopped: str | None = None
 
 
 class JointSearch:
     """One A* search over the states of one problem."""
 
-    def __init__(self, problem: JointProblem, max_expansions: int = MAX_EXPANSIONS):
+    def __init__(self, problem: JointProblem, max_expansions: int = MAX_EXPANSIONS,
+                 timeout: float | None = None, max_generated: int = MAX_GENERATED):
         self.problem = problem
         self.moves = MoveGenerator(problem)
         self.max_expansions = max_expansions
+        self.timeout = timeout
+        self.max_generated = max_generated
         self._key_parts: dict[int, tuple[Node, tuple]] = {}
         self._start_parts: dict[URIRef, tuple] = {}
 
@@ -49,8 +60,10 @@ class JointSearch:
         cached = self._key_parts.get(id(node))
         if cached is None or cached[0] is not node:
             at = node.value(KG.location)
+            changed = tuple((p, v) for p in self.problem.changed if p != KG.location
+                            for v in node.values.get(p, ()))
             cached = self._key_parts[id(node)] = (node, (
-                node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
+                hashable_arguments(changed),
                 hashable_arguments((("at", at),)) if at is not None else None))
         return cached[1]
 
@@ -80,7 +93,8 @@ class JointSearch:
         # no plan costs less than the start's admissible estimate: a child that reaches the goal
         # at that cost is optimal, and the search can stop as soon as it is generated
         floor = heuristic(problem, env)
-        expanded = 0
+        expanded = generated = 0
+        deadline = None if self.timeout is None else time.monotonic() + self.timeout
         while frontier:
             bound, negative_g, _, state, steps, evaluated, delta = heapq.heappop(frontier)
             cost = -negative_g
@@ -96,10 +110,18 @@ class JointSearch:
                 return SearchOutcome(tuple(steps), cost, expanded, False)
             expanded += 1
             if expanded > self.max_expansions:
-                return SearchOutcome(None, Decimal(0), expanded, False)
+                return SearchOutcome(None, Decimal(0), expanded, False, "states")
+            if deadline is not None and time.monotonic() > deadline:
+                return SearchOutcome(None, Decimal(0), expanded, False, "time")
             remaining = bound - cost
             members = None  # the state's, computed once some child could be a cheapest plan
             for macro in self.moves.moves(state):
+                generated += 1
+                if generated % CLOCK_EVERY == 0:
+                    if deadline is not None and time.monotonic() > deadline:
+                        return SearchOutcome(None, Decimal(0), expanded, False, "time")
+                    if len(best_cost) > self.max_generated:
+                        return SearchOutcome(None, Decimal(0), expanded, False, "memory")
                 applied = _apply_macro(problem, state, macro)
                 if applied is None:
                     continue

@@ -149,7 +149,7 @@ class _Run:
                 return result
             self.avoided.append(Avoided.of(result.steps[verdict.infeasible], verdict.reason))
         tried = "; ".join(f"{a.describe()}: {a.reason}" for a in self.avoided[-FEASIBILITY_ROUNDS:])
-        return PlanResult(PlanStatus.UNREACHABLE, metric=self.metric, verified=False,
+        return PlanResult(PlanStatus.UNREACHABLE, metric=self.metric, proven=False,
                           explanation=f"none of the {FEASIBILITY_ROUNDS} cheapest plans is one the arm can "
                                       f"carry out ({tried})")
 
@@ -196,7 +196,8 @@ def _execute(state: _Run, scene: Scene, panda: Panda, result: PlanResult, verdic
     steps = list(result.steps)
     while True:
         if result.status is PlanStatus.UNREACHABLE:
-            return f"the goal is unreachable: {result.explanation}"
+            said = "no plan was found" if result.gave_up else "the goal is unreachable"
+            return f"{said}: {result.explanation}"
         for number, step in enumerate(steps, start=1):
             state.progress.started(number, len(steps), step)
             scene.caption = f"{number}/{len(steps)} {step.describe()}"
