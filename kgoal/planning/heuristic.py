@@ -1,9 +1,17 @@
 """The joint search's admissible estimate of the cost still to pay (so its first plan is optimal).
 
 Per (variation, candidate) it counts the fewest incoming pours (gain), outgoing pours (loss) and
-other steps the candidate needs if all other containers served it alone. A pour raises one
+steps in all the candidate needs if all other containers served it alone. A pour raises one
 entity and lowers one, so the least total gain over assignments of variations to distinct
 entities is a bound, as is the least total loss, as is the largest single need.
+
+Each count rests on what the loaded skills can do (`effects.assumptions`): liquid counted in
+pours only while it is conserved (a tap fills in one step whatever the others hold), the gain
+and loss sums only while no step raises or lowers two entities, one step per unmet property only
+while no call changes two properties of one entity; where an assumption fails, the weaker count
+that still holds is used, so the estimate stays admissible for any declared effect. A level
+sitting between members above and below it (or on an open bound) may go either way: the
+cheaper way counts.
 """
 
 from __future__ import annotations
@@ -12,9 +20,8 @@ from decimal import Decimal
 
 from kgoal.model.environment import Environment, Node
 from kgoal.model.terms import KG
-from kgoal.planning.problem import JointProblem
+from kgoal.planning.problem import JointProblem, ways
 from kgoal.planning.steps import free_room
-from kgoal.planning.targets import level_gap
 from kgoal.variations.algebra import InstanceVariation
 from kgoal.variations.intervals import is_numeric
 from kgoal.variations.matching import min_cost_assignment
@@ -30,37 +37,46 @@ def heuristic(problem: JointProblem, env: Environment) -> Decimal:
                     if isinstance(n.value(KG.contentLevel), Decimal)), reverse=True)
     needs = [{iri: _steps_needed(problem, env.entities[iri], v, levels, rooms)
               for iri in problem.admitted[i]} for i, v in enumerate(problem.variations)]
-    single = max((min((sum(n) for n in row.values()), default=INFINITE) for row in needs),
+    single = max((min((n[2] for n in row.values()), default=INFINITE) for row in needs),
                  default=0)
     bound = single
     if len(needs) > 1 and single < INFINITE:
-        for part in (0, 1):
-            bound = max(bound, _least_assignment(needs, lambda n, p=part: n[p]))
-        total = _least_assignment(needs, sum)
+        given = problem.assumptions
+        # each pour raises one entity and lowers one: sums of gains and of losses bound the steps
+        for part, one in ((0, given.one_raised), (1, given.one_lowered)):
+            if given.fixed(KG.contentLevel) or KG.contentLevel in one:
+                bound = max(bound, _least_assignment(needs, lambda n, p=part: n[p]))
+        total = _least_assignment(needs, lambda n: n[2])
         bound = max(bound, -(-total // problem.width))
     return Decimal(min(bound, INFINITE)) * problem.min_cost
 
 
 def _steps_needed(problem: JointProblem, node: Node, variation: InstanceVariation, levels, rooms
                   ) -> tuple[int, int, int]:
-    """(incoming pours, outgoing pours, other steps) this entity needs at least."""
-    gain = loss = other = 0
+    """(incoming pours, outgoing pours, steps in all) this entity needs at least."""
+    given = problem.assumptions
+    gain = loss = level_steps = unmet = 0
     for prop in variation.properties:
         if prop.contains(node, problem.knowledge):
             continue
+        unmet += 1
         if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
             level = node.value(KG.contentLevel)
             members = problem.level_set(prop, node)
+            if not given.liquid_conserved:
+                continue  # a tap fills, a drain empties, in one step: the unmet count says it
             if not isinstance(level, Decimal) or members.is_empty:
-                return (INFINITE, 0, 0)
-            gap = level_gap(members, level)
-            if gap > 0:
-                gain += _count_to_cover(levels, gap, level)
-            else:
-                loss += _count_to_cover(rooms, -gap, free_room(node))
-        else:
-            other += 1
-    return (min(gain, INFINITE), min(loss, INFINITE), other)
+                return (INFINITE, 0, INFINITE)
+            up, down = ways(members, level)
+            ups = _count_to_cover(levels, up, level) if up is not None else INFINITE
+            downs = _count_to_cover(rooms, down, free_room(node)) if down is not None else INFINITE
+            gain += ups if downs >= INFINITE else 0
+            loss += downs if ups >= INFINITE else 0
+            level_steps = max(level_steps, min(ups, downs) - 1)  # the unmet count holds one
+    # a call changes one property of an entity (else up to per_entity of them at once)
+    total = max(-(-unmet // given.per_entity), level_steps + 1) if given.per_entity > 1 \
+        else unmet + level_steps
+    return (min(gain, INFINITE), min(loss, INFINITE), min(total, INFINITE))
 
 
 def _least_assignment(needs: list[dict], cost) -> int:
@@ -74,9 +90,8 @@ def _least_assignment(needs: list[dict], cost) -> int:
 
 def _count_to_cover(pool: list[Decimal], need: Decimal, own: Decimal) -> int:
     """How many of the largest amounts in `pool` (one of which may be the entity's own, which it
-    cannot use) it takes to reach `need`."""
-    if need <= 0:
-        return 0
+    cannot use) it takes to reach `need`, and more than nothing (a level on an open bound must
+    still move)."""
     total, count, skipped = Decimal(0), 0, False
     for amount in pool:
         if not skipped and amount == own:
@@ -84,6 +99,6 @@ def _count_to_cover(pool: list[Decimal], need: Decimal, own: Decimal) -> int:
             continue
         total += amount
         count += 1
-        if total >= need:
+        if total >= need and total > 0:
             return count
     return INFINITE

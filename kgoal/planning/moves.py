@@ -25,21 +25,29 @@ from kgoal.model.environment import Environment, Node, location
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided, first_match
 from kgoal.planning.grasp import grasp_failures
-from kgoal.planning.problem import JointProblem, entity_parameters, fits
+from kgoal.planning.problem import JointProblem, entity_parameters, fits, ways
 from kgoal.planning.steps import (
     POSITION_RESOLUTION,
     InfeasibleStep,
     ReachFailure,
     Step,
     apply_plan,
-    assignment_steps,
     failed_preconditions,
     free_room,
     reach_failures,
     world_position,
 )
-from kgoal.planning.targets import aim_points, level_gap
-from kgoal.variations.algebra import AXES, BallZone, BoxZone, Fixed, closed, location_parts
+from kgoal.planning.targets import aim_points
+from kgoal.variations.algebra import (
+    AXES,
+    BallZone,
+    BoxZone,
+    FiniteSet,
+    Fixed,
+    closed,
+    location_parts,
+    same_value,
+)
 from kgoal.variations.intervals import IntervalSet, interval_set, is_numeric
 
 PRECONDITION_DEPTH = 3  # sub-plans for preconditions nest at most this deep
@@ -102,12 +110,74 @@ class MoveGenerator:
                             yield macro
 
     def _steps_for(self, env: Environment, node: Node, prop):
-        if len(prop.path) == 1 and is_numeric(prop.variation):
-            yield from self._transfers(env, node, prop)
-        elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
-            yield from assignment_steps(self.problem.skills, node.id, prop.path[0], prop.variation.value)
-        elif prop.path[0] == KG.location:
+        if prop.path[0] == KG.location:
             yield from self._relocations(node)
+        elif len(prop.path) == 1 and is_numeric(prop.variation):
+            yield from self._transfers(env, node, prop)
+            yield from self._numeric_changes(node, prop)
+        elif len(prop.path) == 1:
+            yield from self.assignments(node, prop.path[0], _wanted_values(prop, self.problem))
+
+    def _numeric_changes(self, node: Node, prop):
+        """Calls of skills that change the number on one entity alone (a tap fills a cup, a
+        drain empties it, a skill sets it to a constant or to a value it is given): amounts
+        and values that land on the variation's boundaries, or fill up or empty."""
+        problem = self.problem
+        name = prop.path[0]
+        level = node.value(name)
+        members = problem.level_set(prop, node)
+        points = aim_points(members)
+        moved = {id(e) for _, t in problem.transfers for e in (t.increase, t.decrease)}
+        for skill in problem.skills:
+            for effect in skill.changes(name):
+                if id(effect) in moved or effect.parameter is None \
+                        or not fits(node, skill.parameter(effect.parameter).type, problem.knowledge):
+                    continue
+                numeric = isinstance(level, Decimal)
+                if effect.direction in (KG.Increase, KG.Decrease) and effect.by and numeric:
+                    sign = 1 if effect.direction == KG.Increase else -1
+                    amounts = {(p - level) * sign for p in points}
+                    if name == KG.contentLevel:
+                        amounts.add(free_room(node) if sign > 0 else level)
+                    for amount in sorted(a for a in amounts if a > 0):
+                        yield from self.calls(skill, {effect.parameter: node.id, effect.by: amount})
+                elif effect.direction == KG.Assign and effect.to is not None:
+                    for point in points:
+                        yield from self.calls(skill, {effect.parameter: node.id, effect.to: point})
+                elif effect.direction == KG.Assign and isinstance(effect.value, Decimal) \
+                        and effect.value != level:
+                    yield from self.calls(skill, {effect.parameter: node.id})
+
+    def assignments(self, node: Node, prop: URIRef, values):
+        """Calls of the skills whose effect assigns one of `values` to the entity's `prop`: a
+        constant (opening sets isOpen true) or the value given to another parameter; the
+        skill's other parameters bound to entities that fit them (the cloth that wipes)."""
+        knowledge = self.problem.knowledge
+        for skill in self.problem.skills:
+            for effect in skill.changes(prop):
+                if effect.direction != KG.Assign or effect.parameter is None \
+                        or not fits(node, skill.parameter(effect.parameter).type, knowledge):
+                    continue
+                if effect.to is not None:
+                    for value in values:
+                        yield from self.calls(skill, {effect.parameter: node.id, effect.to: value})
+                elif any(same_value(effect.value, v) for v in values):
+                    yield from self.calls(skill, {effect.parameter: node.id})
+
+    def calls(self, skill, bound: dict):
+        """Steps of the skill with `bound` arguments, the others bound to one entity of each
+        kind that fits (distinct from the bound ones); none if a number is left unbound."""
+        knowledge = self.problem.knowledge
+        entities = {p.name for p in entity_parameters(skill, knowledge)}
+        others = [p for p in skill.parameters if p.name not in bound]
+        if any(p.name not in entities for p in others):
+            return
+        used = {v for v in bound.values() if isinstance(v, URIRef)}
+        choices = [[(p.name, group[0].id) for group in self._representatives
+                    if group[0].id not in used and fits(group[0], p.type, knowledge)] for p in others]
+        for combination in itertools.product(*choices):
+            if len({v for _, v in combination}) == len(combination):
+                yield Step(skill, tuple(sorted((*bound.items(), *combination))))
 
     def _relocations(self, node: Node):
         """Skills that assign an entity's location from a destination parameter (pick and
@@ -118,11 +188,16 @@ class MoveGenerator:
 
     def _carrying(self, entity: URIRef, destination: Node):
         """Calls of the skills whose effect sets an entity's location to a destination."""
+        node = self._node(entity)
         for skill in self.problem.skills:
             for effect in skill.changes(KG.location):
-                if effect.direction == KG.Assign and effect.to and effect.parameter \
-                        and len(skill.parameters) == 2:
-                    yield Step(skill, tuple(sorted(((effect.parameter, entity), (effect.to, destination)))))
+                if effect.direction == KG.Assign and effect.to and effect.parameter and (
+                        node is None or fits(node, skill.parameter(effect.parameter).type,
+                                             self.problem.knowledge)):
+                    yield from self.calls(skill, {effect.parameter: entity, effect.to: destination})
+
+    def _node(self, iri: URIRef) -> Node | None:
+        return next((n for group in self._representatives for n in group if n.id == iri), None)
 
     def _destination(self, node: Node) -> Node | None:
         reference, position = location_parts(node.value(KG.location))
@@ -154,11 +229,13 @@ class MoveGenerator:
         members = self.problem.level_set(prop, node)
         if members.is_empty:
             return
-        raise_needed = level_gap(members, level) > 0
+        # both ways when there are members above and below (or the level sits on an open bound)
+        up, down = ways(members, level)
+        directions = [d for d, distance in ((True, up), (False, down)) if distance is not None]
         for skill, transfer in self.problem.transfers:
             if transfer.increase.prop != prop.path[0]:
                 continue
-            for group in self._representatives:
+            for group, raise_needed in itertools.product(self._representatives, directions):
                 other = group[0] if group[0] is not node else (group[1] if len(group) > 1 else None)
                 if other is None:
                     continue
@@ -168,26 +245,12 @@ class MoveGenerator:
                 amounts = self._amounts(source, target, node, members)
                 if not amounts:
                     continue
-                for extra in self._other_bindings(skill, transfer, (source.id, target.id)):
-                    for amount in amounts:
-                        yield Step(skill, tuple(sorted(((transfer.increase.parameter, target.id),
-                                                        (transfer.decrease.parameter, source.id),
-                                                        (transfer.amount, amount), *extra))))
-
-    def _other_bindings(self, skill, transfer, used: tuple[URIRef, ...]):
-        """Entities for a transfer's other parameters (the spoon that scoops), one of each kind
-        of entity that fits the parameter's type and is neither source nor target; all of the
-        skill's effects on them are applied with the step (the spoon gets dirty)."""
-        moved = {transfer.increase.parameter, transfer.decrease.parameter, transfer.amount}
-        others = [p for p in skill.parameters if p.name not in moved]
-        knowledge = self.problem.knowledge
-        if any(p not in entity_parameters(skill, knowledge) for p in others):
-            return  # a parameter that is neither an entity nor the amount: nothing to bind it to
-        choices = [[(p.name, group[0].id) for group in self._representatives
-                    if group[0].id not in used and fits(group[0], p.type, knowledge)] for p in others]
-        for combination in itertools.product(*choices):
-            if len({v for _, v in combination}) == len(combination):
-                yield combination
+                # a transfer's other parameters (the spoon that scoops) are bound by `calls`;
+                # all of the skill's effects apply with the step (the spoon gets dirty)
+                for amount in amounts:
+                    yield from self.calls(skill, {transfer.increase.parameter: target.id,
+                                                  transfer.decrease.parameter: source.id,
+                                                  transfer.amount: amount})
 
     def _amounts(self, source: Node, target: Node, focus: Node, members: IntervalSet):
         available = source.value(KG.contentLevel)
@@ -277,8 +340,7 @@ class MoveGenerator:
                     continue
                 if not (len(prop.path) == 1 and isinstance(prop.variation, Fixed)):
                     return None  # only fixed values (open it, clean it) are fixed by sub-plans
-                fixes = list(assignment_steps(self.problem.skills, node.id, prop.path[0],
-                                              prop.variation.value))
+                fixes = list(self.assignments(node, prop.path[0], [prop.variation.value]))
                 if not fixes:
                     return None
                 sub = self._with_preconditions(state, fixes[0], depth - 1)
@@ -356,6 +418,20 @@ def _location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | 
     if len(path) == 3 and path[:2] == (KG.location, KG.pose) and is_numeric(variation):
         return None, {path[2]: interval_set(variation)}
     return None
+
+
+def _wanted_values(prop, problem: JointProblem) -> list:
+    """The values a non-numeric property variation admits that a plan can aim at: the fixed
+    value, the members of a finite set, either truth value, or what skills assign."""
+    variation = prop.variation
+    if isinstance(variation, Fixed):
+        return [variation.value]
+    if isinstance(variation, FiniteSet):
+        return sorted(variation.values, key=str)
+    candidates = [True, False] + [e.value for s in problem.skills for e in s.changes(prop.path[0])
+                                  if e.direction == KG.Assign and e.value is not None]
+    return [v for i, v in enumerate(candidates) if variation.contains(v, problem.knowledge)
+            and not any(same_value(v, w) for w in candidates[:i])]
 
 
 def _has_number(node: Node, prop: URIRef) -> bool:

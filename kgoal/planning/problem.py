@@ -14,6 +14,7 @@ from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided, avoided_entities
+from kgoal.planning.effects import assumptions
 from kgoal.planning.grasp import robot_gripper, width_across
 from kgoal.planning.skills import SkillDefinition, transfer_effects
 from kgoal.planning.steps import Step, robot_base
@@ -36,8 +37,10 @@ class JointProblem:
         self.skills = [s for s in skills.values() if bindable(s, env, knowledge)]
         self.metric = metric
         self.avoid = avoid
+        # what the skills can do, which the estimate's counts rest on
+        self.assumptions = assumptions(self.skills)
         # the properties some skill changes: all that tells two states apart
-        self.changed = tuple(sorted({e.prop for s in self.skills for e in s.effects}, key=str))
+        self.changed = tuple(sorted(self.assumptions.changed, key=str))
         self.gripper = robot_gripper(env)  # no skill changes a robot's gripper or an entity's size
         self._across: dict[URIRef, Decimal | None] = {}
         self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
@@ -114,3 +117,15 @@ def entity_parameters(skill: SkillDefinition, knowledge: Knowledge) -> list:
 def bindable(skill: SkillDefinition, env: Environment, knowledge: Knowledge) -> bool:
     return all(any(fits(n, p.type, knowledge) for n in env.entities.values())
                for p in entity_parameters(skill, knowledge))
+
+
+def ways(members, level: Decimal) -> tuple[Decimal | None, Decimal | None]:
+    """How far a level outside the members must rise to the nearest member above it and fall to
+    the nearest one below (None where there is none); 0 on an open bound: a hair, one step."""
+    up = down = None
+    for span in members.spans:
+        if span.lower is not None and span.lower >= level:
+            up = span.lower - level if up is None else min(up, span.lower - level)
+        elif span.upper is not None and span.upper <= level:
+            down = level - span.upper if down is None else min(down, level - span.upper)
+    return up, down

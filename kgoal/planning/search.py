@@ -24,7 +24,6 @@ from kgoal.planning.problem import JointProblem
 from kgoal.planning.results import MAX_EXPANSIONS, MAX_GENERATED
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step
 
-
 CLOCK_EVERY = 64  # children generated between two looks at the clock
 
 

@@ -6,6 +6,11 @@ none that gives it the wanted value), not enough liquid in the whole environment
 variations together. Each proof holds for every set of moves, so a planner that leaves some
 out (steps that failed, grasps too wide) may use them all; what only its search can tell (a
 skill's side effect that no skill undoes) is said by `lasting_side_effects`.
+
+A proof that rests on an assumption about the skills (no skill changes what an entity is or
+how much it holds; liquid is only moved, never made or lost) is tried only when the loaded
+skills' effects satisfy it (`effects.assumptions`), and says the assumption in its sentence;
+otherwise the search decides (a user's FillingFromTap makes "not enough liquid" no proof).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from kgoal.check.comparison import describe, path_text
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.terms import KG
+from kgoal.planning.effects import LIQUID_CONSERVED, Assumptions, assumptions
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import free_room, litres_held
 from kgoal.planning.targets import admitted, level_set
@@ -31,23 +37,27 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
                       skills: tuple[SkillDefinition, ...]) -> str | None:
     """A sentence saying why the goal cannot be reached with these skills (all of them: what
     their effects change, and to which values), or None if no quick proof applies."""
-    changeable = {e.prop for s in skills for e in s.effects}
+    given = assumptions(skills)
     variations = doc.goal.instance_variations
     needs: list[list[tuple]] = []
     totals = _totals(env)
     for index, variation in enumerate(variations):
         name = _name(doc, index)
+        if variation.entity is not None and variation.entity not in env.entities:
+            # no skill makes an entity: an effect changes a property of one that is there
+            return f"{name} asks for {short(variation.entity)}, which is not in the environment"
+        if not given.concepts_fixed:
+            return None  # a skill changes what an entity is: only the search can tell
         candidates = admitted(variation, env, knowledge)
         if not candidates:
-            if variation.entity is not None:
-                return f"{name} asks for {short(variation.entity)}, which is not in the environment"
-            return f"no entity is {describe(variation.concept)}, as {name} needs"
+            return (f"no entity is {describe(variation.concept)}, as {name} needs (no skill changes "
+                    "what an entity is)")
         reasons = []
         fitting = []
         for node in candidates:
-            why = _cannot_fix(node, variation, knowledge, changeable) or \
+            why = _cannot_fix(node, variation, knowledge, given) or \
                 _never_assigned(node, variation, knowledge, skills) or \
-                _transfer_limit(node, variation, totals, knowledge)
+                (_transfer_limit(node, variation, totals, knowledge) if given.liquid_conserved else None)
             if why is None:
                 fitting.append(node)
             else:
@@ -55,7 +65,7 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
         if not fitting:
             return f"{name} cannot be met: " + "; ".join(reasons)
         needs.append([(node, _minimum_level(node, variation, knowledge)) for node in fitting])
-    return _not_enough_liquid(env, doc, needs)
+    return _not_enough_liquid(env, doc, needs, given)
 
 
 def _totals(env: Environment) -> tuple[Decimal, Decimal]:
@@ -78,32 +88,37 @@ def _transfer_limit(node, variation: InstanceVariation, totals: tuple[Decimal, D
         if gap > 0:
             held = totals[0] - level
             if held < gap:
-                return f"{short(node.id)} needs {gap} L more, the other containers hold {held} L"
+                return (f"{short(node.id)} needs {gap} L more, the other containers hold {held} L "
+                        f"({LIQUID_CONSERVED})")
         elif gap < 0:
             room = totals[1] - free_room(node)
             if room < -gap:
                 return (f"{short(node.id)} must lose {-gap} L, the other containers have room "
-                        f"for {room} L")
+                        f"for {room} L ({LIQUID_CONSERVED})")
     return None
 
 
-def _cannot_fix(node, variation: InstanceVariation, knowledge: Knowledge, changeable: set) -> str | None:
+def _cannot_fix(node, variation: InstanceVariation, knowledge: Knowledge,
+                given: Assumptions) -> str | None:
     for prop in variation.properties:
         if prop.contains(node, knowledge):
             continue
         name = path_text(prop.path)
-        if prop.path[-1] not in changeable and prop.path[0] not in changeable:
+        if given.fixed(prop.path[-1]) and given.fixed(prop.path[0]):
             return f"no skill changes {name} ({short(node.id)} has {_value(node, prop)})"
         if is_numeric(prop.variation):
             members = level_set(prop, node, knowledge)
             if members.is_empty:
                 volume = node.value(KG.contentVolume)
                 if prop.path == (KG.contentLevel,) and isinstance(volume, Decimal):
+                    if not given.fixed(KG.contentVolume):
+                        continue  # a skill changes capacities: the volume bounds nothing
                     lower = interval_set(prop.variation).spans
                     bound = lower[0].lower if lower else None
                     return (f"{short(node.id)}'s capacity {volume} L is below the lower bound "
-                            f"{bound} L" if bound is not None else
-                            f"{short(node.id)} cannot hold {describe(prop.variation)}")
+                            f"{bound} L (no skill changes a capacity)" if bound is not None else
+                            f"{short(node.id)} cannot hold {describe(prop.variation)} (no skill "
+                            "changes a capacity)")
                 return f"{name} ∈ {describe(prop.variation)} is empty"
     return None
 
@@ -181,9 +196,10 @@ def _minimum_level(node, variation: InstanceVariation, knowledge: Knowledge) -> 
     return Decimal(0)
 
 
-def _not_enough_liquid(env: Environment, doc: GoalDocument, needs) -> str | None:
+def _not_enough_liquid(env: Environment, doc: GoalDocument, needs, given: Assumptions) -> str | None:
     """Distinct entities must end with at least their minimum levels: a min-cost matching of
-    variations to entities gives the least total the goal needs."""
+    variations to entities gives the least total the goal needs (which the environment must
+    hold when liquid is conserved)."""
     total = sum((n.value(KG.contentLevel) for n in env.entities.values()
                  if isinstance(n.value(KG.contentLevel), Decimal)), Decimal(0))
     if len(needs) == 1:
@@ -199,9 +215,10 @@ def _not_enough_liquid(env: Environment, doc: GoalDocument, needs) -> str | None
         if choice is None:
             return "no assignment gives every variation its own entity"
         least = sum((row[e] for row, e in zip(levels, choice, strict=True)), Decimal(0))
-    if least > total:
+    if least > total and given.liquid_conserved:
         return (f"{total} L in the whole environment, {least} L needed "
-                f"({'the lower bound' if len(needs) == 1 else 'the lower bounds together'})")
+                f"({'the lower bound' if len(needs) == 1 else 'the lower bounds together'}; "
+                f"{LIQUID_CONSERVED})")
     return None
 
 
