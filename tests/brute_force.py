@@ -7,6 +7,11 @@ between empty and full after every pour and end each assigned entity inside its 
 The least feasible k is the optimum in steps; minimising the litres poured over every feasible
 sequence gives the optimum in duration (a pour costs base + per litre x amount). No pour
 amounts are guessed, so this checks the planner's amount candidates too.
+
+Opening and pick-and-place steps are counted on top (`optimum_steps_with_others`): each closed
+container a pour sequence uses is opened once, and each assigned entity whose location a
+variation's zone does not hold is carried once (the zones here never constrain a level, and
+without a robot that declares its reach no place is out of reach).
 """
 
 from __future__ import annotations
@@ -32,6 +37,16 @@ def optimum_steps(env: Environment, variations, knowledge, max_steps: int = 3) -
     return None
 
 
+def optimum_steps_with_others(env: Environment, variations, knowledge, max_steps: int = 3) -> int | None:
+    """The fewest pours, openings and moves that reach the goal, or None within `max_steps`
+    pours: every feasible pour sequence of every assignment, with what it needs besides."""
+    best = None
+    for k, extra in _feasible_plans(env, variations, knowledge, max_steps, per_litre=None,
+                                    extras=True):
+        best = k + extra if best is None else min(best, k + extra)
+    return best
+
+
 def optimum_duration(env: Environment, variations, knowledge, base: float, per_litre: float,
                      max_steps: int = 3) -> float | None:
     """The least total duration (base + per_litre x amount per pour) over every pour sequence
@@ -41,16 +56,19 @@ def optimum_duration(env: Environment, variations, knowledge, base: float, per_l
     return min(costs) if costs else None
 
 
-def _feasible_plans(env: Environment, variations, knowledge, max_steps: int, per_litre):
+def _feasible_plans(env: Environment, variations, knowledge, max_steps: int, per_litre, extras=False):
     """(pours, litres poured in all) of each feasible sequence, fewest pours first; the litres
-    are the least possible when `per_litre` is given (else any feasible amounts)."""
+    are the least possible when `per_litre` is given (else any feasible amounts). With `extras`,
+    (pours, openings and moves the sequence and assignment need besides) instead."""
     containers = [n for n in env.entities.values() if isinstance(n.value(KG.contentLevel), Decimal)]
     names = [n.id for n in containers]
     index = {iri: i for i, iri in enumerate(names)}
     levels = [float(n.value(KG.contentLevel)) for n in containers]
     volumes = [float(n.value(KG.contentVolume)) for n in containers]
     options = [[n.id for n in admitted(v, env, knowledge)] for v in variations]
-    spans = [interval_set(v.properties[0].variation).spans for v in variations]
+    levels_of = [next(p for p in v.properties if p.path == (KG.contentLevel,)) for v in variations]
+    spans = [interval_set(p.variation).spans for p in levels_of]
+    closed_ones = {index[n.id] for n in containers if n.value(KG.isOpen) is False}
     for k in range(max_steps + 1):
         for assignment in itertools.product(*options):
             if len(set(assignment)) < len(assignment):
@@ -58,12 +76,18 @@ def _feasible_plans(env: Environment, variations, knowledge, max_steps: int, per
             goal_ids = {index[e] for e in assignment}
             pairs = [(s, t) for s in range(len(names)) for t in range(len(names))
                      if s != t and (s in goal_ids or t in goal_ids)]
+            moves = sum(1 for v, e in zip(variations, assignment, strict=True)
+                        for p in v.properties if p.path[0] == KG.location
+                        and not p.contains(env.entities[e], knowledge))
             for chosen in itertools.product(*spans):
                 for sequence in itertools.product(pairs, repeat=k):
                     litres = _feasible(sequence, levels, volumes,
                                        [(index[e], span) for e, span in zip(assignment, chosen, strict=True)],
                                        minimise=per_litre is not None)
-                    if litres is not None:
+                    if litres is not None and extras:
+                        used = {c for pair in sequence for c in pair}
+                        yield k, len(used & closed_ones) + moves
+                    elif litres is not None:
                         yield k, litres
 
 
