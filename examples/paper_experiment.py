@@ -33,7 +33,8 @@ def timed(repeat: int, fn):
 
 def show(result, seconds: float) -> str:
     if result.status is PlanStatus.UNREACHABLE:
-        return f"unreachable | – | {seconds * 1000:.1f} ms"
+        said = "unreachable" if result.proven else "no plan found"
+        return f"{said} | – | {seconds * 1000:.1f} ms"
     verified = "yes" if result.verified else "**no**"
     count = len(result.steps)
     return f"{count} step{'' if count == 1 else 's'} | {verified} | {seconds * 1000:.1f} ms"

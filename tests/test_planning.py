@@ -85,6 +85,24 @@ def test_the_papers_three_pour_plan(knowledge):
         "pour 0.10 L from M into B", "pour 0.10 L from C1 into B", "pour 0.02 L from C2 into B"])
 
 
+def test_the_papers_procedure_prints_the_papers_plan_step_by_step(knowledge):
+    """III-D: "1) pouring 0.1L from M into B, 2) pouring 0.1L from C1 into B, and, finally,
+    3) pouring 0.02L from C2 into B" — equal containers taken in the environment's order."""
+    (cell,) = [c for c in CELLS if c.name == "C1.3 C2.3 C3.1"]
+    result = plan(kitchen(cell.environment, knowledge), cell.goal(knowledge), knowledge, strategy="paper")
+    assert [s.describe() for s in result.steps] == [
+        "pour 0.10 L from M into B", "pour 0.10 L from C1 into B", "pour 0.02 L from C2 into B"]
+    assert result.verified is True
+
+
+@pytest.mark.parametrize("cell", [c for c in CELLS if c.name.endswith("C3.2")], ids=lambda c: c.name)
+def test_not_achievable_cells_have_no_plan_at_all(cell, knowledge):
+    env, doc = kitchen(cell.environment, knowledge), cell.goal(knowledge)
+    assert optimum_steps(env, doc.goal.instance_variations, knowledge, max_steps=3) is None
+    result = plan(env, doc, knowledge)
+    assert result.status is PlanStatus.UNREACHABLE and result.proven is True
+
+
 def test_a_closed_carton_is_opened_first(knowledge, kitchen):
     from kgoal.rdf.goals import read_goal
 

@@ -3,7 +3,8 @@
 Bowl B (0.5 L), milk carton M (1.0 L), cups C1 and C2 (0.3 L). Criteria: C1 the variation type
 (fixed, interval, union of intervals); C2 the target t relative to B's content level cL and
 volume cV (t < cL <= cV; cL < t < cV; cL < t containing cV; cL <= cV < t); C3 whether the
-environment can reach it (yes, no). C2.4 with C3 yes is impossible, so the upper table has 21
+environment can reach it (yes, no): each "no" cell is built in an environment where no plan
+exists (the brute force in the tests confirms it), as the paper's table says. C2.4 with C3 yes is impossible, so the upper table has 21
 cells. The lower table adds open intervals and two instance variations, where the paper's
 independent per-variation planning fails. `examples/paper_experiment.py` prints the table;
 the outcomes each cell is expected to have are the tests' (`tests/paper_expectations.py`).
@@ -41,6 +42,7 @@ NS = "https://w3id.org/kgoal/examples/experiment#"
 ENVIRONMENTS = {
     "enough": ("0.20", "0.10", "0.10", "0.10"),  # the others hold 0.30 L, with room to spare
     "scarce": ("0.20", "0.05", "0.05", "0.00"),  # the others hold only 0.10 L
+    "scant": ("0.20", "0.05", "0.02", "0.00"),  # 0.07 L: too little for 0.28 L in B as well
     "full": ("0.20", "1.0", "0.3", "0.3"),  # the others are full: nowhere to pour out
 }
 VOLUMES = ("0.5", "1.0", "0.3", "0.3")
@@ -92,7 +94,7 @@ UNION = {"C2.1": Union([closed("0.02", "0.05"), closed("0.10", "0.15")]),
          "C2.4": Union([closed("0.55", "0.6"), closed("0.8", "0.9")])}
 TYPES = {"C1.1": FIXED, "C1.2": INTERVAL, "C1.3": UNION}
 # which environment makes a C2 case reachable (C3.1) or not (C3.2)
-REACHABLE = {"C2.1": ("enough", "full"), "C2.2": ("enough", "scarce"), "C2.3": ("enough", "scarce"),
+REACHABLE = {"C2.1": ("enough", "full"), "C2.2": ("enough", "scant"), "C2.3": ("enough", "scarce"),
              "C2.4": (None, "enough")}
 
 C3 = ("C3.1", "C3.2")  # reachable, unreachable

@@ -2,7 +2,7 @@
 
 Per instance variation and candidate entity, each difference is solved on its own: for a
 content level, the other containers are sorted by content (ascending when the level must rise,
-descending when it must fall) and poured from or into, one after the other, while that reduces
+descending when it must fall; equal ones in the environment's order) and poured from or into, one after the other, while that reduces
 the difference; a skill whose precondition fails is skipped (the paper had no recursive
 precondition solving). A min-cost matching then picks one entity per variation, and the
 per-variation plans are concatenated. Nothing checks that one variation's plan leaves another's
@@ -89,9 +89,11 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills,
     if pour is None:
         return None
     transfer = transfer_effects(pour)
+    # a stable sort: containers that hold the same stay in the environment's order (the paper's
+    # three-pour plan: 0.1 from M, 0.1 from C1, 0.02 from C2)
     others = sorted((n for n in env.entities.values()
                      if n.id != node.id and isinstance(n.value(KG.contentLevel), Decimal)),
-                    key=lambda n: (n.value(KG.contentLevel), str(n.id)), reverse=not rising)
+                    key=lambda n: n.value(KG.contentLevel), reverse=not rising)
     steps: list[Step] = []
     state = env
     for other in others:
