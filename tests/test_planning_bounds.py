@@ -66,7 +66,8 @@ def _kitchen(knowledge, level: str, carton_open: bool):
 def _goal(knowledge, level_variation, zone: bool):
     properties = [PropertyVariation(KG.contentLevel, level_variation)]
     if zone:  # C1 must also stand at the table's far side
-        properties.append(PropertyVariation(KG.location, BoxZone(URIRef("urn:e:T"), y=closed("0.35", "0.45"))))
+        zone_variation = BoxZone(URIRef("urn:e:T"), y=closed("0.35", "0.45"))
+        properties.append(PropertyVariation(KG.location, zone_variation))
     variation = InstanceVariation(iri=URIRef("urn:goal:V"), concept=ConceptVariation(KG.Cup),
                                   entity=C1, properties=tuple(properties))
     graph = goal_to_graph(EnvironmentVariation(URIRef("urn:goal:G"), CollectionTypeA([variation])))

@@ -83,13 +83,17 @@ ENV = PREFIXES + """
 env:Kitchen a kg:Environment ; kg:hasEntity env:T, env:C1, env:C2, env:S, env:Rag .
 env:T a kg:Table ; kg:width 2.0 ; kg:depth 1.0 ; kg:height 0.75 .
 env:C1 a kg:Cup ; kg:contentVolume 0.3 ; kg:contentLevel {c1} ; kg:isOpen true ;
-    kg:location [ a kg:Location ; kg:reference env:T ; kg:pose [ a kg:Pose ; kg:x 0.1 ; kg:y 0.0 ; kg:z 0.0 ] ] .
+    kg:location [ a kg:Location ; kg:reference env:T ;
+                  kg:pose [ a kg:Pose ; kg:x 0.1 ; kg:y 0.0 ; kg:z 0.0 ] ] .
 env:C2 a kg:Cup ; kg:contentVolume 0.3 ; kg:contentLevel {c2} ; kg:isOpen true ;
-    kg:location [ a kg:Location ; kg:reference env:T ; kg:pose [ a kg:Pose ; kg:x 0.3 ; kg:y 0.0 ; kg:z 0.0 ] ] .
+    kg:location [ a kg:Location ; kg:reference env:T ;
+                  kg:pose [ a kg:Pose ; kg:x 0.3 ; kg:y 0.0 ; kg:z 0.0 ] ] .
 env:S a kg:Spoon ; kg:isDirty true ;
-    kg:location [ a kg:Location ; kg:reference env:T ; kg:pose [ a kg:Pose ; kg:x 0.5 ; kg:y 0.0 ; kg:z 0.0 ] ] .
+    kg:location [ a kg:Location ; kg:reference env:T ;
+                  kg:pose [ a kg:Pose ; kg:x 0.5 ; kg:y 0.0 ; kg:z 0.0 ] ] .
 env:Rag a kg:Utensil ; kg:isDirty false ;
-    kg:location [ a kg:Location ; kg:reference env:T ; kg:pose [ a kg:Pose ; kg:x 0.7 ; kg:y 0.0 ; kg:z 0.0 ] ] .
+    kg:location [ a kg:Location ; kg:reference env:T ;
+                  kg:pose [ a kg:Pose ; kg:x 0.7 ; kg:y 0.0 ; kg:z 0.0 ] ] .
 """
 
 GOAL = PREFIXES + """
@@ -116,7 +120,8 @@ CASES = [
      "sh:class kg:Cup ; sh:property [ sh:path kg:contentLevel ; sh:maxInclusive 0.0 ]",
      "urn:my:Emptying"),
     ("assignment to a parameter", ("0.05", "0.05"),
-     "sh:class kg:Cup ; sh:property [ sh:path kg:contentLevel ; sh:minInclusive 0.22 ; sh:maxInclusive 0.25 ]",
+     "sh:class kg:Cup ; sh:property [ sh:path kg:contentLevel ; sh:minInclusive 0.22 ; "
+     "sh:maxInclusive 0.25 ]",
      "urn:my:FillingTo"),
     ("relocation", ("0.1", "0.1"),
      "sh:class kg:Spoon ; sh:property [ sh:path ( kg:location kg:pose kg:y ) ; sh:minInclusive 0.3 ; "

@@ -20,7 +20,6 @@ from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.planning.steps import Step
-from kgoal.world.layout import grip_width, solid
 
 SHOWN_WIDTH = Decimal("0.1")  # centimetres: a width is reported to a millimetre
 CENTIMETRES = Decimal(100)
@@ -58,7 +57,11 @@ def robot_gripper(env: Environment) -> tuple[URIRef, Decimal] | None:
 
 
 def width_across(node: Node, knowledge: Knowledge) -> Decimal | None:
-    """Metres a parallel gripper closes over to hold the entity, or None if it has no solid."""
+    """Metres a parallel gripper closes over to hold the entity, or None if it has no solid.
+    The solids' module (and the rotations under it, SciPy) is imported only when a plan needs
+    a width: most plans never grasp anything a gripper bounds."""
+    from kgoal.world.layout import grip_width, solid
+
     body = solid(node.id, node, knowledge)
     if body is None:
         return None
