@@ -4,10 +4,11 @@ Bowl B (0.5 L), milk carton M (1.0 L), cups C1 and C2 (0.3 L). Criteria: C1 the 
 (fixed, interval, union of intervals); C2 the target t relative to B's content level cL and
 volume cV (t < cL <= cV; cL < t < cV; cL < t containing cV; cL <= cV < t); C3 whether the
 environment can reach it (yes, no): each "no" cell is built in an environment where no plan
-exists (the brute force in the tests confirms it), as the paper's table says. C2.4 with C3
-yes is impossible, so the upper table has 21 cells. The lower table adds open intervals and two instance variations, where the paper's
-independent per-variation planning fails. `examples/paper_experiment.py` prints the table;
-the outcomes each cell is expected to have are the tests' (`tests/paper_expectations.py`).
+exists (the brute force in the tests confirms it), as the paper's table says. C2.4 with C3 yes
+is impossible, so the upper table has 21 cells. The lower table adds open intervals and two
+instance variations, where the paper's independent per-variation planning fails.
+`examples/paper_experiment.py` prints the table; the outcomes each cell is expected to have are
+the tests' (`tests/paper_expectations.py`).
 """
 
 from __future__ import annotations

@@ -1,13 +1,13 @@
 """The paper's procedure as written (III-D), kept to reproduce its results and its failures.
 
-Per instance variation and candidate entity, each difference is solved on its own: for a
-content level, the other containers are sorted by content (ascending when the level must rise,
+Per instance variation and candidate entity, each difference is solved on its own: for a content
+level, the other containers are sorted by content (ascending when the level must rise,
 descending when it must fall; equal ones in the environment's order) and poured from or into,
-one after the other, while that reduces the difference; a skill whose precondition fails is skipped (the paper had no recursive
-precondition solving). A min-cost matching then picks one entity per variation, and the
-per-variation plans are concatenated. Nothing checks that one variation's plan leaves another's
-intact — which is why the paper's lower table fails — so the plan is verified here and reported
-as not verified when it does not reach the goal.
+one after the other, while that reduces the difference; a skill whose precondition fails is
+skipped (the paper had no recursive precondition solving). A min-cost matching then picks one
+entity per variation, and the per-variation plans are concatenated. Nothing checks that one
+variation's plan leaves another's intact — which is why the paper's lower table fails — so the
+plan is verified here and reported as not verified when it does not reach the goal.
 """
 
 from __future__ import annotations
