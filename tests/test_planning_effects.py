@@ -176,3 +176,18 @@ def test_without_the_skill_the_same_goal_is_unreachable(tmp_path, form):
     assert code == 1 and data["status"] == "unreachable" and data["proven"] is True
     assert "verified" not in data
 
+
+
+def test_a_skill_the_moves_cannot_call_makes_no_proof(tmp_path):
+    """A cleaning skill with a number no move gives a value (how hard to scrub): the search finds
+    no plan, and says that proves nothing."""
+    module = tmp_path / "scrubbing.ttl"
+    module.write_text(PREFIXES + _skill("Scrubbing", [("scrubbed", "spoon", "kg:Spoon"),
+                                                      ("force", "force", "kg:NonNegativeNumber")],
+                                        ["kg:onParameter my:scrubbed ; kg:onProperty kg:isDirty ; "
+                                         "kg:direction kg:Assign ; kg:toValue false"]))
+    _, env, goal = _files(tmp_path, "side effect", ("0.1", "0.1"), CASES[-1][2], False)
+    code, out, _ = run_cli("plan", "--json", "--ontology", module, env, goal)
+    data = json.loads(out)
+    assert code == 1 and data["status"] == "unreachable" and data["proven"] is False
+    assert "not proven unreachable: Scrubbing has a parameter no move gives a value" in data["explanation"]

@@ -37,7 +37,7 @@ def joint_plan(request: PlanRequest) -> PlanResult:
     if outcome.steps is None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=_why_not(
             request, problem, search, outcome), expanded=outcome.expanded,
-            proven=outcome.stopped is None)
+            proven=outcome.stopped is None and not search.moves.incomplete)
     final = check(apply_plan(env, outcome.steps), doc, knowledge)
     if not final.satisfied:
         raise PlannerBugError("the joint planner returned a plan whose effects do not reach the goal")
@@ -61,6 +61,9 @@ def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, o
                                                   timeout=search.timeout or 0,
                                                   max_generated=search.max_generated)
         parts = [f"gave up after {outcome.expanded} states at {budget}: not proven unreachable"]
+    elif search.moves.incomplete:
+        parts = [f"no plan found in the {outcome.expanded} states the moves lead to, not proven "
+                 "unreachable: " + "; ".join(sorted(search.moves.incomplete)[:SHOWN_BLOCKERS])]
     else:
         parts = ["no sequence of skills reaches the goal"]  # every state its moves lead to was searched
     parts += lasting_side_effects(request.env, request.doc, request.knowledge, problem.skills)

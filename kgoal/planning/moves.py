@@ -22,6 +22,7 @@ from decimal import Decimal
 from rdflib import URIRef
 
 from kgoal.model.environment import Environment, Node, location
+from kgoal.model.knowledge import local, short
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided, first_match
 from kgoal.planning.grasp import grasp_failures
@@ -62,6 +63,9 @@ class MoveGenerator:
         self.blocked: set[str] = set()  # why moves were dropped: what lay out of a robot's reach,
         self.ungraspable: set[str] = set()  # what was too wide for its gripper,
         self.avoided: set[Avoided] = set()  # and which failed steps they matched
+        # what the moves leave out although a plan might need it: while this is empty, a search
+        # that runs out of states has tried every plan worth trying (a proof); else it is not
+        self.incomplete: set[str] = set()
         self._representatives: list[list[Node]] = []
 
     def signature(self, node: Node) -> tuple:
@@ -117,6 +121,8 @@ class MoveGenerator:
             yield from self._numeric_changes(node, prop)
         elif len(prop.path) == 1:
             yield from self.assignments(node, prop.path[0], _wanted_values(prop, self.problem))
+        else:
+            self.incomplete.add(f"no moves aim at {' / '.join(map(local, prop.path))}")
 
     def _numeric_changes(self, node: Node, prop):
         """Calls of skills that change the number on one entity alone (a tap fills a cup, a
@@ -171,6 +177,7 @@ class MoveGenerator:
         entities = {p.name for p in entity_parameters(skill, knowledge)}
         others = [p for p in skill.parameters if p.name not in bound]
         if any(p.name not in entities for p in others):
+            self.incomplete.add(f"{skill.name} has a parameter no move gives a value")
             return
         used = {v for v in bound.values() if isinstance(v, URIRef)}
         choices = [[(p.name, group[0].id) for group in self._representatives
@@ -216,9 +223,10 @@ class MoveGenerator:
                     if members.contains(coords.get(axis, Decimal(0))):
                         continue
                     if not points:
-                        return None
+                        return None  # the zone is empty along this axis: no place is in it
                     coords[axis] = (min(points) + max(points)) / 2
         if reference is None:
+            self.incomplete.add(f"no reference to place {short(node.id)} on")
             return None
         return location(reference, *(coords.get(a, Decimal(0)) for a in AXES))
 
@@ -290,6 +298,7 @@ class MoveGenerator:
         if not failures and not too_far:
             return [step]
         if depth == 0:
+            self.incomplete.add(f"preconditions nest deeper than {PRECONDITION_DEPTH} sub-plans")
             return None
         within = self._brought_within_reach(env, too_far, depth)
         if within is None:
@@ -339,7 +348,11 @@ class MoveGenerator:
                 if prop.contains(node, knowledge):
                     continue
                 if not (len(prop.path) == 1 and isinstance(prop.variation, Fixed)):
-                    return None  # only fixed values (open it, clean it) are fixed by sub-plans
+                    # only fixed values (open it, clean it) are fixed by sub-plans
+                    if not self.problem.assumptions.fixed(prop.path[-1]):
+                        self.incomplete.add(f"no sub-plan gives {step.skill.name}'s {parameter} "
+                                            f"the {' / '.join(map(local, prop.path))} it needs")
+                    return None
                 fixes = list(self.assignments(node, prop.path[0], [prop.variation.value]))
                 if not fixes:
                     return None
