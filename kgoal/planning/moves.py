@@ -33,7 +33,6 @@ from kgoal.planning.steps import (
     ReachFailure,
     Step,
     apply_plan,
-    failed_preconditions,
     free_room,
     reach_failures,
     world_position,
@@ -131,8 +130,7 @@ class MoveGenerator:
         problem = self.problem
         name = prop.path[0]
         level = node.value(name)
-        members = problem.level_set(prop, node)
-        points = aim_points(members)
+        points = problem.aim_points(prop, node)
         moved = {id(e) for _, t in problem.transfers for e in (t.increase, t.decrease)}
         for skill in problem.skills:
             for effect in skill.changes(name):
@@ -250,7 +248,7 @@ class MoveGenerator:
                 source, target = (other, node) if raise_needed else (node, other)
                 if not _has_number(source, KG.contentLevel) or not _has_number(target, KG.contentVolume):
                     continue
-                amounts = self._amounts(source, target, node, members)
+                amounts = self._amounts(source, target, node, prop)
                 if not amounts:
                     continue
                 # a transfer's other parameters (the spoon that scoops) are bound by `calls`;
@@ -260,21 +258,21 @@ class MoveGenerator:
                                                   transfer.decrease.parameter: source.id,
                                                   transfer.amount: amount})
 
-    def _amounts(self, source: Node, target: Node, focus: Node, members: IntervalSet):
+    def _amounts(self, source: Node, target: Node, focus: Node, prop):
         available = source.value(KG.contentLevel)
         room = free_room(target)
         limit = min(available, room)
         if limit <= 0:
             return []
         candidates = {available, room}
-        for point in aim_points(members):
+        for point in self.problem.aim_points(prop, focus):
             delta = point - focus.value(KG.contentLevel)
             candidates.add(delta if focus is target else -delta)
         for other, sign in ((source, -1), (target, 1)):
             if other is focus:
                 continue
             for p in self.problem.aims.get(other.id, ()):
-                for point in aim_points(self.problem.level_set(p, other)):
+                for point in self.problem.aim_points(p, other):
                     candidates.add((point - other.value(KG.contentLevel)) * sign)
         return sorted(a for a in candidates if 0 < a <= limit)
 
@@ -294,7 +292,7 @@ class MoveGenerator:
             # a place out of reach is as final as a grasp too wide: say both
             self.blocked.update(f.describe() for f in too_far if isinstance(f.value, Node))
             return None
-        failures = failed_preconditions(env, step, self.problem.knowledge)
+        failures = self.problem.failed_preconditions(env, step)
         if not failures and not too_far:
             return [step]
         if depth == 0:
@@ -309,7 +307,7 @@ class MoveGenerator:
             return None
         state, more = fixed
         prefix += more
-        if failed_preconditions(state, step, self.problem.knowledge) or reach_failures(state, step, robot):
+        if self.problem.failed_preconditions(state, step) or reach_failures(state, step, robot):
             return None
         return prefix + [step]
 

@@ -18,7 +18,7 @@ from kgoal.planning.effects import assumptions
 from kgoal.planning.grasp import robot_gripper, width_across
 from kgoal.planning.skills import SkillDefinition, transfer_effects
 from kgoal.planning.steps import Step, robot_base
-from kgoal.planning.targets import admitted, level_set
+from kgoal.planning.targets import admitted, aim_points, level_set
 from kgoal.variations.algebra import InstanceVariation
 from kgoal.variations.intervals import IntervalSet, is_numeric
 from kgoal.variations.matching import maximum_matching
@@ -63,6 +63,29 @@ class JointProblem:
                          default=1) or 1
         self.min_cost = min((self.unit_cost(s) for s in self.skills), default=Decimal(1))
         self._level_sets: dict[tuple[int, URIRef], IntervalSet] = {}
+        self._aims: dict[tuple[int, URIRef], list[Decimal]] = {}
+        # membership by node identity: entity nodes are immutable and shared between states
+        # until a step replaces them, so most children ask about nodes already asked about
+        self._memberships: dict[tuple[int, int], tuple[Node, bool]] = {}
+
+    def conforms(self, shape: InstanceVariation, node: Node) -> bool:
+        """`shape.contains(node)` cached per shape and node (the cache keeps the node alive, so
+        its id stays its own)."""
+        key = (id(shape), id(node))
+        found = self._memberships.get(key)
+        if found is None or found[0] is not node:
+            found = self._memberships[key] = (node, shape.contains(node, self.knowledge))
+        return found[1]
+
+    def failed_preconditions(self, env: Environment, step: Step) -> list[tuple[str, URIRef]]:
+        """`steps.failed_preconditions`, with each shape's verdict on a node cached."""
+        args = dict(step.arguments)
+        failed = []
+        for parameter, shape in step.skill.preconditions:
+            entity = env.entities.get(args.get(parameter))
+            if entity is None or not self.conforms(shape, entity):
+                failed.append((parameter, args.get(parameter)))
+        return failed
 
     def level_set(self, prop, node: Node) -> IntervalSet:
         """`level_set` cached: it depends only on the variation and the entity's volume."""
@@ -70,6 +93,14 @@ class JointProblem:
         found = self._level_sets.get(key)
         if found is None:
             found = self._level_sets[key] = level_set(prop, node, self.knowledge)
+        return found
+
+    def aim_points(self, prop, node: Node) -> list[Decimal]:
+        """`targets.aim_points` of the entity's level set, cached with it."""
+        key = (id(prop), node.id)
+        found = self._aims.get(key)
+        if found is None:
+            found = self._aims[key] = aim_points(self.level_set(prop, node))
         return found
 
     def across(self, node: Node) -> Decimal | None:
@@ -85,7 +116,7 @@ class JointProblem:
         return Decimal(1) if self.metric == "steps" else step.duration(env)
 
     def members(self, env: Environment) -> list[list[URIRef]]:
-        return [[e for e in self.admitted[i] if v.contains(env.entities[e], self.knowledge)]
+        return [[e for e in self.admitted[i] if self.conforms(v, env.entities[e])]
                 for i, v in enumerate(self.variations)]
 
     def satisfied(self, env: Environment) -> bool:
@@ -99,7 +130,7 @@ class JointProblem:
         touched = {v for step in macro for _, v in step.arguments if isinstance(v, URIRef)}
         return [[e for e in before if e not in touched]
                 + [e for e in touched if e in self.admitted_sets[i]
-                   and variation.contains(env.entities[e], self.knowledge)]
+                   and self.conforms(variation, env.entities[e])]
                 for i, (variation, before) in enumerate(zip(self.variations, members, strict=True))]
 
 
