@@ -17,7 +17,7 @@ from kgoal.planning.avoid import Avoided, avoided_entities
 from kgoal.planning.effects import assumptions
 from kgoal.planning.grasp import robot_gripper, width_across
 from kgoal.planning.skills import SkillDefinition, transfer_effects
-from kgoal.planning.steps import Step, robot_base
+from kgoal.planning.steps import Step, failed_preconditions, robot_base
 from kgoal.planning.targets import admitted, aim_points, level_set
 from kgoal.variations.algebra import InstanceVariation
 from kgoal.variations.intervals import IntervalSet, is_numeric
@@ -79,13 +79,7 @@ class JointProblem:
 
     def failed_preconditions(self, env: Environment, step: Step) -> list[tuple[str, URIRef]]:
         """`steps.failed_preconditions`, with each shape's verdict on a node cached."""
-        args = dict(step.arguments)
-        failed = []
-        for parameter, shape in step.skill.preconditions:
-            entity = env.entities.get(args.get(parameter))
-            if entity is None or not self.conforms(shape, entity):
-                failed.append((parameter, args.get(parameter)))
-        return failed
+        return failed_preconditions(env, step, self.knowledge, self.conforms)
 
     def level_set(self, prop, node: Node) -> IntervalSet:
         """`level_set` cached: it depends only on the variation and the entity's volume."""

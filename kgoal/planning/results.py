@@ -14,7 +14,7 @@ from kgoal.rdf.goals import GoalDocument
 
 METRICS = ("steps", "duration")
 MAX_EXPANSIONS = 20000  # states the joint search may expand before it gives up undecided
-MAX_GENERATED = 400000  # states it may hold (its memory budget) before it gives up undecided
+MAX_GENERATED = 200000  # states it may hold (its memory budget, about 0.5 GB) before it gives up
 TIMEOUT = 20.0  # seconds the joint search may take by default before it gives up undecided
 
 

@@ -159,13 +159,16 @@ def apply_step(env: Environment, step: Step) -> Environment:
     return Environment(env.iri, entities, source=env.source, prefixes=env.prefixes)
 
 
-def failed_preconditions(env: Environment, step: Step, knowledge: Knowledge) -> list[tuple[str, URIRef]]:
-    """(parameter, entity) pairs whose precondition shape the entity does not conform to."""
+def failed_preconditions(env: Environment, step: Step, knowledge: Knowledge,
+                         conforms=None) -> list[tuple[str, URIRef]]:
+    """(parameter, entity) pairs whose precondition shape the entity does not conform to;
+    `conforms(shape, node)` answers for a caller that caches the verdicts."""
     args = dict(step.arguments)
     failed = []
     for parameter, shape in step.skill.preconditions:
         entity = env.entities.get(args.get(parameter))
-        if entity is None or not shape.contains(entity, knowledge):
+        if entity is None or not (shape.contains(entity, knowledge) if conforms is None
+                                  else conforms(shape, entity)):
             failed.append((parameter, args.get(parameter)))
     return failed
 
