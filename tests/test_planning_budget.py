@@ -46,7 +46,7 @@ def test_a_budget_of_states_is_not_a_proof(knowledge, kitchen):
 
     result = plan(kitchen, read_goal(GOALS / "interval.ttl", knowledge), knowledge, max_expansions=0)
     assert result.status is PlanStatus.UNREACHABLE and result.gave_up
-    assert result.explanation.startswith("gave up after 1 states at its budget of 0 expanded states: "
+    assert result.explanation.startswith("gave up after 1 state at its budget of 0 expanded states: "
                                          "not proven unreachable")
 
 

@@ -60,7 +60,8 @@ def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, o
         budget = BUDGETS[outcome.stopped].format(max_expansions=search.max_expansions,
                                                   timeout=search.timeout or 0,
                                                   max_generated=search.max_generated)
-        parts = [f"gave up after {outcome.expanded} states at {budget}: not proven unreachable"]
+        states = f"{outcome.expanded} state{'' if outcome.expanded == 1 else 's'}"
+        parts = [f"gave up after {states} at {budget}: not proven unreachable"]
     elif search.moves.incomplete:
         parts = [f"no plan found in the {outcome.expanded} states the moves lead to, not proven "
                  "unreachable: " + "; ".join(sorted(search.moves.incomplete)[:SHOWN_BLOCKERS])]
