@@ -50,6 +50,7 @@ class JointSearch:
         self.timeout = timeout
         self.max_generated = max_generated
         self._key_parts: dict[int, tuple[Node, tuple]] = {}
+        self._places: dict[int, tuple[Node, tuple]] = {}
         self._start_parts: dict[URIRef, tuple] = {}
 
     def _part(self, node: Node) -> tuple:
@@ -58,12 +59,19 @@ class JointSearch:
         computed once (the cache holds the node, which keeps its id unique)."""
         cached = self._key_parts.get(id(node))
         if cached is None or cached[0] is not node:
-            at = node.value(KG.location)
             changed = tuple((p, v) for p in self.problem.changed if p != KG.location
                             for v in node.values.get(p, ()))
             cached = self._key_parts[id(node)] = (node, (
-                hashable_arguments(changed),
-                hashable_arguments((("at", at),)) if at is not None else None))
+                hashable_arguments(changed), self._place(node.value(KG.location))))
+        return cached[1]
+
+    def _place(self, at) -> tuple | None:
+        """A location as a key, computed once per location node (a pour keeps it)."""
+        if at is None:
+            return None
+        cached = self._places.get(id(at))
+        if cached is None or cached[0] is not at:
+            cached = self._places[id(at)] = (at, hashable_arguments((("at", at),)))
         return cached[1]
 
     def _delta(self, parent: dict, env: Environment, macro) -> dict:
@@ -90,7 +98,8 @@ class JointSearch:
         frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False, {})]
         best_cost: dict[frozenset, Decimal] = {frozenset(): Decimal(0)}
         # no plan costs less than the start's admissible estimate: a child that reaches the goal
-        # at that cost is optimal, and the search can stop as soon as it is generated
+        # at that cost is optimal, and the search can stop as soon as it is generated; a child
+        # that costs less cannot be in the goal, so only children at the floor are tested here
         floor = heuristic(problem, env)
         expanded = generated = 0
         deadline = None if self.timeout is None else time.monotonic() + self.timeout
@@ -126,7 +135,7 @@ class JointSearch:
                     continue
                 nxt, added = applied
                 g = cost + added
-                if g <= floor:
+                if g == floor:
                     members = problem.members(state) if members is None else members
                     if problem.matched(problem.members_after(members, nxt, macro)):
                         return SearchOutcome((*steps, *macro), g, expanded, False)
