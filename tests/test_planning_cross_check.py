@@ -6,7 +6,9 @@ pouring: a tap (increase only), a drain (decrease only), emptying (assignment to
 searches every state of the grid breadth first with every amount; its depth is the fewest steps.
 The planner must find a plan exactly when the oracle does, of that length, and verified — which
 checks that its proofs are not used where a tap or a drain makes them false, and that its
-estimate stays admissible with them.
+estimate stays admissible with them. Where unified-planning and up-kairos are installed, the
+`kairos` strategy answers the same problems: the same status, a verified plan, never cheaper
+than the joint planner's.
 """
 
 from __future__ import annotations
@@ -40,7 +42,8 @@ GRID = Decimal("0.05")  # litres
 CAPACITY = 6  # grid units: 0.3 L cups
 DEPTH = 3  # steps the oracle searches
 
-USER = {"tap": "increase only", "drain": "decrease only", "empty": "assignment to a constant"}
+USER = {"tap": "increase only", "drain": "decrease only", "empty": "assignment to a constant",
+        "fill to": "assignment to a parameter"}
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +51,7 @@ def modules(tmp_path_factory):
     folder = tmp_path_factory.mktemp("cross")
     out = {}
     for name, form in USER.items():
-        path = folder / f"{name}.ttl"
+        path = folder / f"{name.replace(' ', '_')}.ttl"
         path.write_text(PREFIXES + SKILLS[form])
         out[name] = path
     return out
@@ -91,6 +94,10 @@ def _moves(state, skills):
                 yield state[:i] + (state[i] - k,) + state[i + 1:]
         if "empty" in skills and state[i]:
             yield state[:i] + (0,) + state[i + 1:]
+        if "fill to" in skills:
+            for k in range(CAPACITY + 1):
+                if k != state[i]:
+                    yield state[:i] + (k,) + state[i + 1:]
 
 
 def _meets(state, variations) -> bool:
@@ -144,3 +151,17 @@ def test_the_joint_planner_matches_breadth_first_search(modules, problem):
         for _, value in step.arguments:
             if isinstance(value, Decimal):
                 assert _units(value) * GRID == value
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(problem=problems())
+def test_kairos_agrees_and_is_never_cheaper(modules, problem):
+    pytest.importorskip("up_kairos")
+    levels, variations, skills = problem
+    knowledge = load_knowledge([modules[s] for s in sorted(skills)])
+    env, doc = _kitchen(knowledge, levels), _goal(knowledge, variations)
+    joint = plan(env, doc, knowledge)
+    kairos = plan(env, doc, knowledge, strategy="kairos", timeout=10)
+    assert kairos.status is joint.status, (kairos.explanation, joint.explanation)
+    if kairos.status is PlanStatus.PLANNED:
+        assert kairos.verified is True and joint.cost <= kairos.cost

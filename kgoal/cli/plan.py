@@ -16,8 +16,9 @@ def add_arguments(parser) -> None:
     options.add_problem_arguments(parser, "concepts and skills")
     options.add_metric_option(parser)
     options.add_choice(parser, "--strategy", options.STRATEGIES, "joint",
-                       "joint (default, plans all variations together) or paper (the paper's "
-                       "per-difference procedure)")
+                       "joint (default, plans all variations together), paper (the paper's "
+                       "per-difference procedure) or kairos (the problem compiled for the Kairos "
+                       "planner; pip install 'kgoal[kairos]')")
     parser.add_argument("--timeout", metavar="SECONDS", type=float, default=float(DEFAULT_TIMEOUT),
                         help=f"seconds the search may take; past them it stops and says that it "
                              f"proved nothing (default {DEFAULT_TIMEOUT})")

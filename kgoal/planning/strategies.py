@@ -20,6 +20,7 @@ Strategy = Callable[[PlanRequest], PlanResult]
 STRATEGIES: dict[str, str] = {
     "joint": "kgoal.planning.joint:joint_plan",  # all variations planned together, optimal
     "paper": "kgoal.planning.paper:paper_plan",  # the paper's per-difference procedure (III-D)
+    "kairos": "kgoal.planning.kairos:kairos_plan",  # compiled for Kairos (optional extra)
 }
 
 
