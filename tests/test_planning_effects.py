@@ -191,3 +191,20 @@ def test_a_skill_the_moves_cannot_call_makes_no_proof(tmp_path):
     data = json.loads(out)
     assert code == 1 and data["status"] == "unreachable" and data["proven"] is False
     assert "not proven unreachable: Scrubbing has a parameter no move gives a value" in data["explanation"]
+
+
+def test_skills_read_by_pyoxigraph_are_those_rdflib_reads(tmp_path, monkeypatch):
+    """The planner reads skills with pyoxigraph (a cold start without rdflib's SPARQL); the same
+    queries through rdflib must give the same skill definitions, user skills included."""
+    import kgoal.planning.skills as skills
+    from kgoal.rdf.ontology import load_knowledge
+    from kgoal.rdf.queries import run_query
+
+    module = tmp_path / "all_forms.ttl"
+    module.write_text(PREFIXES + "".join(SKILLS.values()))
+    knowledge = load_knowledge([module])
+    fast = skills.load_skills(knowledge)
+    monkeypatch.setattr(skills, "run_fast", run_query)
+    skills._load_skills.cache_clear()
+    assert skills.load_skills(knowledge) == fast and len(fast) == 4 + len(SKILLS)
+    skills._load_skills.cache_clear()

@@ -19,7 +19,7 @@ from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.resources import data_dir, ontology_path
 from kgoal.model.terms import KG
 from kgoal.rdf.goals import GoalFormatError
-from kgoal.rdf.queries import run_query
+from kgoal.rdf.queries import run_fast, run_query
 from kgoal.rdf.shacl import ShapeReader
 from kgoal.rdf.turtle import read_graph
 from kgoal.variations.algebra import InstanceVariation
@@ -142,23 +142,25 @@ def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef,
     shape_graph = read_graph(*shape_files)
     reader = ShapeReader(shape_graph, ", ".join(str(f) for f in shape_files))
     skills = {}
-    for row in run_query(knowledge.graph, "skills"):
+    for row in run_fast(knowledge.graph, "skills"):
         iri = row["skill"]
         parameters = tuple(
             Parameter(r["parameter"], str(r["name"]), r["type"],
                       int(r["order"]) if r["order"] is not None else 0,
                       _number(r["reach"]) if r["reach"] is not None else None,
                       _value(knowledge.graph.value(r["parameter"], KG.grasped)) is True)
-            for r in run_query(knowledge.graph, "skill_parameters", skill=iri))
+            for r in run_fast(knowledge.graph, "skill_parameters", skill=iri))
         by_iri = {p.iri: p.name for p in parameters}
         effects = tuple(
             Effect(r["effect"], _parameter_name(by_iri, iri, r["effect"], r["parameter"]),
                    r["property"], r["direction"],
                    by=_parameter_name(by_iri, iri, r["effect"], r["by"]), value=_value(r["value"]),
                    to=_parameter_name(by_iri, iri, r["effect"], r["to"]))
-            for r in run_query(knowledge.graph, "skill_effects", skill=iri))
+            for r in run_fast(knowledge.graph, "skill_effects", skill=iri))
         preconditions = []
-        for shape in str(row["preconditions"] or "").split():
+        # GROUP_CONCAT's order is the engine's: sorted, the preconditions are checked (and
+        # fixed) in one order whatever engine answers
+        for shape in sorted(str(row["preconditions"] or "").split()):
             node = URIRef(shape)
             if (node, None, None) not in shape_graph:
                 raise SkillDefinitionError(f"skill {short(iri)} names precondition {shape}, which no "

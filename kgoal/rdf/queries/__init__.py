@@ -24,13 +24,18 @@ def query_names() -> list[str]:
 
 
 @cache
-def _prepared(name: str):
-    from rdflib.plugins.sparql import prepareQuery
-
+def _text(name: str) -> str:
     path = _FOLDER / f"{name}.rq"
     if not path.is_file():
         raise KGoalError(f"no stored query named {name!r}; known: {', '.join(query_names())}")
-    return prepareQuery(path.read_text(encoding="utf-8"))
+    return path.read_text(encoding="utf-8")
+
+
+@cache
+def _prepared(name: str):
+    from rdflib.plugins.sparql import prepareQuery
+
+    return prepareQuery(_text(name))
 
 
 def run_query(graph: Graph, name: str, **bindings) -> list[dict]:
@@ -38,3 +43,50 @@ def run_query(graph: Graph, name: str, **bindings) -> list[dict]:
     result = graph.query(_prepared(name), initBindings=bindings)
     names = [str(v) for v in result.vars]
     return [dict(zip(names, row, strict=True)) for row in result]
+
+
+def run_fast(graph: Graph, name: str, **bindings) -> list[dict]:
+    """`run_query`'s rows computed by pyoxigraph over a copy of the graph: the same query text
+    and answers, without rdflib's SPARQL parser, whose import and parsing take most of a cold
+    `kgoal plan` (the planner's skill queries run once per process). The graph must not change
+    after its first query (the copy is kept per graph)."""
+    import pyoxigraph as ox
+
+    from kgoal.rdf.turtle import _term
+
+    store = _store(graph)
+    substitutions = {ox.Variable(k): _ox_term(v) for k, v in bindings.items()}
+    solutions = store.query(_text(name), substitutions=substitutions or None)
+    names = [v.value for v in solutions.variables]
+    return [{n: (None if (t := row[n]) is None else _term(t)) for n in names} for row in solutions]
+
+
+_STORES: dict[int, tuple[Graph, object]] = {}
+
+
+def _store(graph: Graph):
+    import pyoxigraph as ox
+
+    found = _STORES.get(id(graph))
+    if found is None or found[0] is not graph:
+        store = ox.Store()
+        store.bulk_extend(ox.Quad(_ox_term(s), _ox_term(p), _ox_term(o)) for s, p, o in graph)
+        found = _STORES[id(graph)] = (graph, store)
+    return found[1]
+
+
+def _ox_term(term):
+    import pyoxigraph as ox
+    from rdflib import BNode, Literal, URIRef
+
+    if isinstance(term, URIRef):
+        return ox.NamedNode(str(term))
+    if isinstance(term, BNode):
+        return ox.BlankNode(str(term))
+    if isinstance(term, Literal):
+        if term.language:
+            return ox.Literal(str(term), language=term.language)
+        if term.datatype is not None:
+            return ox.Literal(str(term), datatype=ox.NamedNode(str(term.datatype)))
+        return ox.Literal(str(term))
+    raise TypeError(f"unsupported RDF term {term!r}")
