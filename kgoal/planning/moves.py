@@ -22,25 +22,32 @@ from decimal import Decimal
 from rdflib import URIRef
 
 from kgoal.model.environment import Environment, Node, location
-from kgoal.model.knowledge import short
+from kgoal.model.knowledge import local, short
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided, first_match
 from kgoal.planning.grasp import grasp_failures
-from kgoal.planning.problem import JointProblem, entity_parameters, fits
+from kgoal.planning.problem import JointProblem, entity_parameters, fits, ways
 from kgoal.planning.steps import (
     POSITION_RESOLUTION,
     InfeasibleStep,
     ReachFailure,
     Step,
     apply_plan,
-    assignment_steps,
-    failed_preconditions,
     free_room,
     reach_failures,
     world_position,
 )
-from kgoal.planning.targets import aim_points, aside, crowded, level_gap, occupants, spots
-from kgoal.variations.algebra import AXES, BallZone, BoxZone, Fixed, closed, location_parts
+from kgoal.planning.targets import aim_points, aside, crowded, occupants, spots, uncovered
+from kgoal.variations.algebra import (
+    AXES,
+    BallZone,
+    BoxZone,
+    FiniteSet,
+    Fixed,
+    closed,
+    location_parts,
+    same_value,
+)
 from kgoal.variations.intervals import IntervalSet, interval_set, is_numeric
 from kgoal.world.layout import ROOM
 
@@ -58,6 +65,9 @@ class MoveGenerator:
         self.ungraspable: set[str] = set()  # what was too wide for its gripper,
         self.avoided: set[Avoided] = set()  # which failed steps they matched,
         self.taken: set[str] = set()  # and which places were taken by what could not be set aside
+        # what the moves leave out although a plan might need it: while this is empty, a search
+        # that runs out of states has tried every plan worth trying (a proof); else it is not
+        self.incomplete: set[str] = set()
         self._representatives: list[list[Node]] = []
 
     def signature(self, node: Node) -> tuple:
@@ -106,12 +116,76 @@ class MoveGenerator:
                             yield macro
 
     def _steps_for(self, env: Environment, node: Node, prop):
-        if len(prop.path) == 1 and is_numeric(prop.variation):
-            yield from self._transfers(env, node, prop)
-        elif len(prop.path) == 1 and isinstance(prop.variation, Fixed):
-            yield from assignment_steps(self.problem.skills, node.id, prop.path[0], prop.variation.value)
-        elif prop.path[0] == KG.location:
+        if prop.path[0] == KG.location:
             yield from self._relocations(env, node)
+        elif len(prop.path) == 1 and is_numeric(prop.variation):
+            yield from self._transfers(env, node, prop)
+            yield from self._numeric_changes(node, prop)
+        elif len(prop.path) == 1:
+            yield from self.assignments(node, prop.path[0], _wanted_values(prop, self.problem))
+        else:
+            self.incomplete.add(f"no moves aim at {' / '.join(map(local, prop.path))}")
+
+    def _numeric_changes(self, node: Node, prop):
+        """Calls of skills that change the number on one entity alone (a tap fills a cup, a
+        drain empties it, a skill sets it to a constant or to a value it is given): amounts
+        and values that land on the variation's boundaries, or fill up or empty."""
+        problem = self.problem
+        name = prop.path[0]
+        level = node.value(name)
+        points = problem.aim_points(prop, node)
+        moved = {id(e) for _, t in problem.transfers for e in (t.increase, t.decrease)}
+        for skill in problem.skills:
+            for effect in skill.changes(name):
+                if id(effect) in moved or effect.parameter is None \
+                        or not fits(node, skill.parameter(effect.parameter).type, problem.knowledge):
+                    continue
+                numeric = isinstance(level, Decimal)
+                if effect.direction in (KG.Increase, KG.Decrease) and effect.by and numeric:
+                    sign = 1 if effect.direction == KG.Increase else -1
+                    amounts = {(p - level) * sign for p in points}
+                    if name == KG.contentLevel:
+                        amounts.add(free_room(node) if sign > 0 else level)
+                    for amount in sorted(a for a in amounts if a > 0):
+                        yield from self.calls(skill, {effect.parameter: node.id, effect.by: amount})
+                elif effect.direction == KG.Assign and effect.to is not None:
+                    for point in points:
+                        yield from self.calls(skill, {effect.parameter: node.id, effect.to: point})
+                elif effect.direction == KG.Assign and isinstance(effect.value, Decimal) \
+                        and effect.value != level:
+                    yield from self.calls(skill, {effect.parameter: node.id})
+
+    def assignments(self, node: Node, prop: URIRef, values):
+        """Calls of the skills whose effect assigns one of `values` to the entity's `prop`: a
+        constant (opening sets isOpen true) or the value given to another parameter; the
+        skill's other parameters bound to entities that fit them (the cloth that wipes)."""
+        knowledge = self.problem.knowledge
+        for skill in self.problem.skills:
+            for effect in skill.changes(prop):
+                if effect.direction != KG.Assign or effect.parameter is None \
+                        or not fits(node, skill.parameter(effect.parameter).type, knowledge):
+                    continue
+                if effect.to is not None:
+                    for value in values:
+                        yield from self.calls(skill, {effect.parameter: node.id, effect.to: value})
+                elif any(same_value(effect.value, v) for v in values):
+                    yield from self.calls(skill, {effect.parameter: node.id})
+
+    def calls(self, skill, bound: dict):
+        """Steps of the skill with `bound` arguments, the others bound to one entity of each
+        kind that fits (distinct from the bound ones); none if a number is left unbound."""
+        knowledge = self.problem.knowledge
+        entities = {p.name for p in entity_parameters(skill, knowledge)}
+        others = [p for p in skill.parameters if p.name not in bound]
+        if any(p.name not in entities for p in others):
+            self.incomplete.add(f"{skill.name} has a parameter no move gives a value")
+            return
+        used = {v for v in bound.values() if isinstance(v, URIRef)}
+        choices = [[(p.name, group[0].id) for group in self._representatives
+                    if group[0].id not in used and fits(group[0], p.type, knowledge)] for p in others]
+        for combination in itertools.product(*choices):
+            if len({v for _, v in combination}) == len(combination):
+                yield Step(skill, tuple(sorted((*bound.items(), *combination))))
 
     def _relocations(self, env: Environment, node: Node):
         """Skills that assign an entity's location from a destination parameter (pick and
@@ -123,11 +197,16 @@ class MoveGenerator:
 
     def _carrying(self, entity: URIRef, destination: Node):
         """Calls of the skills whose effect sets an entity's location to a destination."""
+        node = self._node(entity)
         for skill in self.problem.skills:
             for effect in skill.changes(KG.location):
-                if effect.direction == KG.Assign and effect.to and effect.parameter \
-                        and len(skill.parameters) == 2:
-                    yield Step(skill, tuple(sorted(((effect.parameter, entity), (effect.to, destination)))))
+                if effect.direction == KG.Assign and effect.to and effect.parameter and (
+                        node is None or fits(node, skill.parameter(effect.parameter).type,
+                                             self.problem.knowledge)):
+                    yield from self.calls(skill, {effect.parameter: entity, effect.to: destination})
+
+    def _node(self, iri: URIRef) -> Node | None:
+        return next((n for group in self._representatives for n in group if n.id == iri), None)
 
     def _destination(self, env: Environment, node: Node) -> Node | None:
         reference, position = location_parts(node.value(KG.location))
@@ -149,19 +228,28 @@ class MoveGenerator:
                     if members.contains(coords.get(axis, Decimal(0))):
                         continue
                     if not points:
-                        return None
+                        return None  # the zone is empty along this axis: no place is in it
                     ranges[axis] = (min(points), max(points))
         if reference is None:
+            self.incomplete.add(f"no reference to place {short(node.id)} on")
             return None
         inside = [{**coords, **spot} for spot in spots(ranges)
                   if all(m.contains(spot[a]) for a in spot for m in wanted[a])]
         # room for the fingers beside the neighbours if the zone has it, else touching them,
         # else the middle (the simulator then says what stands there)
         knowledge = self.problem.knowledge
-        free = next((c for c in inside if not crowded(env, knowledge, node, reference, c, ROOM)),
-                    next((c for c in inside if not crowded(env, knowledge, node, reference, c)),
-                         inside[0] if inside else
-                         {**coords, **{a: (lo + hi) / 2 for a, (lo, hi) in ranges.items()}}))
+        middle = {**coords, **{a: (lo + hi) / 2 for a, (lo, hi) in ranges.items()}}
+        free = next((c for c in inside if not crowded(env, knowledge, node, reference, c, ROOM)), None) \
+            or uncovered(env, knowledge, node, reference, coords, ranges, ROOM) \
+            or next((c for c in inside if not crowded(env, knowledge, node, reference, c)), None) \
+            or uncovered(env, knowledge, node, reference, coords, ranges)
+        if free is not None and not all(m.contains(free[a]) for a in ranges for m in wanted[a]):
+            free = None  # found between the spans of a zone of several
+        if free is None and (not set(ranges) <= {KG.x, KG.y} or any(len(m.spans) > 1 for a in ranges
+                                                                     for m in wanted[a])):
+            self.incomplete.add(f"free places for {short(node.id)} are sampled, not searched, in a zone "
+                                "that is not one flat box")
+        free = free or (inside[0] if inside else middle)
         return location(reference, *(free.get(a, Decimal(0)) for a in AXES))
 
     def _transfers(self, env: Environment, node: Node, prop):
@@ -171,56 +259,44 @@ class MoveGenerator:
         members = self.problem.level_set(prop, node)
         if members.is_empty:
             return
-        raise_needed = level_gap(members, level) > 0
+        # both ways when there are members above and below (or the level sits on an open bound)
+        up, down = ways(members, level)
+        directions = [d for d, distance in ((True, up), (False, down)) if distance is not None]
         for skill, transfer in self.problem.transfers:
             if transfer.increase.prop != prop.path[0]:
                 continue
-            for group in self._representatives:
+            for group, raise_needed in itertools.product(self._representatives, directions):
                 other = group[0] if group[0] is not node else (group[1] if len(group) > 1 else None)
                 if other is None:
                     continue
                 source, target = (other, node) if raise_needed else (node, other)
                 if not _has_number(source, KG.contentLevel) or not _has_number(target, KG.contentVolume):
                     continue
-                amounts = self._amounts(source, target, node, members)
+                amounts = self._amounts(source, target, node, prop)
                 if not amounts:
                     continue
-                for extra in self._other_bindings(skill, transfer, (source.id, target.id)):
-                    for amount in amounts:
-                        yield Step(skill, tuple(sorted(((transfer.increase.parameter, target.id),
-                                                        (transfer.decrease.parameter, source.id),
-                                                        (transfer.amount, amount), *extra))))
+                # a transfer's other parameters (the spoon that scoops) are bound by `calls`;
+                # all of the skill's effects apply with the step (the spoon gets dirty)
+                for amount in amounts:
+                    yield from self.calls(skill, {transfer.increase.parameter: target.id,
+                                                  transfer.decrease.parameter: source.id,
+                                                  transfer.amount: amount})
 
-    def _other_bindings(self, skill, transfer, used: tuple[URIRef, ...]):
-        """Entities for a transfer's other parameters (the spoon that scoops), one of each kind
-        of entity that fits the parameter's type and is neither source nor target; all of the
-        skill's effects on them are applied with the step (the spoon gets dirty)."""
-        moved = {transfer.increase.parameter, transfer.decrease.parameter, transfer.amount}
-        others = [p for p in skill.parameters if p.name not in moved]
-        knowledge = self.problem.knowledge
-        if any(p not in entity_parameters(skill, knowledge) for p in others):
-            return  # a parameter that is neither an entity nor the amount: nothing to bind it to
-        choices = [[(p.name, group[0].id) for group in self._representatives
-                    if group[0].id not in used and fits(group[0], p.type, knowledge)] for p in others]
-        for combination in itertools.product(*choices):
-            if len({v for _, v in combination}) == len(combination):
-                yield combination
-
-    def _amounts(self, source: Node, target: Node, focus: Node, members: IntervalSet):
+    def _amounts(self, source: Node, target: Node, focus: Node, prop):
         available = source.value(KG.contentLevel)
         room = free_room(target)
         limit = min(available, room)
         if limit <= 0:
             return []
         candidates = {available, room}
-        for point in aim_points(members):
+        for point in self.problem.aim_points(prop, focus):
             delta = point - focus.value(KG.contentLevel)
             candidates.add(delta if focus is target else -delta)
         for other, sign in ((source, -1), (target, 1)):
             if other is focus:
                 continue
             for p in self.problem.aims.get(other.id, ()):
-                for point in aim_points(self.problem.level_set(p, other)):
+                for point in self.problem.aim_points(p, other):
                     candidates.add((point - other.value(KG.contentLevel)) * sign)
         return sorted(a for a in candidates if 0 < a <= limit)
 
@@ -240,12 +316,13 @@ class MoveGenerator:
             # a place out of reach is as final as a grasp too wide: say both
             self.blocked.update(f.describe() for f in too_far if isinstance(f.value, Node))
             return None
-        failures = failed_preconditions(env, step, self.problem.knowledge)
+        failures = self.problem.failed_preconditions(env, step)
         placed = _placement(step)
         in_the_way = self._in_the_way(env, placed) if placed else []
         if not failures and not too_far and not in_the_way:
             return [step]
         if depth == 0:
+            self.incomplete.add(f"preconditions nest deeper than {PRECONDITION_DEPTH} sub-plans")
             return None
         cleared = self._cleared(env, placed, in_the_way, depth)
         if cleared is None:
@@ -261,7 +338,7 @@ class MoveGenerator:
             return None
         state, more = fixed
         prefix += more
-        if failed_preconditions(state, step, self.problem.knowledge) or reach_failures(state, step, robot) \
+        if self.problem.failed_preconditions(state, step) or reach_failures(state, step, robot) \
                 or (placed and self._in_the_way(state, placed)):
             return None
         return prefix + [step]
@@ -283,7 +360,7 @@ class MoveGenerator:
         for occupant in in_the_way:
             entity, destination = placed
             _, there = location_parts(destination)
-            sub = None
+            sub, held = None, True  # held: some way to set it aside was ruled out by a grasp alone
             for tried, coords in enumerate(aside(state, self.problem.knowledge, state.entities[occupant],
                                                  (state.entities[entity], there))):
                 if tried == ASIDE_TRIES:
@@ -291,12 +368,19 @@ class MoveGenerator:
                 reference, _ = location_parts(state.entities[occupant].value(KG.location))
                 fix = next(self._carrying(occupant, location(reference, *(coords.get(a, Decimal(0))
                                                                           for a in AXES))), None)
-                sub = self._with_preconditions(state, fix, depth - 1) if fix is not None else None
-                if sub is not None:
+                if fix is None:
+                    break  # no skill carries it: it stays where it is
+                held = bool(grasp_failures(state, fix, self.problem.knowledge, self.problem.gripper,
+                                           self.problem.across))
+                sub = self._with_preconditions(state, fix, depth - 1)
+                if sub is not None or held:
                     break
             if sub is None:
                 self.taken.add(f"the place for {short(entity)} is taken: {short(occupant)} stands there "
                                "and cannot be set aside")
+                if not held:
+                    self.incomplete.add(f"only {ASIDE_TRIES} free places are tried to set {short(occupant)} "
+                                        "aside")
                 return None
             state = _applied(state, sub)
             if state is None:
@@ -339,9 +423,12 @@ class MoveGenerator:
                 if prop.contains(node, knowledge):
                     continue
                 if not (len(prop.path) == 1 and isinstance(prop.variation, Fixed)):
-                    return None  # only fixed values (open it, clean it) are fixed by sub-plans
-                fixes = list(assignment_steps(self.problem.skills, node.id, prop.path[0],
-                                              prop.variation.value))
+                    # only fixed values (open it, clean it) are fixed by sub-plans
+                    if not self.problem.assumptions.fixed(prop.path[-1]):
+                        self.incomplete.add(f"no sub-plan gives {step.skill.name}'s {parameter} "
+                                            f"the {' / '.join(map(local, prop.path))} it needs")
+                    return None
+                fixes = list(self.assignments(node, prop.path[0], [prop.variation.value]))
                 if not fixes:
                     return None
                 sub = self._with_preconditions(state, fixes[0], depth - 1)
@@ -429,6 +516,20 @@ def _location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | 
     if len(path) == 3 and path[:2] == (KG.location, KG.pose) and is_numeric(variation):
         return None, {path[2]: interval_set(variation)}
     return None
+
+
+def _wanted_values(prop, problem: JointProblem) -> list:
+    """The values a non-numeric property variation admits that a plan can aim at: the fixed
+    value, the members of a finite set, either truth value, or what skills assign."""
+    variation = prop.variation
+    if isinstance(variation, Fixed):
+        return [variation.value]
+    if isinstance(variation, FiniteSet):
+        return sorted(variation.values, key=str)
+    candidates = [True, False] + [e.value for s in problem.skills for e in s.changes(prop.path[0])
+                                  if e.direction == KG.Assign and e.value is not None]
+    return [v for i, v in enumerate(candidates) if variation.contains(v, problem.knowledge)
+            and not any(same_value(v, w) for w in candidates[:i])]
 
 
 def _has_number(node: Node, prop: URIRef) -> bool:

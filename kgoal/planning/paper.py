@@ -1,13 +1,13 @@
 """The paper's procedure as written (III-D), kept to reproduce its results and its failures.
 
-Per instance variation and candidate entity, each difference is solved on its own: for a
-content level, the other containers are sorted by content (ascending when the level must rise,
-descending when it must fall) and poured from or into, one after the other, while that reduces
-the difference; a skill whose precondition fails is skipped (the paper had no recursive
-precondition solving). A min-cost matching then picks one entity per variation, and the
-per-variation plans are concatenated. Nothing checks that one variation's plan leaves another's
-intact — which is why the paper's lower table fails — so the plan is verified here and reported
-as not verified when it does not reach the goal.
+Per instance variation and candidate entity, each difference is solved on its own: for a content
+level, the other containers are sorted by content (ascending when the level must rise,
+descending when it must fall; equal ones in the environment's order) and poured from or into,
+one after the other, while that reduces the difference; a skill whose precondition fails is
+skipped (the paper had no recursive precondition solving). A min-cost matching then picks one
+entity per variation, and the per-variation plans are concatenated. Nothing checks that one
+variation's plan leaves another's intact — which is why the paper's lower table fails — so the
+plan is verified here and reported as not verified when it does not reach the goal.
 """
 
 from __future__ import annotations
@@ -89,9 +89,11 @@ def _content_plan(env: Environment, node: Node, prop, knowledge, skills,
     if pour is None:
         return None
     transfer = transfer_effects(pour)
+    # a stable sort: containers that hold the same stay in the environment's order (the paper's
+    # three-pour plan: 0.1 from M, 0.1 from C1, 0.02 from C2)
     others = sorted((n for n in env.entities.values()
                      if n.id != node.id and isinstance(n.value(KG.contentLevel), Decimal)),
-                    key=lambda n: (n.value(KG.contentLevel), str(n.id)), reverse=not rising)
+                    key=lambda n: n.value(KG.contentLevel), reverse=not rising)
     steps: list[Step] = []
     state = env
     for other in others:
@@ -129,7 +131,7 @@ def paper_plan(request: PlanRequest) -> PlanResult:
     initial = check(env, doc, knowledge)
     if initial.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, strategy="paper",
-                          assignment=initial.assignment)
+                          assignment=initial.assignment, verified=True)
     avoid = _Avoiding(request.avoid)
     options = _options(env, doc.goal.instance_variations, knowledge, metric, avoid)
     choice = min_cost_assignment([{e: cost for e, (cost, _) in row.items()} for row in options])
@@ -137,7 +139,10 @@ def paper_plan(request: PlanRequest) -> PlanResult:
         why = "the paper's procedure finds no plan for every variation"
         if avoid.hits:
             why += "; " + explain_avoided(avoid.hits)
-        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper", explanation=why)
+        # the procedure is incomplete (no precondition solving, one order of sources): its
+        # failure proves nothing
+        return PlanResult(PlanStatus.UNREACHABLE, metric=metric, strategy="paper", explanation=why,
+                          proven=False)
     steps = tuple(s for i, entity in enumerate(choice) for s in options[i][entity][1])
     cost = sum((options[i][entity][0] for i, entity in enumerate(choice)), Decimal(0))
     assignment = {doc.variation_id(i): str(e) for i, e in enumerate(choice)}

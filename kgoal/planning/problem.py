@@ -14,10 +14,11 @@ from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided, avoided_entities
+from kgoal.planning.effects import assumptions
 from kgoal.planning.grasp import robot_gripper, width_across
 from kgoal.planning.skills import SkillDefinition, transfer_effects
-from kgoal.planning.steps import Step, robot_base
-from kgoal.planning.targets import admitted, level_set
+from kgoal.planning.steps import Step, failed_preconditions, robot_base
+from kgoal.planning.targets import admitted, aim_points, level_set
 from kgoal.variations.algebra import InstanceVariation
 from kgoal.variations.intervals import IntervalSet, is_numeric
 from kgoal.variations.matching import maximum_matching
@@ -36,6 +37,10 @@ class JointProblem:
         self.skills = [s for s in skills.values() if bindable(s, env, knowledge)]
         self.metric = metric
         self.avoid = avoid
+        # what the skills can do, which the estimate's counts rest on
+        self.assumptions = assumptions(self.skills)
+        # the properties some skill changes: all that tells two states apart
+        self.changed = tuple(sorted(self.assumptions.changed, key=str))
         self.gripper = robot_gripper(env)  # no skill changes a robot's gripper or an entity's size
         self._across: dict[URIRef, Decimal | None] = {}
         self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
@@ -58,6 +63,23 @@ class JointProblem:
                          default=1) or 1
         self.min_cost = min((self.unit_cost(s) for s in self.skills), default=Decimal(1))
         self._level_sets: dict[tuple[int, URIRef], IntervalSet] = {}
+        self._aims: dict[tuple[int, URIRef], list[Decimal]] = {}
+        # membership by node identity: entity nodes are immutable and shared between states
+        # until a step replaces them, so most children ask about nodes already asked about
+        self._memberships: dict[tuple[int, int], tuple[Node, bool]] = {}
+
+    def conforms(self, shape: InstanceVariation, node: Node) -> bool:
+        """`shape.contains(node)` cached per shape and node (the cache keeps the node alive, so
+        its id stays its own)."""
+        key = (id(shape), id(node))
+        found = self._memberships.get(key)
+        if found is None or found[0] is not node:
+            found = self._memberships[key] = (node, shape.contains(node, self.knowledge))
+        return found[1]
+
+    def failed_preconditions(self, env: Environment, step: Step) -> list[tuple[str, URIRef]]:
+        """`steps.failed_preconditions`, with each shape's verdict on a node cached."""
+        return failed_preconditions(env, step, self.knowledge, self.conforms)
 
     def level_set(self, prop, node: Node) -> IntervalSet:
         """`level_set` cached: it depends only on the variation and the entity's volume."""
@@ -65,6 +87,14 @@ class JointProblem:
         found = self._level_sets.get(key)
         if found is None:
             found = self._level_sets[key] = level_set(prop, node, self.knowledge)
+        return found
+
+    def aim_points(self, prop, node: Node) -> list[Decimal]:
+        """`targets.aim_points` of the entity's level set, cached with it."""
+        key = (id(prop), node.id)
+        found = self._aims.get(key)
+        if found is None:
+            found = self._aims[key] = aim_points(self.level_set(prop, node))
         return found
 
     def across(self, node: Node) -> Decimal | None:
@@ -80,7 +110,7 @@ class JointProblem:
         return Decimal(1) if self.metric == "steps" else step.duration(env)
 
     def members(self, env: Environment) -> list[list[URIRef]]:
-        return [[e for e in self.admitted[i] if v.contains(env.entities[e], self.knowledge)]
+        return [[e for e in self.admitted[i] if self.conforms(v, env.entities[e])]
                 for i, v in enumerate(self.variations)]
 
     def satisfied(self, env: Environment) -> bool:
@@ -94,7 +124,7 @@ class JointProblem:
         touched = {v for step in macro for _, v in step.arguments if isinstance(v, URIRef)}
         return [[e for e in before if e not in touched]
                 + [e for e in touched if e in self.admitted_sets[i]
-                   and variation.contains(env.entities[e], self.knowledge)]
+                   and self.conforms(variation, env.entities[e])]
                 for i, (variation, before) in enumerate(zip(self.variations, members, strict=True))]
 
 
@@ -112,3 +142,15 @@ def entity_parameters(skill: SkillDefinition, knowledge: Knowledge) -> list:
 def bindable(skill: SkillDefinition, env: Environment, knowledge: Knowledge) -> bool:
     return all(any(fits(n, p.type, knowledge) for n in env.entities.values())
                for p in entity_parameters(skill, knowledge))
+
+
+def ways(members, level: Decimal) -> tuple[Decimal | None, Decimal | None]:
+    """How far a level outside the members must rise to the nearest member above it and fall to
+    the nearest one below (None where there is none); 0 on an open bound: a hair, one step."""
+    up = down = None
+    for span in members.spans:
+        if span.lower is not None and span.lower >= level:
+            up = span.lower - level if up is None else min(up, span.lower - level)
+        elif span.upper is not None and span.upper <= level:
+            down = level - span.upper if down is None else min(down, level - span.upper)
+    return up, down

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import time
 from dataclasses import dataclass
 from decimal import Decimal
 
@@ -20,26 +21,36 @@ from kgoal.model.terms import KG
 from kgoal.planning.heuristic import heuristic
 from kgoal.planning.moves import MoveGenerator, hashable_arguments
 from kgoal.planning.problem import JointProblem
-from kgoal.planning.results import MAX_EXPANSIONS
+from kgoal.planning.results import MAX_EXPANSIONS, MAX_GENERATED
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step
+
+CLOCK_EVERY = 64  # children generated between two looks at the clock
 
 
 @dataclass(frozen=True)
 class SearchOutcome:
+    """The plan found, or None; `stopped` names the budget that ended a search without one
+    ("states", "time", "memory"), None when every state was searched (`exhausted`)."""
+
     steps: tuple[Step, ...] | None
     cost: Decimal
     expanded: int
     exhausted: bool
+    stopped: str | None = None
 
 
 class JointSearch:
     """One A* search over the states of one problem."""
 
-    def __init__(self, problem: JointProblem, max_expansions: int = MAX_EXPANSIONS):
+    def __init__(self, problem: JointProblem, max_expansions: int = MAX_EXPANSIONS,
+                 timeout: float | None = None, max_generated: int = MAX_GENERATED):
         self.problem = problem
         self.moves = MoveGenerator(problem)
         self.max_expansions = max_expansions
+        self.timeout = timeout
+        self.max_generated = max_generated
         self._key_parts: dict[int, tuple[Node, tuple]] = {}
+        self._places: dict[int, tuple[Node, tuple]] = {}
         self._start_parts: dict[URIRef, tuple] = {}
 
     def _part(self, node: Node) -> tuple:
@@ -48,10 +59,19 @@ class JointSearch:
         computed once (the cache holds the node, which keeps its id unique)."""
         cached = self._key_parts.get(id(node))
         if cached is None or cached[0] is not node:
-            at = node.value(KG.location)
+            changed = tuple((p, v) for p in self.problem.changed if p != KG.location
+                            for v in node.values.get(p, ()))
             cached = self._key_parts[id(node)] = (node, (
-                node.value(KG.contentLevel), node.value(KG.isOpen), node.value(KG.isDirty),
-                hashable_arguments((("at", at),)) if at is not None else None))
+                hashable_arguments(changed), self._place(node.value(KG.location))))
+        return cached[1]
+
+    def _place(self, at) -> tuple | None:
+        """A location as a key, computed once per location node (a pour keeps it)."""
+        if at is None:
+            return None
+        cached = self._places.get(id(at))
+        if cached is None or cached[0] is not at:
+            cached = self._places[id(at)] = (at, hashable_arguments((("at", at),)))
         return cached[1]
 
     def _delta(self, parent: dict, env: Environment, macro) -> dict:
@@ -78,9 +98,11 @@ class JointSearch:
         frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False, {})]
         best_cost: dict[frozenset, Decimal] = {frozenset(): Decimal(0)}
         # no plan costs less than the start's admissible estimate: a child that reaches the goal
-        # at that cost is optimal, and the search can stop as soon as it is generated
+        # at that cost is optimal, and the search can stop as soon as it is generated; a child
+        # that costs less cannot be in the goal, so only children at the floor are tested here
         floor = heuristic(problem, env)
-        expanded = 0
+        expanded = generated = 0
+        deadline = None if self.timeout is None else time.monotonic() + self.timeout
         while frontier:
             bound, negative_g, _, state, steps, evaluated, delta = heapq.heappop(frontier)
             cost = -negative_g
@@ -96,16 +118,24 @@ class JointSearch:
                 return SearchOutcome(tuple(steps), cost, expanded, False)
             expanded += 1
             if expanded > self.max_expansions:
-                return SearchOutcome(None, Decimal(0), expanded, False)
+                return SearchOutcome(None, Decimal(0), expanded, False, "states")
+            if deadline is not None and time.monotonic() > deadline:
+                return SearchOutcome(None, Decimal(0), expanded, False, "time")
             remaining = bound - cost
             members = None  # the state's, computed once some child could be a cheapest plan
             for macro in self.moves.moves(state):
+                generated += 1
+                if generated % CLOCK_EVERY == 0:
+                    if deadline is not None and time.monotonic() > deadline:
+                        return SearchOutcome(None, Decimal(0), expanded, False, "time")
+                    if len(best_cost) > self.max_generated:
+                        return SearchOutcome(None, Decimal(0), expanded, False, "memory")
                 applied = _apply_macro(problem, state, macro)
                 if applied is None:
                     continue
                 nxt, added = applied
                 g = cost + added
-                if g <= floor:
+                if g == floor:
                     members = problem.members(state) if members is None else members
                     if problem.matched(problem.members_after(members, nxt, macro)):
                         return SearchOutcome((*steps, *macro), g, expanded, False)

@@ -25,6 +25,7 @@ RESOLUTION = Decimal("0.001")  # one millilitre: how far inside an open bound a 
 ASIDE_RADII = (0.10, 0.14, 0.18, 0.24, 0.30)  # metres from where a thing in the way stands
 ASIDE_DIRECTIONS = 12
 EDGE = 0.05  # metres a thing set aside keeps from its support's edge
+EDGE_SLACK = 0.0002  # metres beyond a footprint's edge a place is tried at, so rounding keeps it free
 SPREAD = (Decimal("0.5"), Decimal("0.25"), Decimal("0.75"), Decimal(0), Decimal(1))  # of a zone's span
 
 
@@ -84,6 +85,62 @@ def spots(ranges: dict[URIRef, tuple[Decimal, Decimal]]) -> Iterator[dict[URIRef
                     key=lambda p: sum((a - m) ** 2 for a, m in zip(p, middle, strict=True)))
     for point in points:
         yield dict(zip(axes, point, strict=True))
+
+
+def uncovered(env: Environment, knowledge: Knowledge, node: Node, reference: URIRef,
+              coords: dict[URIRef, Decimal], ranges: dict[URIRef, tuple[Decimal, Decimal]],
+              room: float = 0.0) -> dict[URIRef, Decimal] | None:
+    """A place in the zone (`ranges` in x and y, the rest as in `coords`) where `node` keeps
+    `room` from every footprint on `reference`, nearest the middle; None when there is none.
+    Exact, not sampled: the places left free are the zone minus open discs, and if any is
+    left, one of its corners is, so the zone's corners, where a disc's edge crosses the
+    zone's and where two discs' edges cross are all that need trying (each pushed out by
+    EDGE_SLACK so that rounding to 0.1 mm keeps it free)."""
+    own = solid(node.id, node, knowledge)
+    if own is None or not set(ranges) <= {KG.x, KG.y}:
+        return None
+    box = [tuple(float(v) for v in ranges.get(a, (coords.get(a, Decimal(0)),) * 2)) for a in (KG.x, KG.y)]
+    radius = footprint_radius(own.shape, own.size) + room + EDGE_SLACK
+    discs = []
+    for other in env.entities.values():
+        other_reference, position = location_parts(other.value(KG.location))
+        if other.id == node.id or other_reference != reference:
+            continue
+        body = solid(other.id, other, knowledge)
+        if body is not None and body.kind is not Kind.FURNITURE:
+            discs.append((_xy(position), radius + footprint_radius(body.shape, body.size)))
+    candidates = [(x, y) for x in box[0] for y in box[1]]
+    for (cx, cy), r in discs:
+        for axis, (lo, hi) in enumerate(box):
+            for line in (lo, hi):  # where the circle crosses the zone's edge at x = line (or y)
+                offset = line - (cx, cy)[axis]
+                if abs(offset) <= r:
+                    half = math.sqrt(r * r - offset * offset)
+                    along = (cy, cx)[axis]
+                    candidates += [(line, along + half), (line, along - half)] if axis == 0 else \
+                        [(along + half, line), (along - half, line)]
+    for (a, ra), (b, rb) in itertools.combinations(discs, 2):
+        candidates += _crossings(a, ra, b, rb)
+    middle = [(lo + hi) / 2 for lo, hi in box]
+    for x, y in sorted(candidates, key=lambda c: math.dist(c, middle)):
+        if not (box[0][0] <= x <= box[0][1] and box[1][0] <= y <= box[1][1]):
+            continue
+        point = {**coords, KG.x: Decimal(f"{x:.4f}"), KG.y: Decimal(f"{y:.4f}")}
+        if not crowded(env, knowledge, node, reference, point, room):
+            return point
+    return None
+
+
+def _crossings(a, ra: float, b, rb: float) -> list[tuple[float, float]]:
+    """Where two circles cross (none when they do not)."""
+    d = math.dist(a, b)
+    if d == 0 or d > ra + rb or d < abs(ra - rb):
+        return []
+    along = (ra * ra - rb * rb + d * d) / (2 * d)
+    height = math.sqrt(max(ra * ra - along * along, 0.0))
+    mx, my = a[0] + along * (b[0] - a[0]) / d, a[1] + along * (b[1] - a[1]) / d
+    return [(mx + height * (b[1] - a[1]) / d, my - height * (b[0] - a[0]) / d),
+            (mx - height * (b[1] - a[1]) / d, my + height * (b[0] - a[0]) / d)]
 
 
 def occupants(env: Environment, knowledge: Knowledge, node: Node, reference: URIRef,
