@@ -360,7 +360,7 @@ class MoveGenerator:
         for occupant in in_the_way:
             entity, destination = placed
             _, there = location_parts(destination)
-            sub, held = None, True  # held: some way to set it aside was ruled out by a grasp alone
+            sub, held = None, False  # held: it cannot be set aside at all (no skill, no grasp)
             for tried, coords in enumerate(aside(state, self.problem.knowledge, state.entities[occupant],
                                                  (state.entities[entity], there))):
                 if tried == ASIDE_TRIES:
@@ -369,7 +369,8 @@ class MoveGenerator:
                 fix = next(self._carrying(occupant, location(reference, *(coords.get(a, Decimal(0))
                                                                           for a in AXES))), None)
                 if fix is None:
-                    break  # no skill carries it: it stays where it is
+                    held = True  # no skill carries it: it stays where it is
+                    break
                 held = bool(grasp_failures(state, fix, self.problem.knowledge, self.problem.gripper,
                                            self.problem.across))
                 sub = self._with_preconditions(state, fix, depth - 1)
