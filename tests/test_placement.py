@@ -44,6 +44,21 @@ def _radius(env, knowledge, iri):
     return footprint_radius(body.shape, body.size)
 
 
+def test_a_free_corner_of_a_covered_zone_is_found_exactly(knowledge, kitchen):
+    from kgoal.planning.targets import uncovered
+
+    # the bowl covers all of the 5 cm zone but a sliver at its corner farthest away
+    bowl = _standing(kitchen, B, "0.06", "-0.01")
+    ranges = {axis: bounds for axis, bounds in ZONE.items()}
+    cup = bowl.entity(C1)
+    spot = uncovered(bowl, knowledge, cup, TABLE, {}, ranges)
+    reach = _radius(bowl, knowledge, C1) + _radius(bowl, knowledge, B)
+    assert spot is not None and all(lo <= spot[a] <= hi for a, (lo, hi) in ZONE.items())
+    assert math.dist((float(spot[KG.x]), float(spot[KG.y])), (0.06, -0.01)) >= reach
+    covered = _standing(kitchen, B, "-0.025", "0.025")
+    assert uncovered(covered, knowledge, covered.entity(C1), TABLE, {}, ranges) is None
+
+
 def test_footprints_may_touch_but_not_overlap():
     assert not crowds((0.0, 0.0), 0.03, (0.08, 0.0), 0.05)  # touching
     assert crowds((0.0, 0.0), 0.03, (0.079, 0.0), 0.05)  # a millimetre of overlap
@@ -83,6 +98,7 @@ def test_a_zone_covered_by_what_cannot_be_moved_is_unreachable_with_both_reasons
     assert result.status is PlanStatus.UNREACHABLE
     assert "the place for C1 is taken: B stands there and cannot be set aside" in result.explanation
     assert "no grasp of B" in result.explanation
+    assert result.proven  # every place in the zone is under B (checked exactly), and B cannot be held
 
 
 def test_the_cup_goes_to_the_zone_after_the_carton_is_set_aside(knowledge, kitchen, zone_goal):
