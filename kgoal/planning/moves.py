@@ -53,6 +53,9 @@ from kgoal.world.layout import ROOM
 
 PRECONDITION_DEPTH = 3  # sub-plans for preconditions nest at most this deep
 ASIDE_TRIES = 4  # free places tried for each thing in the way of a set-down
+# metres inside a zone's edges a destination is aimed, where the zone has room (at most a
+# quarter of a small one): well inside, then just inside, then anywhere in it
+ZONE_INSETS = (Decimal("0.01"), Decimal("0.003"))
 REACH_MARGIN = Decimal("0.05")  # metres: how far inside a reach limit or a support's edge to place
 
 
@@ -233,16 +236,24 @@ class MoveGenerator:
         if reference is None:
             self.incomplete.add(f"no reference to place {short(node.id)} on")
             return None
-        inside = [{**coords, **spot} for spot in spots(ranges)
-                  if all(m.contains(spot[a]) for a in spot for m in wanted[a])]
-        # room for the fingers beside the neighbours if the zone has it, else touching them,
-        # else the middle (the simulator then says what stands there)
+        # aimed a little inside the zone's edges first (a set-down lands a few millimetres off),
+        # with room for the fingers beside the neighbours where there is some, else touching
+        # them; sampled nearest the middle first, then searched exactly
+        inset, near = ({a: (lo + min((hi - lo) / 4, d), hi - min((hi - lo) / 4, d))
+                        for a, (lo, hi) in ranges.items()} for d in ZONE_INSETS)
         knowledge = self.problem.knowledge
         middle = {**coords, **{a: (lo + hi) / 2 for a, (lo, hi) in ranges.items()}}
-        free = next((c for c in inside if not crowded(env, knowledge, node, reference, c, ROOM)), None) \
-            or uncovered(env, knowledge, node, reference, coords, ranges, ROOM) \
-            or next((c for c in inside if not crowded(env, knowledge, node, reference, c)), None) \
-            or uncovered(env, knowledge, node, reference, coords, ranges)
+        inside = []
+        free = None
+        for box, room in ((inset, ROOM), (inset, 0.0), (near, ROOM), (near, 0.0), (ranges, ROOM),
+                          (ranges, 0.0)):
+            sampled = [{**coords, **spot} for spot in spots(box)
+                       if all(m.contains(spot[a]) for a in spot for m in wanted[a])]
+            inside = inside or sampled
+            free = next((c for c in sampled if not crowded(env, knowledge, node, reference, c, room)), None) \
+                or uncovered(env, knowledge, node, reference, coords, box, room)
+            if free is not None:
+                break
         if free is not None and not all(m.contains(free[a]) for a in ranges for m in wanted[a]):
             free = None  # found between the spans of a zone of several
         if free is None and (not set(ranges) <= {KG.x, KG.y} or any(len(m.spans) > 1 for a in ranges
