@@ -26,6 +26,11 @@ from kgoal.variations.matching import competing_group, maximum_matching
 from kgoal.variations.spans import interval_set, is_numeric
 
 
+SHOWN_CANDIDATES = 3
+"""How many of an unmet variation's closest candidates an answer explains by default (the text
+and `--json` alike); the rest are counted by kind of failure."""
+
+
 class CheckStatus(Enum):
     SATISFIED = "satisfied"
     UNSATISFIED = "unsatisfied"
@@ -167,7 +172,15 @@ class CheckResult:
                 return o.id
         return "?"
 
-    def to_json(self) -> dict:
+    def to_json(self, shown: int | None = SHOWN_CANDIDATES) -> dict:
+        """The answer as JSON. An unmet variation explains its `shown` closest candidates and
+        counts the others by kind of failure (None: every candidate, as the reasons tree has
+        them), so the answer on 10 000 entities stays a few kilobytes."""
+        if shown is None:
+            reasons = self.reasons.to_dict()
+        else:
+            reasons = replace(self.reasons, reasons=()).to_dict()
+            reasons["reasons"] = [_bounded(node, shown) for node in self.reasons.reasons]
         return {
             "satisfied": self.satisfied,
             "status": self.status.value,
@@ -182,8 +195,50 @@ class CheckResult:
                  "competitors": list(o.competitors)}
                 for o in self.outcomes
             ],
-            "reasons": self.reasons.to_dict(),
+            "reasons": reasons,
         }
+
+
+def _bounded(variation: Comparison, shown: int) -> dict:
+    """One variation's reasons with at most `shown` candidates explained: the closest (they come
+    first), each Excluded group as its count and first entities, and one Omitted node that
+    counts the hidden candidates by what fails on them."""
+    if variation.kind != "Unmatched":
+        return variation.to_dict()
+    out = replace(variation, reasons=()).to_dict()
+    candidates = [c for c in variation.reasons if c.kind != "Excluded"]
+    groups = [c for c in variation.reasons if c.kind == "Excluded"]
+    children = [c.to_dict() for c in candidates[:shown]]
+    for group in groups:
+        entities = group.value
+        child = replace(group, value=tuple(entities[:shown])).to_dict()
+        child["count"] = len(entities)
+        children.append(child)
+    hidden = candidates[shown:]
+    if hidden:
+        children.append(omitted(hidden, variation.variation))
+    out["reasons"] = children
+    return out
+
+
+def omitted(hidden: list[Comparison], variation: str | None) -> dict:
+    """The candidates an answer does not explain: how many, and how many fail on each aspect
+    (`Property <path>`, `Concept`, ...; a candidate failing on two aspects counts in both)."""
+    failures: dict[str, int] = {}
+    for candidate in hidden:
+        for aspect in dict.fromkeys(_aspect(r) for r in candidate.failing()):
+            failures[aspect] = failures.get(aspect, 0) + 1
+    count = len(hidden)
+    return {"kind": "Omitted", "holds": False, "variation": variation, "count": count,
+            "failures": dict(sorted(failures.items(), key=lambda item: (-item[1], item[0]))),
+            "message": f"... and {count} more candidate{'s' if count > 1 else ''} "
+                       "(--all-reasons shows all)"}
+
+
+def _aspect(reason: Comparison) -> str:
+    if reason.kind == "Property" and reason.path:
+        return f"Property {path_text(reason.path)}"
+    return reason.kind
 
 
 def unsatisfiable_because(variation: InstanceVariation, knowledge: Knowledge) -> str | None:

@@ -14,18 +14,21 @@ def add_arguments(parser) -> None:
     options.add_problem_arguments(parser, "concepts")
     options.add_choice(parser, "--engine", options.ENGINES, "native",
                        "native (fast, default) or pyshacl (the reference engine)")
-    parser.add_argument("--verbose", action="store_true", help="list every failing candidate")
+    parser.add_argument("--verbose", "--all-reasons", dest="verbose", action="store_true",
+                        help="explain every failing candidate (by default the closest few; the "
+                             "rest are counted by kind of failure)")
+    options.add_timeout_option(parser)
 
 
 def run(args) -> int:
     from kgoal.check.engines import engine_named
-    from kgoal.check.verdict import check
+    from kgoal.check.verdict import SHOWN_CANDIDATES, check
     from kgoal.cli.report import check_text
 
     problem = options.read_problem(args)
     result = check(problem.environment, problem.goal, problem.knowledge, engine_named(args.engine))
     if args.json:
-        options.print_json(result.to_json())
+        options.print_json(result.to_json(shown=None if args.verbose else SHOWN_CANDIDATES))
     else:
         print(check_text(result, verbose=args.verbose))
     return EXIT_YES if result.satisfied else EXIT_NO

@@ -75,6 +75,28 @@ def add_ontology_option(parser: argparse.ArgumentParser, own: str | None = None)
                         help="an extra ontology module (Turtle)" + (f" with your own {own}" if own else ""))
 
 
+def add_timeout_option(parser: argparse.ArgumentParser) -> None:
+    """--timeout SECONDS, declared once for every command that waits on a store: a total
+    deadline for each exchange with it, however slowly it answers (default: a deadline that
+    grows with the size of what is sent or received). Adding it twice to a parser is a no-op,
+    so a command may add it for its own wait as well."""
+    if "--timeout" in parser._option_string_actions:
+        return
+    parser.add_argument("--timeout", type=_seconds, default=None, metavar="SECONDS",
+                        help="seconds the store may take for each request, in total (default: "
+                             "grows with the size sent or received)")
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--timeout wants a number of seconds, not {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"--timeout wants a positive finite number of seconds, not {text!r}")
+    return value
+
+
 def add_json_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
@@ -116,7 +138,7 @@ def read_environment_option(args: argparse.Namespace, knowledge: Knowledge) -> E
 
     if not args.store:
         return read_environment(args.environment_file, knowledge, environment=args.environment)
-    data = open_store(args.store).get(args.environment_file)
+    data = open_store(args.store, timeout=getattr(args, "timeout", None)).get(args.environment_file)
     if not data.strip():
         raise InputFileError(f"store {args.store} has no graph {args.environment_file}",
                              file=args.environment_file)

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 from kgoal.check.comparison import Comparison, describe, path_text, show
-from kgoal.check.verdict import CheckResult, VariationOutcome, short_id
+from kgoal.check.verdict import SHOWN_CANDIDATES, CheckResult, VariationOutcome, short_id
 from kgoal.model.knowledge import short
-
-SHOWN_CANDIDATES = 3
 
 
 def check_text(result: CheckResult, verbose: bool = False) -> str:
@@ -57,7 +55,7 @@ def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool
     hidden = len(relevant) - len(shown)
     if hidden > 0:
         lines.append(f"    ... and {hidden} more candidate{'s' if hidden > 1 else ''} "
-                     "(--verbose or --json shows all)")
+                     "(--verbose shows all)")
     if others:
         lines.append(f"    ({others} other entit{'ies have' if others > 1 else 'y has'} the wrong "
                      "concept or identity)")
