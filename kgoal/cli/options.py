@@ -134,10 +134,11 @@ def read_environment_option(args: argparse.Namespace, knowledge: Knowledge) -> E
     """ENV from its file, or from a named graph of --store."""
     from kgoal.model.errors import InputFileError
     from kgoal.rdf.environment_file import read_environment
-    from kgoal.rdf.store import open_store
 
     if not args.store:
         return read_environment(args.environment_file, knowledge, environment=args.environment)
+    from kgoal.rdf.store import open_store
+
     data = open_store(args.store, timeout=getattr(args, "timeout", None)).get(args.environment_file)
     if not data.strip():
         raise InputFileError(f"store {args.store} has no graph {args.environment_file}",

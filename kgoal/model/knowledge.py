@@ -41,8 +41,16 @@ class PropertyInfo:
 class Knowledge:
     """Read-only view of the ontology graph with the lookups the rest of kgoal needs."""
 
-    def __init__(self, graph: Graph, sources: tuple[Path, ...] = ()):
-        graph = _canonical_graph(graph)
+    def __init__(self, graph: Graph, sources: tuple[Path, ...] = (), canonical_terms: bool = False):
+        """`canonical_terms`: the graph's vocabulary IRIs are already the shared objects of
+        `terms.VOCABULARY` (as `rdf.turtle` parses them), so the copy that makes them so is
+        skipped (it was half the cost of loading the ontology); its IRIs are still registered."""
+        if canonical_terms:
+            for triple in graph:
+                for term in triple:
+                    canonical(term)  # registered, as the copy would
+        else:
+            graph = _canonical_graph(graph)
         self.graph = graph
         self.sources = sources
         self.classes = frozenset(

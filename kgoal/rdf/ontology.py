@@ -33,4 +33,4 @@ def _stamp(path: Path) -> tuple[int, int] | None:
 @cache
 def _load(extra: tuple[Path, ...], stamps: tuple) -> Knowledge:
     files = (*ontology_files(), *extra)
-    return Knowledge(read_graph(*files), sources=tuple(files))
+    return Knowledge(read_graph(*files), sources=tuple(files), canonical_terms=True)
