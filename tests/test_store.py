@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import json
-import shutil
 import socket
 import subprocess
 import sys
 import threading
 import time
-from pathlib import Path
 
 import pytest
 from helpers import GOALS, KITCHEN_ENV, free_port, run_cli
@@ -17,32 +15,6 @@ from helpers import GOALS, KITCHEN_ENV, free_port, run_cli
 from kgoal.rdf.store import EmbeddedStore, RemoteStore, StoreError
 
 HOMES = "https://example.org/homes/"
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    """`oxigraph serve` on a free loopback port, with its data in a temporary folder."""
-    binary = shutil.which("oxigraph") or str(Path(sys.executable).parent / "oxigraph")
-    if not Path(binary).exists():
-        pytest.fail("the oxigraph server is not installed (pip install oxigraph)")
-    port = free_port()
-    process = subprocess.Popen([binary, "serve", "--location", str(tmp_path_factory.mktemp("oxigraph")),
-                                "--bind", f"127.0.0.1:{port}"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline:
-        try:
-            RemoteStore(url, timeout=1).graphs()
-            break
-        except StoreError:
-            time.sleep(0.1)
-    else:
-        process.kill()
-        pytest.fail("the oxigraph server did not start")
-    yield url
-    process.terminate()
-    process.wait(timeout=10)
 
 
 def test_graphs_are_put_read_listed_and_dropped(server):

@@ -25,7 +25,6 @@ from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import competing_group, maximum_matching
 from kgoal.variations.spans import interval_set, is_numeric
 
-
 SHOWN_CANDIDATES = 3
 """How many of an unmet variation's closest candidates an answer explains by default (the text
 and `--json` alike); the rest are counted by kind of failure."""

@@ -17,7 +17,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--verbose", "--all-reasons", dest="verbose", action="store_true",
                         help="explain every failing candidate (by default the closest few; the "
                              "rest are counted by kind of failure)")
-    options.add_timeout_option(parser)
 
 
 def run(args) -> int:

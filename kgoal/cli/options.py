@@ -108,6 +108,7 @@ def add_problem_arguments(parser: argparse.ArgumentParser, own: str, store_also:
     add_json_option(parser)
     parser.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
     parser.add_argument("--store", metavar="STORE", help=STORE_HELP + store_also)
+    add_timeout_option(parser)
     parser.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
     add_ontology_option(parser, own)
 
@@ -139,7 +140,7 @@ def read_environment_option(args: argparse.Namespace, knowledge: Knowledge) -> E
         return read_environment(args.environment_file, knowledge, environment=args.environment)
     from kgoal.rdf.store import open_store
 
-    data = open_store(args.store, timeout=getattr(args, "timeout", None)).get(args.environment_file)
+    data = open_store(args.store, timeout=args.timeout).get(args.environment_file)
     if not data.strip():
         raise InputFileError(f"store {args.store} has no graph {args.environment_file}",
                              file=args.environment_file)

@@ -19,6 +19,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--list", action="store_true", help="list the shipped queries")
     parser.add_argument("--store", metavar="STORE",
                         help="query the union of this store's named graphs instead of DATA")
+    options.add_timeout_option(parser)
     options.add_ontology_option(parser)
 
 
@@ -35,7 +36,7 @@ def run(args) -> int:
         from kgoal.rdf.store import open_store
 
         bound = {variable.value: term for variable, term in map(sparql.binding, args.bind)}
-        results = open_store(args.store).select(text.text, bound)
+        results = open_store(args.store, timeout=args.timeout).select(text.text, bound)
         print(sparql.render_results(results, args.format))
         return EXIT_NO if results.get("boolean") is False else EXIT_YES
     store = sparql.load(load_knowledge(args.ontology), args.data)

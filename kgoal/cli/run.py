@@ -74,7 +74,7 @@ def _write(args, output: Path, problem: options.Problem, result) -> list:
     if args.store:
         from kgoal.rdf.store import open_store
 
-        store = open_store(args.store)
+        store = open_store(args.store, timeout=args.timeout)
         store.put(f"{args.environment_file}/final", (output / "final.ttl").read_bytes())
         store.put(f"{args.environment_file}/trace", (output / "trace.ttl").read_bytes())
         written.append(f"{args.store} graphs {args.environment_file}/final and /trace")

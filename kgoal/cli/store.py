@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from kgoal.cli import options
 from kgoal.cli.options import EXIT_YES
 
 NAME = "store"
@@ -58,7 +59,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("store", metavar="STORE", help="a SPARQL store's URL, or a folder")
     parser.add_argument("graph", metavar="GRAPH", nargs="?", help="the named graph's IRI")
     parser.add_argument("file", metavar="FILE", nargs="?", help="put: the Turtle file; get: where to write")
-    parser.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for the store")
+    options.add_timeout_option(parser)
 
 
 def run(args) -> int:

@@ -2,21 +2,26 @@
 
 The environments, goals and traces of many robots and homes can live in one triple store, each
 in its own named graph. `EmbeddedStore` keeps them in memory or, given a folder, on disk;
-`RemoteStore` speaks the SPARQL 1.1 Protocol (query, update) and the Graph Store HTTP Protocol
-(a whole graph read or replaced in one request, which the server applies atomically: a write
-that fails or is cut off half-way leaves the graph as it was). Waits are bounded and a store that
-is down or slow gives an error naming the endpoint.
+`RemoteStore` speaks the SPARQL 1.1 Protocol (query, update) and the Graph Store HTTP Protocol.
 
-Values for a remote query's variables are appended as a VALUES block whose terms are written by
-the RDF library (escaped), so a user's string is always one literal, never query text.
+Writes are as fast as bulk loads and still atomic: `put` bulk-loads the Turtle into a fresh
+*version* graph no reader looks at, then one small update switches the graph's pointer (in the
+bookkeeping graph `POINTERS`) to it, and the old version is dropped. Readers resolve the pointer,
+so they see the old graph or the new one, never half of each; a reader whose version was
+collected under it resolves again. (Copying every quad in one transaction instead took 15x the
+bulk load at 1.36 M triples and gigabytes of memory.) A graph written by another tool, without
+a pointer, is read as it is. SPARQL queries run over the current versions only: a graph being
+loaded is invisible, and `GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
+
+Every wait on a remote store is a total deadline (`http_exchange`). Values for a remote query's
+variables are appended as a VALUES block whose terms are written by the RDF library (escaped),
+so a user's string is always one literal, never query text.
 """
 
 from __future__ import annotations
 
 import json
-import urllib.error
 import urllib.parse
-import urllib.request
 import uuid
 from abc import ABC, abstractmethod
 from pathlib import Path
@@ -28,6 +33,13 @@ from kgoal.rdf.sparql import as_json
 
 TURTLE = "text/turtle"
 RESULTS_JSON = "application/sparql-results+json"
+POINTERS = "urn:kgoal:store:versions"
+CURRENT = "urn:kgoal:store:current"
+VERSION_OF = "urn:kgoal:store:versionOf"
+VERSION_PREFIX = "urn:kgoal:store:version:"
+READ_ATTEMPTS = 3  # a reader resolves again when the version it read was collected meanwhile
+
+_CURRENT_QUERY = (f"SELECT ?graph ?version WHERE {{ GRAPH <{POINTERS}> {{ ?graph <{CURRENT}> ?version }} }}")
 
 
 class StoreError(KGoalError):
@@ -35,30 +47,108 @@ class StoreError(KGoalError):
 
 
 class GraphStore(ABC):
-    """Named graphs of Turtle, and SPARQL over all of them."""
+    """Named graphs of Turtle, each replaced atomically through a versioned pointer, and SPARQL
+    over the current versions. A backend gives the five primitives below."""
+
+    # --- what a backend gives ------------------------------------------------------------------
+    @abstractmethod
+    def _load(self, version: str, turtle: bytes) -> None:
+        """Bulk-load Turtle into a fresh graph nobody reads yet (may be non-transactional)."""
 
     @abstractmethod
+    def _update(self, update: str) -> None:
+        """One SPARQL update, applied atomically."""
+
+    @abstractmethod
+    def _dump(self, graph: str) -> bytes:
+        """A graph as Turtle, empty if it does not exist."""
+
+    @abstractmethod
+    def _query(self, query: str, graphs: list[str] | None, bindings: dict | None) -> dict:
+        """SPARQL JSON results of a query whose default graph is the union of `graphs` (and
+        whose named graphs are those), or of the whole store when `graphs` is None."""
+
+    # --- the interface -------------------------------------------------------------------------
     def put(self, graph: str, turtle: bytes) -> None:
         """Replace the named graph with the Turtle document, atomically."""
+        name = _iri(graph)
+        version = f"{VERSION_PREFIX}{uuid.uuid4()}"
+        try:
+            self._load(version, turtle)
+        except BaseException:
+            try:
+                self._update(f"DROP SILENT GRAPH <{version}>")
+            except StoreError:
+                pass  # the error that matters is the load's; the version is unreachable anyway
+            raise
+        self._update(  # the switch: readers see the old version or this one
+            f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
+            f"INSERT DATA {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> <{version}> . "
+            f"<{version}> <{VERSION_OF}> <{name}> }} }}")
+        self._collect(name)
 
-    @abstractmethod
     def get(self, graph: str) -> bytes:
         """The named graph as Turtle (empty if it does not exist)."""
+        name = _iri(graph)
+        data = b""
+        for _ in range(READ_ATTEMPTS):
+            version = self._pointers().get(name)
+            data = self._dump(version or name)
+            if version is None or data.strip() or self._pointers().get(name) == version:
+                return data
+        return data
 
-    @abstractmethod
     def graphs(self) -> list[str]:
         """The names of the graphs that hold something."""
+        plain = {g for g in self._named() if g != POINTERS and not g.startswith(VERSION_PREFIX)}
+        return sorted(plain | set(self._pointers()))
 
-    @abstractmethod
-    def drop(self, graph: str) -> None: ...
+    def drop(self, graph: str) -> None:
+        name = _iri(graph)
+        self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }}")
+        self._collect(name)
 
-    @abstractmethod
     def select(self, query: str, bindings: dict[str, ox.NamedNode | ox.Literal] | None = None) -> dict:
-        """A SELECT or ASK query over the union of the graphs, as SPARQL 1.1 JSON results."""
+        """A SELECT or ASK query over the union of the graphs' current versions, as SPARQL 1.1
+        JSON results; run again if a graph was replaced while it ran."""
+        result: dict = {}
+        for _ in range(READ_ATTEMPTS):
+            before = self._pointers()
+            result = self._query(query, self._dataset(before), bindings)
+            if self._pointers() == before:
+                return result
+        return result
+
+    # --- bookkeeping ---------------------------------------------------------------------------
+    def _pointers(self) -> dict[str, str]:
+        rows = self._query(_CURRENT_QUERY, None, None)["results"]["bindings"]
+        return {r["graph"]["value"]: r["version"]["value"] for r in rows}
+
+    def _collect(self, name: str) -> None:
+        """Drop the graph's versions no pointer names (read in one query, so a version that a
+        concurrent writer has just made current is never among them: a version that stopped
+        being current never becomes current again), and its own unversioned copy."""
+        rows = self._query(f"SELECT ?v WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> <{name}> "
+                           f"FILTER NOT EXISTS {{ <{name}> <{CURRENT}> ?v }} }} }}", None, None)
+        stale = [r["v"]["value"] for r in rows["results"]["bindings"]]
+        drops = [f"DROP SILENT GRAPH <{v}> ;\n"
+                 f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{v}> <{VERSION_OF}> <{name}> }} }}" for v in stale]
+        self._update(" ;\n".join([*drops, f"DROP SILENT GRAPH <{name}>"]))
+
+    def _named(self) -> set[str]:
+        """The IRIs of the store's non-empty named graphs, bookkeeping and versions included."""
+        rows = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }", None, None)
+        return {b["g"]["value"] for b in rows["results"]["bindings"] if b["g"]["type"] == "uri"}
+
+    def _dataset(self, pointers: dict[str, str]) -> list[str]:
+        plain = [g for g in self._named() if g != POINTERS and not g.startswith(VERSION_PREFIX) and g not in pointers]
+        return sorted(plain) + sorted(pointers.values())
 
 
-def open_store(location: str, timeout: float = 10.0) -> GraphStore:
-    """A remote store for an http(s) URL, else an embedded one on disk in that folder."""
+def open_store(location: str, timeout: float | None = None) -> GraphStore:
+    """A remote store for an http(s) URL, else an embedded one on disk in that folder.
+    `timeout`: seconds each exchange with a remote store may take in total (None: it grows
+    with the size moved)."""
     if location.startswith(("http://", "https://")):
         return RemoteStore(location, timeout=timeout)
     return EmbeddedStore(location)
@@ -71,88 +161,105 @@ class EmbeddedStore(GraphStore):
         except OSError as exc:
             raise StoreError(f"the store in {folder} cannot be opened: {exc}") from None
 
-    def put(self, graph: str, turtle: bytes) -> None:
-        """Loaded into a staging graph first (all or nothing), then swapped in by one update,
-        which Oxigraph applies as one transaction: the graph is the old one or the new one."""
-        name = _graph(graph)
-        staging = ox.NamedNode(f"urn:kgoal:staging:{uuid.uuid4()}")
-        try:  # the staging graph is private: a bulk load (fast, not transactional) is safe there
-            self._store.bulk_load(turtle, format=ox.RdfFormat.TURTLE, to_graph=staging)
+    def _load(self, version: str, turtle: bytes) -> None:
+        try:  # the version graph is private until the switch: a bulk load is safe there
+            self._store.bulk_load(turtle, format=ox.RdfFormat.TURTLE, to_graph=ox.NamedNode(version))
         except SyntaxError as exc:
-            self._store.update(f"DROP SILENT GRAPH {staging}")
-            raise StoreError(f"graph {graph}: malformed Turtle: {exc}") from None
-        # both IRIs are written by the RDF library, which refuses anything that is not an IRI
-        self._store.update(f"DROP SILENT GRAPH {name} ; MOVE SILENT {staging} TO {name}")
+            raise StoreError(f"malformed Turtle: {exc}") from None
 
-    def get(self, graph: str) -> bytes:
-        return self._store.dump(format=ox.RdfFormat.TURTLE, from_graph=_graph(graph))
+    def _update(self, update: str) -> None:
+        self._store.update(update)
 
-    def graphs(self) -> list[str]:
-        return sorted(g.value for g in self._store.named_graphs() if isinstance(g, ox.NamedNode))
+    def _dump(self, graph: str) -> bytes:
+        return self._store.dump(format=ox.RdfFormat.TURTLE, from_graph=ox.NamedNode(graph))
 
-    def drop(self, graph: str) -> None:
-        self._store.update(f"DROP SILENT GRAPH {_graph(graph)}")
-
-    def select(self, query: str, bindings=None) -> dict:
+    def _query(self, query: str, graphs, bindings) -> dict:
         substitutions = {ox.Variable(k): v for k, v in (bindings or {}).items()}
-        result = self._store.query(query, use_default_graph_as_union=True,
-                                   substitutions=substitutions or None)
+        if graphs is None:
+            result = self._store.query(query, substitutions=substitutions or None)
+        else:
+            nodes = [ox.NamedNode(g) for g in graphs]
+            result = self._store.query(query, default_graph=nodes, named_graphs=nodes,
+                                       substitutions=substitutions or None)
         return as_json(result)
+
+    def put(self, graph: str, turtle: bytes) -> None:
+        try:
+            super().put(graph, turtle)
+        except StoreError as exc:
+            raise StoreError(f"graph {graph}: {exc}") from None
 
 
 class RemoteStore(GraphStore):
     """A SPARQL 1.1 store over HTTP. The endpoints default to Oxigraph server's layout
-    (`/query`, `/update`, `/store`) under the base URL."""
+    (`/query`, `/update`, `/store`) under the base URL; with that layout a version graph is
+    loaded with Oxigraph's `no_transaction` (a bulk load; the version is private until the
+    switch). `timeout` is each exchange's total deadline (None: it grows with the size moved)."""
 
     def __init__(self, base: str, query: str | None = None, update: str | None = None,
-                 graph_store: str | None = None, timeout: float = 10.0):
+                 graph_store: str | None = None, timeout: float | None = None,
+                 bulk_parameter: str | None = None):
         base = base.rstrip("/")
         self.base = base
         self.query_url = query or f"{base}/query"
         self.update_url = update or f"{base}/update"
         self.store_url = graph_store or f"{base}/store"
+        self.bulk_parameter = bulk_parameter if graph_store else (bulk_parameter or "no_transaction")
         self.timeout = timeout
 
     def _request(self, url: str, method: str = "GET", body: bytes | None = None,
                  headers: dict | None = None) -> bytes:
-        request = urllib.request.Request(url, data=body, method=method, headers=headers or {})
+        from kgoal.rdf.http_exchange import BASE_SECONDS, ExchangeTimeout, exchange
+
+        within = (f"{self.timeout:g} s" if self.timeout is not None
+                  else f"{BASE_SECONDS:g} s and 1 s a megabyte")
         try:
-            with urllib.request.urlopen(request, timeout=self.timeout) as response:
-                return response.read()
-        except urllib.error.HTTPError as exc:
-            if exc.code == 404 and method == "GET":
-                return b""
-            detail = exc.read().decode("utf-8", "replace").strip()[:300]
+            answer = exchange(url, method, body, headers, seconds=self.timeout)
+        except ExchangeTimeout:
+            raise StoreError(f"the SPARQL store at {self.base} did not answer within {within} "
+                             f"({method} {url})") from None
+        except OSError as exc:
+            raise StoreError(f"the SPARQL store at {self.base} did not answer within {within} "
+                             f"({exc})") from None
+        except Exception as exc:  # http.client's protocol errors
+            raise StoreError(f"the SPARQL store at {self.base} broke off {method} {url} "
+                             f"({type(exc).__name__}: {exc})") from None
+        if answer.status == 404 and method == "GET":
+            return b""
+        if answer.status >= 300:
+            detail = answer.body.decode("utf-8", "replace").strip()[:300]
             raise StoreError(f"the SPARQL store at {self.base} refused {method} {url}: "
-                             f"HTTP {exc.code} {detail}") from None
-        except (urllib.error.URLError, TimeoutError, OSError) as exc:
-            reason = getattr(exc, "reason", exc)
-            raise StoreError(f"the SPARQL store at {self.base} did not answer within {self.timeout:g} s "
-                             f"({reason})") from None
+                             f"HTTP {answer.status} {detail}")
+        return answer.body
 
-    def _graph_url(self, graph: str) -> str:
-        return f"{self.store_url}?{urllib.parse.urlencode({'graph': graph})}"
+    def _graph_url(self, graph: str, bulk: bool = False) -> str:
+        parameters = {"graph": graph}
+        query = urllib.parse.urlencode(parameters)
+        if bulk and self.bulk_parameter:
+            query += "&" + self.bulk_parameter
+        return f"{self.store_url}?{query}"
 
-    def put(self, graph: str, turtle: bytes) -> None:
-        self._request(self._graph_url(graph), "PUT", turtle, {"Content-Type": TURTLE})
+    def _load(self, version: str, turtle: bytes) -> None:
+        self._request(self._graph_url(version, bulk=True), "PUT", turtle, {"Content-Type": TURTLE})
 
-    def get(self, graph: str) -> bytes:
+    def _update(self, update: str) -> None:
+        self._request(self.update_url, "POST", urllib.parse.urlencode({"update": update}).encode(),
+                      {"Content-Type": "application/x-www-form-urlencoded"})
+
+    def _dump(self, graph: str) -> bytes:
         return self._request(self._graph_url(graph), headers={"Accept": TURTLE})
 
-    def graphs(self) -> list[str]:
-        rows = self.select("SELECT DISTINCT ?g WHERE { GRAPH ?g { ?s ?p ?o } }")
-        return sorted(b["g"]["value"] for b in rows["results"]["bindings"])
-
-    def drop(self, graph: str) -> None:
-        self._request(self._graph_url(graph), "DELETE")
-
-    def select(self, query: str, bindings=None) -> dict:
+    def _query(self, query: str, graphs, bindings) -> dict:
         if bindings:
             names = list(bindings)
             values = " ".join(_sparql_term(bindings[n]) for n in names)
             query = f"{query}\nVALUES ({' '.join('?' + n for n in names)}) {{ ({values}) }}"
-        body = urllib.parse.urlencode({"query": query, "union-default-graph": ""}).encode()
-        raw = self._request(self.query_url, "POST", body,
+        fields: list[tuple[str, str]] = [("query", query)]
+        if graphs is not None:
+            # an empty dataset still needs one default graph: one that holds nothing
+            fields += [("default-graph-uri", g) for g in graphs or [f"{VERSION_PREFIX}none"]]
+            fields += [("named-graph-uri", g) for g in graphs or [f"{VERSION_PREFIX}none"]]
+        raw = self._request(self.query_url, "POST", urllib.parse.urlencode(fields).encode(),
                             {"Content-Type": "application/x-www-form-urlencoded", "Accept": RESULTS_JSON})
         try:
             return json.loads(raw)
@@ -161,9 +268,11 @@ class RemoteStore(GraphStore):
                              "SPARQL JSON results") from None
 
 
-def _graph(name: str) -> ox.NamedNode:
+def _iri(name: str) -> str:
+    """The graph's IRI as the RDF library writes it, which refuses anything that is not an IRI
+    (so a name can never close the `<...>` it is written in)."""
     try:
-        return ox.NamedNode(name)
+        return ox.NamedNode(name).value
     except ValueError as exc:
         raise StoreError(f"{name!r} is not an IRI a graph can be named by ({exc})") from None
 

@@ -1,0 +1,107 @@
+"""Atomic replacement through versioned graphs: each put is a bulk load into a fresh version
+and one switch of the graph's pointer; readers never see half of two versions, old versions are
+collected, and a graph written by another tool is still read."""
+
+from __future__ import annotations
+
+import threading
+import urllib.request
+
+import pyoxigraph as ox
+import pytest
+from helpers import KITCHEN_ENV
+
+from kgoal.rdf.store import POINTERS, VERSION_PREFIX, EmbeddedStore, RemoteStore, StoreError
+
+HOMES = "https://example.org/homes/"
+ITEMS = 300
+
+
+def _document(mark: str) -> bytes:
+    """ITEMS entities whose every level is `mark`: a mix of two documents shows at once."""
+    lines = ["@prefix kg: <https://w3id.org/kgoal#> .", "@prefix e: <https://example.org/e#> ."]
+    lines += [f"e:I{i} a kg:Cup ; kg:contentLevel {mark} ." for i in range(ITEMS)]
+    return "\n".join(lines).encode()
+
+
+@pytest.fixture(params=["embedded", "remote"])
+def store(request, tmp_path):
+    if request.param == "embedded":
+        return EmbeddedStore(tmp_path / "db")
+    return RemoteStore(request.getfixturevalue("server"))
+
+
+def _raw_graphs(store) -> set[str]:
+    return store._named()
+
+
+def test_a_replaced_graph_keeps_one_version_and_lists_by_its_name(store):
+    graph = HOMES + "gil/kitchen"
+    for mark in ("0.1", "0.2", "0.3"):
+        store.put(graph, _document(mark))
+    assert graph in store.graphs()
+    assert not [g for g in store.graphs() if g.startswith(VERSION_PREFIX) or g == POINTERS]
+    versions = [g for g in _raw_graphs(store) if g.startswith(VERSION_PREFIX)]
+    assert len(versions) == len([g for g in store.graphs() if g.startswith(HOMES)])
+    assert b"0.3" in store.get(graph) and b"0.1" not in store.get(graph)
+    store.drop(graph)
+    assert graph not in store.graphs() and store.get(graph).strip() == b""
+
+
+def test_a_reader_sees_the_old_graph_or_the_new_one_never_half_of_each(store):
+    graph = HOMES + "hana/kitchen"
+    store.put(graph, _document("0.1"))
+    stop, seen, errors = threading.Event(), [], []
+
+    def writer() -> None:
+        try:
+            for round_ in range(6):
+                store.put(graph, _document("0.2" if round_ % 2 == 0 else "0.1"))
+        except Exception as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+        finally:
+            stop.set()
+
+    thread = threading.Thread(target=writer)
+    thread.start()
+    while not stop.is_set() or not seen:
+        data = ox.Store()
+        data.load(store.get(graph), format=ox.RdfFormat.TURTLE)
+        levels = {q.object.value for q in data.quads_for_pattern(None, None, None)
+                  if q.predicate.value.endswith("contentLevel")}
+        count = len(list(data.quads_for_pattern(None, None, None)))
+        seen.append((frozenset(levels), count))
+    thread.join()
+    assert not errors
+    assert {levels for levels, _ in seen} <= {frozenset({"0.1"}), frozenset({"0.2"})}
+    assert {count for _, count in seen} == {2 * ITEMS}
+
+
+def test_a_query_sees_only_current_versions_not_one_being_loaded(store):
+    graph = HOMES + "ivo/kitchen"
+    store.put(graph, _document("0.1"))
+    store._load(VERSION_PREFIX + "loading", _document("0.9"))  # a put half-way, not switched
+    rows = store.select("SELECT DISTINCT ?level WHERE { ?e <https://w3id.org/kgoal#contentLevel> ?level }")
+    assert [b["level"]["value"] for b in rows["results"]["bindings"]] == ["0.1"]
+
+
+def test_a_failed_put_leaves_the_graph_and_no_version_behind(store):
+    graph = HOMES + "jo/kitchen"
+    store.put(graph, KITCHEN_ENV.read_bytes())
+    before = set(_raw_graphs(store))
+    with pytest.raises(StoreError):
+        store.put(graph, b"@prefix kg: <https://w3id.org/kgoal#> . kg:a kg:b")
+    assert set(_raw_graphs(store)) == before
+    assert b"kitchen#B" in store.get(graph)
+
+
+def test_a_graph_written_without_a_pointer_is_read_then_replaced(server):
+    graph = HOMES + "kim/kitchen"
+    request = urllib.request.Request(f"{server}/store?graph={graph}", data=_document("0.4"),
+                                     method="PUT", headers={"Content-Type": "text/turtle"})
+    urllib.request.urlopen(request, timeout=10).close()
+    store = RemoteStore(server)
+    assert graph in store.graphs() and b"0.4" in store.get(graph)
+    store.put(graph, _document("0.5"))
+    assert graph not in _raw_graphs(store)  # the unversioned copy is collected
+    assert b"0.5" in store.get(graph) and store.graphs().count(graph) == 1
