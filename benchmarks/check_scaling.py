@@ -1,25 +1,34 @@
-"""How `check` scales: generated kitchens of 10, 1 000 and 10 000 entities, a 5-variation goal.
+"""How `check` scales: generated kitchens of 1 000, 10 000 and 100 000 entities, a 5-variation goal.
 
 Run by hand (not a test; these machines are shared and noisy):
 
-    .venv/bin/python benchmarks/check_scaling.py [--sizes 10 1000 10000] [--repeat 3]
+    .venv/bin/python benchmarks/check_scaling.py [--sizes 1000 10000 100000] [--repeat 3]
 
 Prints one markdown table. Baseline: plain pyshacl on the same files in the same run
 (`pyshacl.validate(data, shacl_graph=goal, ont_graph=concept hierarchy)`, which parses the data
-with rdflib and does not demand distinct entities). Columns, each the median of `--repeat` runs:
+with rdflib and does not demand distinct entities). Each process column is the median of
+`--repeat` fresh processes, with the largest peak resident memory among them:
 
+* kgoal     - `kgoal check --json ENV GOAL` as a whole process (read, validate, explain, print)
+* pyshacl   - plain pyshacl on the files as a whole process (parse + validate), the baseline
+* JSON      - the bytes `--json` prints (bounded: closest candidates and counts) and with
+              `--all-reasons` (every candidate explained, as before answers were bounded), on
+              the 5-variation goal (met) and on UNMET, which no container meets
+
+and, in this process, where kgoal's time goes:
+
+* parse     - pyoxigraph's parse of the file alone (the floor)
 * read      - kgoal reads and checks the environment file against the ontology
-* native    - kgoal's full explained check on the read environment (engine run, matching and
-              the whole reasons tree, as `--json` prints it)
-* k+pyshacl - the same explained check with pyshacl as kgoal's engine
-* pyshacl   - plain pyshacl on the files (parse + validate), the baseline
+* native    - kgoal's explained check on the read environment (engine, matching, reasons)
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import random
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -28,7 +37,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from kgoal.check.engines import NativeEngine, PyShaclEngine  # noqa: E402
+from kgoal.check.engines import NativeEngine  # noqa: E402
 from kgoal.check.verdict import check  # noqa: E402
 from kgoal.rdf.environment_file import read_environment  # noqa: E402
 from kgoal.rdf.goals import read_goal  # noqa: E402
@@ -61,6 +70,16 @@ ex:FullishMug a sh:NodeShape, kg:InstanceVariation ;
 ex:CleanSpoon a sh:NodeShape, kg:InstanceVariation ; sh:class kg:Spoon ;
   sh:property [ sh:path kg:isDirty ; sh:hasValue false ] .
 """
+
+UNMET = """@prefix sh: <http://www.w3.org/ns/shacl#> . @prefix kg: <https://w3id.org/kgoal#> .
+@prefix ex: <https://w3id.org/kgoal/bench/goal#> .
+ex:Goal a sh:NodeShape, kg:Goal ; sh:targetClass kg:Environment ;
+  sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:Third ; sh:qualifiedMinCount 1 ] .
+ex:Third a sh:NodeShape, kg:InstanceVariation ; sh:class kg:LiquidContainer ;
+  sh:property [ sh:path kg:contentLevel ; sh:minCount 1 ; sh:minInclusive 0.333 ; sh:maxInclusive 0.333 ] .
+"""
+"""A goal no container meets (the kitchens' levels have two decimals): every liquid container
+is a candidate whose reasons an unbounded answer would print."""
 
 CONTAINERS = [("Cup", "0.3"), ("Mug", "0.35"), ("Bowl", "0.5"), ("Carton", "1.0"), ("Glass", "0.25")]
 
@@ -99,59 +118,80 @@ def median_time(fn, repeat: int) -> tuple[float, object]:
     return statistics.median(times), value
 
 
-def plain_pyshacl(env_path: Path, goal_path: Path, ontology):
-    import pyshacl
-    from rdflib import Graph
+def process(argv: list[str], repeat: int) -> tuple[float, float, int]:
+    """Median wall seconds and largest peak RSS (MB) of `repeat` runs, and the last run's
+    stdout size in bytes."""
+    times, peaks, size = [], [], 0
+    for _ in range(repeat):
+        start = time.perf_counter()
+        child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd=ROOT,
+                                 env={**os.environ, "PYTHONPATH": str(ROOT)})
+        size = sum(len(chunk) for chunk in iter(lambda c=child: c.stdout.read(1 << 16), b""))
+        _, _, usage = os.wait4(child.pid, 0)
+        child.returncode = 0
+        times.append(time.perf_counter() - start)
+        peaks.append(usage.ru_maxrss / 1024)
+    return statistics.median(times), max(peaks), size
 
-    data = Graph().parse(env_path, format="turtle")
-    shapes = Graph().parse(goal_path, format="turtle")
-    conforms, _, _ = pyshacl.validate(data, shacl_graph=shapes, ont_graph=ontology, inference="none")
-    return conforms
+
+PYSHACL = """import sys, pyshacl
+from rdflib import Graph
+from kgoal.rdf.ontology import load_knowledge
+data = Graph().parse(sys.argv[1], format="turtle")
+shapes = Graph().parse(sys.argv[2], format="turtle")
+conforms, _, _ = pyshacl.validate(data, shacl_graph=shapes, ont_graph=load_knowledge().hierarchy_graph,
+                                  inference="none")
+print(conforms)
+"""
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 1000, 10000])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000])
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--skip-pyshacl-above", type=int, default=100000,
-                        help="skip the pyshacl columns above this many entities")
+    parser.add_argument("--skip-pyshacl-above", type=int, default=10000,
+                        help="skip plain pyshacl above this many entities")
     args = parser.parse_args()
+    import pyoxigraph as ox
+
     knowledge = load_knowledge()
-    ontology = knowledge.hierarchy_graph  # the concept hierarchy, as kgoal's pyshacl engine passes
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         goal_path = Path(tmp) / "goal.ttl"
         goal_path.write_text(GOAL)
+        unmet_path = Path(tmp) / "unmet.ttl"
+        unmet_path.write_text(UNMET)
         doc = read_goal(goal_path, knowledge)
         for n in args.sizes:
             env_path = Path(tmp) / f"kitchen{n}.ttl"
             env_path.write_text(kitchen_turtle(n))
+            data = env_path.read_bytes()
+            t_parse, triples = median_time(lambda d=data: len(list(ox.parse(d, format=ox.RdfFormat.TURTLE))),
+                                           args.repeat)
             t_read, env = median_time(lambda p=env_path: read_environment(p, knowledge), args.repeat)
-
-            def explained(engine, env=env):
-                result = check(env, doc, knowledge, engine)
-                result.to_json()  # the whole reasons tree, as --json prints it
-                return result
-
-            t_native, native = median_time(lambda: explained(NativeEngine()), args.repeat)
+            t_native, native = median_time(lambda env=env: check(env, doc, knowledge, NativeEngine()).to_json(),
+                                           args.repeat)
+            kgoal = [sys.executable, "-m", "kgoal.cli", "check", "--json", str(env_path), str(goal_path)]
+            t_kgoal, mb_kgoal, json_bounded = process(kgoal, args.repeat)
+            _, _, json_all = process([*kgoal, "--all-reasons"], 1)
+            unmet = [*kgoal[:-1], str(unmet_path)]
+            _, _, unmet_bounded = process(unmet, 1)
+            _, _, unmet_all = process([*unmet, "--all-reasons"], 1)
             if n <= args.skip_pyshacl_above:
-                t_kps, reference = median_time(lambda: explained(PyShaclEngine()), args.repeat)
-                t_plain, conforms = median_time(
-                    lambda p=env_path: plain_pyshacl(p, goal_path, ontology), args.repeat)
-                agree = all(native.report.members(i) == reference.report.members(i)
-                            for i in range(native.report.variation_count))
+                t_plain, mb_plain, _ = process([sys.executable, "-c", PYSHACL, str(env_path), str(goal_path)],
+                                               args.repeat)
             else:
-                t_kps = t_plain = float("nan")
-                conforms, agree = None, None
-            rows.append((n, t_read, t_native, t_kps, t_plain, native.satisfied, conforms, agree))
-    print(f"check scaling, 5-variation goal, median of {args.repeat} (seconds)\n")
-    print("| entities | read | native | k+pyshacl | pyshacl (baseline) | native vs pyshacl | "
-          "kgoal satisfied | pyshacl conforms | engines agree |")
-    print("|---:|---:|---:|---:|---:|---:|---|---|---|")
-    for n, t_read, t_native, t_kps, t_plain, sat, conforms, agree in rows:
-        ratio = t_plain / t_native if t_native else float("nan")
-        print(f"| {n} | {t_read:.3f} | {t_native:.3f} | {t_kps:.3f} | {t_plain:.3f} | {ratio:.0f}x | "
-              f"{sat} | {conforms} | {agree} |")
+                t_plain = mb_plain = float("nan")
+            rows.append((n, triples, t_parse, t_read, t_native, t_kgoal, mb_kgoal, t_plain, mb_plain,
+                         json_bounded, json_all, unmet_bounded, unmet_all))
+            print(f"measured {n} entities", file=sys.stderr, flush=True)
+    print(f"check scaling, 5-variation goal, median of {args.repeat} (seconds; MB = peak RSS)\n")
+    print("| entities | triples | parse | read | native | kgoal process | MB | pyshacl process (baseline) "
+          "| MB | pyshacl / kgoal | JSON bytes | --all-reasons | UNMET JSON | --all-reasons |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n, triples, t_parse, t_read, t_native, t_kgoal, mb_k, t_plain, mb_p, j_b, j_a, u_b, u_a in rows:
+        print(f"| {n} | {triples} | {t_parse:.3f} | {t_read:.3f} | {t_native:.3f} | {t_kgoal:.2f} | {mb_k:.0f} "
+              f"| {t_plain:.2f} | {mb_p:.0f} | {t_plain / t_kgoal:.0f}x | {j_b} | {j_a} | {u_b} | {u_a} |")
 
 
 if __name__ == "__main__":

@@ -173,8 +173,9 @@ class CheckResult:
 
     def to_json(self, shown: int | None = SHOWN_CANDIDATES) -> dict:
         """The answer as JSON. An unmet variation explains its `shown` closest candidates and
-        counts the others by kind of failure (None: every candidate, as the reasons tree has
-        them), so the answer on 10 000 entities stays a few kilobytes."""
+        counts the others by kind of failure, and each variation lists `shown` of its members
+        (the assigned one first) with their count (None: every candidate and member), so the
+        answer on 10 000 entities stays a few kilobytes."""
         if shown is None:
             reasons = self.reasons.to_dict()
         else:
@@ -190,12 +191,21 @@ class CheckResult:
             "variations": [
                 {"variation": o.id, "entity": str(o.entity) if o.entity else None,
                  "description": describe(o.variation),
-                 "members": [str(m) for m in o.members],
+                 "members": [str(m) for m in _first(o.members, shown, o.entity)],
+                 "member_count": len(o.members),
                  "competitors": list(o.competitors)}
                 for o in self.outcomes
             ],
             "reasons": reasons,
         }
+
+
+def _first(members: tuple[URIRef, ...], shown: int | None, entity: URIRef | None) -> tuple[URIRef, ...]:
+    """All members, or the assigned entity and the first others up to `shown`."""
+    if shown is None or len(members) <= shown:
+        return members
+    head = tuple(m for m in members if m != entity)[: shown - 1 if entity in members else shown]
+    return (entity, *head) if entity in members else head
 
 
 def _bounded(variation: Comparison, shown: int) -> dict:
