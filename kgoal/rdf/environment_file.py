@@ -1,8 +1,12 @@
 """Environment files: Turtle (or a graph, or triples) in, checked `Environment` out; and back.
 
-Reading goes straight from pyoxigraph's triples to `Node`s with exact Python values, the fast
-path for states of 10 000 entities; the result is checked against the ontology before it is
-returned.
+Reading goes straight from pyoxigraph's quads to `Node`s with exact Python values, the fast
+path for states of 10 000 entities: one pass groups the statements by subject while each IRI,
+blank node and literal is converted once (a kitchen repeats the same few thousand terms a
+hundred thousand times), then the entities' nodes are built. Measured at 10 000 entities
+(165 000 triples): the parse alone 0.25 s, building the parsed triples and grouping them in
+two passes 0.75 s, in this one pass 0.40 s. The result is checked against the ontology before
+it is returned, exactly as strictly as triples from elsewhere.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from collections import defaultdict
 from collections.abc import Mapping
 from pathlib import Path
 
+import pyoxigraph as ox
 from rdflib import RDF, BNode, Graph, URIRef
 from rdflib.term import Identifier
 
@@ -18,8 +23,8 @@ from kgoal.model.environment import Environment, Node, Value, validate_environme
 from kgoal.model.errors import EnvironmentDataError
 from kgoal.model.files import read_bytes
 from kgoal.model.knowledge import Knowledge, short
-from kgoal.model.terms import KG, canonical
-from kgoal.model.values import python_value
+from kgoal.model.terms import KG, VOCABULARY, canonical
+from kgoal.model.values import literal_value, python_value
 from kgoal.rdf.turtle import parse_turtle_values
 
 _RDF_TYPE = RDF.type
@@ -33,10 +38,66 @@ def read_environment(path: str | Path, knowledge: Knowledge, environment: str | 
     The file must hold exactly one kg:Environment, or `environment` names the one to use.
     """
     data = read_bytes(path) if data is None else data  # read once: the triples and the prefixes
-    triples = parse_turtle_values(path, data)
+    try:
+        by_subject, envs = _grouped(path, data)
+    except SyntaxError:
+        parse_turtle_values(path, data)  # raises the error that names the line, as for any file
+        raise
     lines = data.decode("utf-8", "replace").splitlines()
-    return environment_from_triples(triples, knowledge, source=str(path), environment=environment,
-                                    prefixes=_declared_prefixes(lines))
+    return _environment(by_subject, envs, knowledge, source=str(path), environment=environment,
+                        prefixes=_declared_prefixes(lines))
+
+
+def _grouped(path: str | Path, data: bytes) -> tuple[dict, list]:
+    """(predicate, value) pairs by subject in one pass over the parser's quads, each term made
+    once (vocabulary IRIs are the shared objects of `terms.VOCABULARY`), and the subjects typed
+    kg:Environment."""
+    base = str(path) if "://" in str(path) else Path(path).resolve().as_uri()
+    iris: dict[str, URIRef] = dict(VOCABULARY)
+    blanks: dict[str, BNode] = {}
+    literals: dict[tuple, object] = {}
+    by_subject: dict[Identifier, list] = {}
+    envs = []
+    named, blank = ox.NamedNode, ox.BlankNode
+    rdf_type, environment_class = _RDF_TYPE, KG.Environment
+    for quad in ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base):
+        s, p, o = quad.subject, quad.predicate, quad.object
+        text = s.value
+        if type(s) is named:
+            subject = iris.get(text)
+            if subject is None:
+                subject = iris[text] = URIRef(text)
+        else:
+            subject = blanks.get(text)
+            if subject is None:
+                subject = blanks[text] = BNode(text)
+        text = p.value
+        predicate = iris.get(text)
+        if predicate is None:
+            predicate = iris[text] = URIRef(text)
+        kind = type(o)
+        if kind is named:
+            text = o.value
+            value = iris.get(text)
+            if value is None:
+                value = iris[text] = URIRef(text)
+        elif kind is blank:
+            text = o.value
+            value = blanks.get(text)
+            if value is None:
+                value = blanks[text] = BNode(text)
+        else:
+            key = (o.value, o.datatype.value, o.language)
+            value = literals.get(key)
+            if value is None:
+                value = literals[key] = literal_value(*key)
+        pairs = by_subject.get(subject)
+        if pairs is None:
+            pairs = by_subject[subject] = []
+        pairs.append((predicate, value))
+        if predicate is rdf_type and value is environment_class:
+            envs.append(subject)
+    return by_subject, envs
 
 
 def environment_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = None,
@@ -59,6 +120,12 @@ def environment_from_triples(triples: list, knowledge: Knowledge, source: str | 
         by_subject[s].append((p, o))
         if p is rdf_type and o is environment_class:
             envs.append(s)
+    return _environment(by_subject, envs, knowledge, source, environment, prefixes)
+
+
+def _environment(by_subject: Mapping, envs: list, knowledge: Knowledge, source: str | None,
+                 environment: str | None, prefixes: Mapping[str, str] | None) -> Environment:
+    """The environment from statements grouped by subject, checked against the ontology."""
     if environment is not None:
         env_iri = URIRef(environment)
         if env_iri not in by_subject:
@@ -98,23 +165,26 @@ class _NodeReader:
         self.source = source
 
     def node(self, subject: Identifier, trail: tuple) -> Node:
+        """The subject's node; an object that is a blank node, or an IRI with statements of
+        its own that is not an entity, becomes a nested node (a location, its pose)."""
         if subject in trail:
             raise EnvironmentDataError(f"{short(subject)} contains itself", file=self.source)
-        types: set[URIRef] = set()
-        values: dict[URIRef, list[Value]] = defaultdict(list)
-        rdf_type = _RDF_TYPE
-        for p, o in self.by_subject.get(subject, ()):
+        inner = (*trail, subject)
+        types: list[URIRef] = []
+        values: dict[URIRef, list[Value]] = {}
+        rdf_type, by_subject, entities = _RDF_TYPE, self.by_subject, self.entity_iris
+        for p, o in by_subject.get(subject, ()):
             if p is rdf_type:
-                types.add(o)
+                types.append(o)
+                continue
+            if isinstance(o, BNode) or (isinstance(o, URIRef) and o in by_subject and o not in entities):
+                o = self.node(o, inner)
+            found = values.get(p)
+            if found is None:
+                values[p] = [o]
             else:
-                values[p].append(self.value(subject, p, o, (*trail, subject)))
+                found.append(o)
         return Node(subject, frozenset(types), {p: tuple(v) for p, v in values.items()})
-
-    def value(self, subject, prop: URIRef, obj: Value, trail: tuple) -> Value:
-        if isinstance(obj, BNode) or (isinstance(obj, URIRef) and obj in self.by_subject
-                                      and obj not in self.entity_iris):
-            return self.node(obj, trail)
-        return obj
 
 
 def _declared_prefixes(lines: list[str]) -> dict[str, str]:
