@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 from helpers import KITCHEN_ENV
-from store_servers import server  # noqa: F401 - the store tests' fixtures
+from store_servers import oxigraph_server, server, virtuoso_server  # noqa: F401 - the store tests' fixtures
 
 from kgoal.rdf.environment_file import read_environment
 from kgoal.rdf.ontology import load_knowledge

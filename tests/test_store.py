@@ -8,9 +8,11 @@ import subprocess
 import sys
 import threading
 import time
+import urllib.parse
 
 import pytest
-from helpers import GOALS, KITCHEN_ENV, free_port, run_cli
+from helpers import ENV_NS, GOALS, KITCHEN_ENV, free_port, run_cli
+from store_servers import subjects
 
 from kgoal.rdf.store import EmbeddedStore, RemoteStore, StoreError
 
@@ -22,7 +24,7 @@ def test_graphs_are_put_read_listed_and_dropped(server):
     graph = HOMES + "bob/kitchen"
     store.put(graph, KITCHEN_ENV.read_bytes())
     assert graph in store.graphs()
-    assert b"kgoal/examples/kitchen#B" in store.get(graph)
+    assert ENV_NS + "B" in subjects(store.get(graph))
     store.drop(graph)
     assert graph not in store.graphs() and store.get(graph).strip() == b""
 
@@ -36,9 +38,10 @@ def test_a_failed_or_interrupted_write_leaves_the_graph_as_it_was(server):
         store.put(graph, b"@prefix kg: <https://w3id.org/kgoal#> . kg:a kg:b")  # malformed
     # a client that dies half-way through its upload
     body = KITCHEN_ENV.read_bytes().replace(b"0.10", b"0.99")
-    host, port = server.removeprefix("http://").split(":")
-    with socket.create_connection((host, int(port))) as raw:
-        raw.sendall(f"PUT /store?graph={graph} HTTP/1.1\r\nHost: {host}\r\nContent-Type: text/turtle\r\n"
+    where = urllib.parse.urlsplit(store.store_url)
+    host, port = where.hostname, where.port
+    with socket.create_connection((host, port)) as raw:
+        raw.sendall(f"PUT {where.path}?graph={graph} HTTP/1.1\r\nHost: {host}\r\nContent-Type: text/turtle\r\n"
                     f"Content-Length: {len(body)}\r\n\r\n".encode() + body[: len(body) // 2])
     time.sleep(0.5)
     assert store.get(graph) == before
@@ -83,7 +86,9 @@ def test_two_robots_write_check_run_and_query_their_own_graphs_at_once(server, t
                                "--bind", f"trace=<{graph}/trace>")
         rows = json.loads(out)["results"]["bindings"]
         assert [r["status"]["value"] for r in rows] == ["start", "done", "done"]
-        assert rows[-1]["satisfied"]["value"] == "true"
+        satisfied = rows[-1]["satisfied"]
+        # xsd:boolean's lexical forms: Oxigraph writes "true", Virtuoso its canonical "1"
+        assert satisfied["datatype"].endswith("#boolean") and satisfied["value"] in ("true", "1")
 
 
 def test_a_hostile_value_stays_a_literal_in_a_remote_query(server):
@@ -119,4 +124,4 @@ def test_clients_in_threads_share_one_embedded_store_on_disk(tmp_path):
     assert rows["results"]["bindings"][0]["n"]["value"] == "4"
     with pytest.raises(StoreError, match="malformed Turtle"):
         store.put(HOMES + "home0", b"not turtle at all")
-    assert b"#B" in store.get(HOMES + "home0")  # unchanged
+    assert ENV_NS + "B" in subjects(store.get(HOMES + "home0"))  # unchanged

@@ -9,7 +9,8 @@ import urllib.request
 
 import pyoxigraph as ox
 import pytest
-from helpers import KITCHEN_ENV
+from helpers import ENV_NS, KITCHEN_ENV
+from store_servers import subjects, values_of
 
 from kgoal.rdf.store import POINTERS, VERSION_PREFIX, EmbeddedStore, RemoteStore, StoreError
 
@@ -24,11 +25,11 @@ def _document(mark: str) -> bytes:
     return "\n".join(lines).encode()
 
 
-@pytest.fixture(params=["embedded", "remote"])
+@pytest.fixture(params=["embedded", "oxigraph", "virtuoso"])
 def store(request, tmp_path):
     if request.param == "embedded":
         return EmbeddedStore(tmp_path / "db")
-    return RemoteStore(request.getfixturevalue("server"))
+    return RemoteStore(request.getfixturevalue(f"{request.param}_server"))
 
 
 def _raw_graphs(store) -> set[str]:
@@ -43,7 +44,7 @@ def test_a_replaced_graph_keeps_one_version_and_lists_by_its_name(store):
     assert not [g for g in store.graphs() if g.startswith(VERSION_PREFIX) or g == POINTERS]
     versions = [g for g in _raw_graphs(store) if g.startswith(VERSION_PREFIX)]
     assert len(versions) == len([g for g in store.graphs() if g.startswith(HOMES)])
-    assert b"0.3" in store.get(graph) and b"0.1" not in store.get(graph)
+    assert values_of(store.get(graph), "contentLevel") == {"0.3"}
     store.drop(graph)
     assert graph not in store.graphs() and store.get(graph).strip() == b""
 
@@ -92,16 +93,16 @@ def test_a_failed_put_leaves_the_graph_and_no_version_behind(store):
     with pytest.raises(StoreError):
         store.put(graph, b"@prefix kg: <https://w3id.org/kgoal#> . kg:a kg:b")
     assert set(_raw_graphs(store)) == before
-    assert b"kitchen#B" in store.get(graph)
+    assert ENV_NS + "B" in subjects(store.get(graph))
 
 
 def test_a_graph_written_without_a_pointer_is_read_then_replaced(server):
     graph = HOMES + "kim/kitchen"
-    request = urllib.request.Request(f"{server}/store?graph={graph}", data=_document("0.4"),
+    store = RemoteStore(server)
+    request = urllib.request.Request(f"{store.store_url}?graph={graph}", data=_document("0.4"),
                                      method="PUT", headers={"Content-Type": "text/turtle"})
     urllib.request.urlopen(request, timeout=10).close()
-    store = RemoteStore(server)
-    assert graph in store.graphs() and b"0.4" in store.get(graph)
+    assert graph in store.graphs() and values_of(store.get(graph), "contentLevel") == {"0.4"}
     store.put(graph, _document("0.5"))
     assert graph not in _raw_graphs(store)  # the unversioned copy is collected
-    assert b"0.5" in store.get(graph) and store.graphs().count(graph) == 1
+    assert values_of(store.get(graph), "contentLevel") == {"0.5"} and store.graphs().count(graph) == 1

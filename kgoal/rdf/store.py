@@ -137,8 +137,11 @@ class GraphStore(ABC):
 
     def _named(self) -> set[str]:
         """The IRIs of the store's non-empty named graphs, bookkeeping and versions included."""
-        rows = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }", None, None)
-        return {b["g"]["value"] for b in rows["results"]["bindings"] if b["g"]["type"] == "uri"}
+        bindings = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }", None, None)["results"]["bindings"]
+        if any("g" not in b for b in bindings):  # a store that does not bind ?g to empty patterns
+            bindings = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { ?s ?p ?o } }",
+                                   None, None)["results"]["bindings"]
+        return {b["g"]["value"] for b in bindings if b.get("g", {}).get("type") == "uri"}
 
     def _dataset(self, pointers: dict[str, str]) -> list[str]:
         plain = [g for g in self._named() if g != POINTERS and not g.startswith(VERSION_PREFIX) and g not in pointers]
@@ -192,15 +195,20 @@ class EmbeddedStore(GraphStore):
 
 class RemoteStore(GraphStore):
     """A SPARQL 1.1 store over HTTP. The endpoints default to Oxigraph server's layout
-    (`/query`, `/update`, `/store`) under the base URL; with that layout a version graph is
-    loaded with Oxigraph's `no_transaction` (a bulk load; the version is private until the
-    switch). `timeout` is each exchange's total deadline (None: it grows with the size moved)."""
+    (`/query`, `/update`, `/store`) under the base URL, where a version graph is loaded with
+    Oxigraph's `no_transaction` (a bulk load; the version is private until the switch); a base
+    URL ending in `/sparql` is one endpoint for queries and updates with its Graph Store at
+    `/sparql-graph-crud`, as in Virtuoso. `timeout` is each exchange's total deadline (None: it
+    grows with the size moved)."""
 
     def __init__(self, base: str, query: str | None = None, update: str | None = None,
                  graph_store: str | None = None, timeout: float | None = None,
                  bulk_parameter: str | None = None):
         base = base.rstrip("/")
         self.base = base
+        if base.endswith("/sparql"):  # one SPARQL endpoint for both, as Virtuoso has
+            query, update = query or base, update or base
+            graph_store = graph_store or f"{base}-graph-crud"
         self.query_url = query or f"{base}/query"
         self.update_url = update or f"{base}/update"
         self.store_url = graph_store or f"{base}/store"
