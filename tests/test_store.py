@@ -41,8 +41,9 @@ def test_a_failed_or_interrupted_write_leaves_the_graph_as_it_was(server):
     where = urllib.parse.urlsplit(store.store_url)
     host, port = where.hostname, where.port
     with socket.create_connection((host, port)) as raw:
-        raw.sendall(f"PUT {where.path}?graph={graph} HTTP/1.1\r\nHost: {host}\r\nContent-Type: text/turtle\r\n"
-                    f"Content-Length: {len(body)}\r\n\r\n".encode() + body[: len(body) // 2])
+        raw.sendall(f"PUT {where.path}?graph={graph} HTTP/1.1\r\nHost: {host}\r\n"
+                    f"Content-Type: text/turtle\r\nContent-Length: {len(body)}\r\n\r\n".encode()
+                    + body[: len(body) // 2])
     time.sleep(0.5)
     assert store.get(graph) == before
 

@@ -49,11 +49,14 @@ class Deadline:
 
 
 def exchange(url: str, method: str = "GET", body: bytes | None = None,
-             headers: dict[str, str] | None = None, seconds: float | None = None) -> Answer:
-    """The status and the whole body of one request. Raises `ExchangeTimeout` when the
-    deadline passes and `OSError`/`http.client.HTTPException` when the connection fails."""
+             headers: dict[str, str] | None = None, seconds: float | None = None,
+             weight: int = 0) -> Answer:
+    """The status and the whole body of one request. `weight`: bytes of work the request
+    stands for beyond its body (dropping a large graph), which the default deadline allows
+    for as if they were sent. Raises `ExchangeTimeout` when the deadline passes and
+    `OSError`/`http.client.HTTPException` when the connection fails."""
     deadline = Deadline(seconds, time.monotonic())
-    sent = len(body or b"")
+    sent = len(body or b"") + weight
     parts = urllib.parse.urlsplit(url)
     kind = http.client.HTTPSConnection if parts.scheme == "https" else http.client.HTTPConnection
     connection = kind(parts.hostname, parts.port, timeout=max(deadline.remaining(sent), 0.001))

@@ -56,8 +56,9 @@ class GraphStore(ABC):
         """Bulk-load Turtle into a fresh graph nobody reads yet (may be non-transactional)."""
 
     @abstractmethod
-    def _update(self, update: str) -> None:
-        """One SPARQL update, applied atomically."""
+    def _update(self, update: str, weight: int = 0) -> None:
+        """One SPARQL update, applied atomically; `weight` is the size in bytes of the data it
+        removes, where known (a remote store's default deadline allows for it)."""
 
     @abstractmethod
     def _dump(self, graph: str) -> bytes:
@@ -85,7 +86,7 @@ class GraphStore(ABC):
             f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
             f"INSERT DATA {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> <{version}> . "
             f"<{version}> <{VERSION_OF}> <{name}> }} }}")
-        self._collect(name)
+        self._collect(name, weight=len(turtle))  # the old version is likely about as large
 
     def get(self, graph: str) -> bytes:
         """The named graph as Turtle (empty if it does not exist)."""
@@ -100,8 +101,7 @@ class GraphStore(ABC):
 
     def graphs(self) -> list[str]:
         """The names of the graphs that hold something."""
-        plain = {g for g in self._named() if g != POINTERS and not g.startswith(VERSION_PREFIX)}
-        return sorted(plain | set(self._pointers()))
+        return sorted(self._unversioned() | set(self._pointers()))
 
     def drop(self, graph: str) -> None:
         name = _iri(graph)
@@ -124,7 +124,7 @@ class GraphStore(ABC):
         rows = self._query(_CURRENT_QUERY, None, None)["results"]["bindings"]
         return {r["graph"]["value"]: r["version"]["value"] for r in rows}
 
-    def _collect(self, name: str) -> None:
+    def _collect(self, name: str, weight: int = 0) -> None:
         """Drop the graph's versions no pointer names (read in one query, so a version that a
         concurrent writer has just made current is never among them: a version that stopped
         being current never becomes current again), and its own unversioned copy."""
@@ -133,7 +133,7 @@ class GraphStore(ABC):
         stale = [r["v"]["value"] for r in rows["results"]["bindings"]]
         drops = [f"DROP SILENT GRAPH <{v}> ;\n"
                  f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{v}> <{VERSION_OF}> <{name}> }} }}" for v in stale]
-        self._update(" ;\n".join([*drops, f"DROP SILENT GRAPH <{name}>"]))
+        self._update(" ;\n".join([*drops, f"DROP SILENT GRAPH <{name}>"]), weight=weight)
 
     def _named(self) -> set[str]:
         """The IRIs of the store's non-empty named graphs, bookkeeping and versions included."""
@@ -143,9 +143,12 @@ class GraphStore(ABC):
                                    None, None)["results"]["bindings"]
         return {b["g"]["value"] for b in bindings if b.get("g", {}).get("type") == "uri"}
 
+    def _unversioned(self) -> set[str]:
+        """Named graphs that are neither kgoal's bookkeeping nor one of its versions."""
+        return {g for g in self._named() if g != POINTERS and not g.startswith(VERSION_PREFIX)}
+
     def _dataset(self, pointers: dict[str, str]) -> list[str]:
-        plain = [g for g in self._named() if g != POINTERS and not g.startswith(VERSION_PREFIX) and g not in pointers]
-        return sorted(plain) + sorted(pointers.values())
+        return sorted(self._unversioned() - set(pointers)) + sorted(pointers.values())
 
 
 def open_store(location: str, timeout: float | None = None) -> GraphStore:
@@ -170,7 +173,7 @@ class EmbeddedStore(GraphStore):
         except SyntaxError as exc:
             raise StoreError(f"malformed Turtle: {exc}") from None
 
-    def _update(self, update: str) -> None:
+    def _update(self, update: str, weight: int = 0) -> None:
         self._store.update(update)
 
     def _dump(self, graph: str) -> bytes:
@@ -216,13 +219,13 @@ class RemoteStore(GraphStore):
         self.timeout = timeout
 
     def _request(self, url: str, method: str = "GET", body: bytes | None = None,
-                 headers: dict | None = None) -> bytes:
+                 headers: dict | None = None, weight: int = 0) -> bytes:
         from kgoal.rdf.http_exchange import BASE_SECONDS, ExchangeTimeout, exchange
 
         within = (f"{self.timeout:g} s" if self.timeout is not None
                   else f"{BASE_SECONDS:g} s and 1 s a megabyte")
         try:
-            answer = exchange(url, method, body, headers, seconds=self.timeout)
+            answer = exchange(url, method, body, headers, seconds=self.timeout, weight=weight)
         except ExchangeTimeout:
             raise StoreError(f"the SPARQL store at {self.base} did not answer within {within} "
                              f"({method} {url})") from None
@@ -250,9 +253,9 @@ class RemoteStore(GraphStore):
     def _load(self, version: str, turtle: bytes) -> None:
         self._request(self._graph_url(version, bulk=True), "PUT", turtle, {"Content-Type": TURTLE})
 
-    def _update(self, update: str) -> None:
+    def _update(self, update: str, weight: int = 0) -> None:
         self._request(self.update_url, "POST", urllib.parse.urlencode({"update": update}).encode(),
-                      {"Content-Type": "application/x-www-form-urlencoded"})
+                      {"Content-Type": "application/x-www-form-urlencoded"}, weight=weight)
 
     def _dump(self, graph: str) -> bytes:
         return self._request(self._graph_url(graph), headers={"Accept": TURTLE})
