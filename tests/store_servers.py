@@ -1,5 +1,5 @@
-"""Real SPARQL stores on loopback for the store tests, each started by the `server` fixture and
-stopped after its module: Oxigraph server and Virtuoso Open Source, so that the same tests show
+"""Real SPARQL stores on loopback for the store tests, each started once for the session by the
+`server` fixture (every test writes graphs of its own names): Oxigraph server and Virtuoso Open Source, so that the same tests show
 "any SPARQL 1.1 Protocol + Graph Store server" rather than assume it. The fixture yields the
 URL a user would give `--store` (Virtuoso's is its `/sparql` endpoint)."""
 
@@ -103,17 +103,17 @@ def _serve(name: str, tmp_path_factory):
         process.wait(timeout=10)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def oxigraph_server(tmp_path_factory):
     yield from _serve("oxigraph", tmp_path_factory)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def virtuoso_server(tmp_path_factory):
     yield from _serve("virtuoso", tmp_path_factory)
 
 
-@pytest.fixture(scope="module", params=sorted(SERVERS))
+@pytest.fixture(scope="session", params=sorted(SERVERS))
 def server(request):
     """Each real SPARQL store in turn, on a free loopback port, its data in a temporary folder."""
     return request.getfixturevalue(f"{request.param}_server")

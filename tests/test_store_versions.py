@@ -38,12 +38,14 @@ def _raw_graphs(store) -> set[str]:
 
 def test_a_replaced_graph_keeps_one_version_and_lists_by_its_name(store):
     graph = HOMES + "gil/kitchen"
+    versions = []
     for mark in ("0.1", "0.2", "0.3"):
         store.put(graph, _document(mark))
+        versions.append(store._pointers()[graph])
     assert graph in store.graphs()
     assert not [g for g in store.graphs() if g.startswith(VERSION_PREFIX) or g == POINTERS]
-    versions = [g for g in _raw_graphs(store) if g.startswith(VERSION_PREFIX)]
-    assert len(versions) == len([g for g in store.graphs() if g.startswith(HOMES)])
+    assert len(set(versions)) == 3 and versions[-1] in _raw_graphs(store)
+    assert not set(versions[:-1]) & _raw_graphs(store)  # the old versions are collected
     assert values_of(store.get(graph), "contentLevel") == {"0.3"}
     store.drop(graph)
     assert graph not in store.graphs() and store.get(graph).strip() == b""
@@ -80,10 +82,12 @@ def test_a_reader_sees_the_old_graph_or_the_new_one_never_half_of_each(store):
 
 def test_a_query_sees_only_current_versions_not_one_being_loaded(store):
     graph = HOMES + "ivo/kitchen"
-    store.put(graph, _document("0.1"))
-    store._load(VERSION_PREFIX + "loading", _document("0.9"))  # a put half-way, not switched
+    store.put(graph, _document("0.71"))  # levels no other test writes (the servers are shared)
+    store._load(VERSION_PREFIX + "loading", _document("0.99"))  # a put half-way, not switched
     rows = store.select("SELECT DISTINCT ?level WHERE { ?e <https://w3id.org/kgoal#contentLevel> ?level }")
-    assert [b["level"]["value"] for b in rows["results"]["bindings"]] == ["0.1"]
+    levels = {b["level"]["value"] for b in rows["results"]["bindings"]}
+    assert "0.71" in levels and "0.99" not in levels
+    store._update(f"DROP SILENT GRAPH <{VERSION_PREFIX}loading>")
 
 
 def test_a_failed_put_leaves_the_graph_and_no_version_behind(store):
