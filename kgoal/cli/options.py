@@ -75,17 +75,43 @@ def add_ontology_option(parser: argparse.ArgumentParser, own: str | None = None)
                         help="an extra ontology module (Turtle)" + (f" with your own {own}" if own else ""))
 
 
+STORE_TIMEOUT_HELP = ("seconds the store may take for each request, in total (default: grows with the size "
+                      "sent or received)")
+
+
+def add_timeout_option(parser: argparse.ArgumentParser, help: str = STORE_TIMEOUT_HELP) -> None:
+    """--timeout SECONDS, declared once for every command that waits on a store: a total
+    deadline for each exchange with it, however slowly it answers (default: a deadline that
+    grows with the size of what is sent or received). Adding it twice to a parser is a no-op,
+    so a command may add it for its own wait as well."""
+    if "--timeout" in parser._option_string_actions:
+        return
+    parser.add_argument("--timeout", type=_seconds, default=None, metavar="SECONDS", help=help)
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--timeout wants a number of seconds, not {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"--timeout wants a positive finite number of seconds, not {text!r}")
+    return value
+
+
 def add_json_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
-def add_problem_arguments(parser: argparse.ArgumentParser, own: str, store_also: str = "") -> None:
+def add_problem_arguments(parser: argparse.ArgumentParser, own: str, store_also: str = "",
+                          timeout_help: str = STORE_TIMEOUT_HELP) -> None:
     """ENV and GOAL, and the options that say where they come from, shared by check, plan and run."""
     parser.add_argument("environment_file", metavar="ENV", help="environment state (Turtle)")
     parser.add_argument("goal_file", metavar="GOAL", help="goal (SHACL shapes in Turtle)")
     add_json_option(parser)
     parser.add_argument("--environment", metavar="IRI", help="the kg:Environment to use")
     parser.add_argument("--store", metavar="STORE", help=STORE_HELP + store_also)
+    add_timeout_option(parser, timeout_help)
     parser.add_argument("--goal", metavar="IRI", help="the kg:Goal to use")
     add_ontology_option(parser, own)
 
@@ -112,11 +138,12 @@ def read_environment_option(args: argparse.Namespace, knowledge: Knowledge) -> E
     """ENV from its file, or from a named graph of --store."""
     from kgoal.model.errors import InputFileError
     from kgoal.rdf.environment_file import read_environment
-    from kgoal.rdf.store import open_store
 
     if not args.store:
         return read_environment(args.environment_file, knowledge, environment=args.environment)
-    data = open_store(args.store).get(args.environment_file)
+    from kgoal.rdf.store import open_store
+
+    data = open_store(args.store, timeout=args.timeout).get(args.environment_file)
     if not data.strip():
         raise InputFileError(f"store {args.store} has no graph {args.environment_file}",
                              file=args.environment_file)

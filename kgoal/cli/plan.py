@@ -13,15 +13,15 @@ DESCRIPTION = "Plan the skills that bring an environment into a goal."
 
 
 def add_arguments(parser) -> None:
-    options.add_problem_arguments(parser, "concepts and skills")
+    options.add_problem_arguments(
+        parser, "concepts and skills",
+        timeout_help=f"seconds the search may take; past them it stops and says that it proved nothing "
+                     f"(default {DEFAULT_TIMEOUT}); with --store, also each request's total deadline")
     options.add_metric_option(parser)
     options.add_choice(parser, "--strategy", options.STRATEGIES, "joint",
                        "joint (default, plans all variations together), paper (the paper's "
                        "per-difference procedure) or kairos (the problem compiled for the Kairos "
                        "planner; pip install 'kgoal[kairos]')")
-    parser.add_argument("--timeout", metavar="SECONDS", type=float, default=float(DEFAULT_TIMEOUT),
-                        help=f"seconds the search may take; past them it stops and says that it "
-                             f"proved nothing (default {DEFAULT_TIMEOUT})")
 
 
 def run(args) -> int:
@@ -30,7 +30,8 @@ def run(args) -> int:
 
     problem = options.read_problem(args)
     result = plan(problem.environment, problem.goal, problem.knowledge, metric=args.metric,
-                  strategy=args.strategy, timeout=args.timeout)
+                  strategy=args.strategy,
+                  timeout=float(DEFAULT_TIMEOUT) if args.timeout is None else args.timeout)
     if args.json:
         options.print_json(result.to_json())
     else:
