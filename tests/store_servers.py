@@ -1,7 +1,8 @@
 """Real SPARQL stores on loopback for the store tests, each started once for the session by the
 `server` fixture (every test writes graphs of its own names): Oxigraph server and Virtuoso Open
 Source, so that the same tests show "any SPARQL 1.1 Protocol + Graph Store server" rather
-than assume it. The fixture yields the URL a user would give `--store` (Virtuoso's is its `/sparql` endpoint)."""
+than assume it. The fixture yields the URL a user would give `--store` (Virtuoso's is its
+`/sparql` endpoint)."""
 
 from __future__ import annotations
 
