@@ -140,8 +140,8 @@ def _variant(context: SweepContext, loaded: _Loaded, index: int):
     for attempt in range(REDRAWS if keep else 1):
         variant = draw_variant(loaded.base, loaded.knowledge, loaded.spec, context.seed, index, attempt)
         validate_environment(variant.environment, loaded.knowledge)
-        if not keep or plan(variant.environment, loaded.doc, loaded.knowledge, context.metric).status \
-                is not PlanStatus.UNREACHABLE:
+        found = plan(variant.environment, loaded.doc, loaded.knowledge, context.metric) if keep else None
+        if found is None or not (found.status is PlanStatus.UNREACHABLE and found.proven):
             return variant
     return variant
 
@@ -160,9 +160,14 @@ def _planned(context, loaded, env) -> EpisodeResult:
     verdict = check(env, loaded.doc, loaded.knowledge)
     result = plan(env, loaded.doc, loaded.knowledge, context.metric)
     status = {PlanStatus.SATISFIED: EpisodeStatus.SATISFIED, PlanStatus.PLANNED: EpisodeStatus.PLANNED,
-              PlanStatus.UNREACHABLE: EpisodeStatus.UNREACHABLE}[result.status]
+              PlanStatus.UNREACHABLE: _unreachable(result)}[result.status]
     return EpisodeResult(status, satisfied=verdict.satisfied, gap=verdict.distance().gap,
                          plan=[s.describe() for s in result.steps], reason=result.explanation)
+
+
+def _unreachable(result) -> EpisodeStatus:
+    """A planner's `unreachable` as a sweep counts it: a proof, or a search that gave up."""
+    return EpisodeStatus.UNREACHABLE if result.proven else EpisodeStatus.GAVE_UP
 
 
 def _ran(context, loaded, env) -> EpisodeResult:
@@ -175,7 +180,7 @@ def _ran(context, loaded, env) -> EpisodeResult:
     if result.satisfied:
         status = EpisodeStatus.SATISFIED if len(result.entries) == 1 else EpisodeStatus.REACHED
     elif first is not None and first.status is PlanStatus.UNREACHABLE:
-        status = EpisodeStatus.UNREACHABLE
+        status = _unreachable(first)
     else:
         status = EpisodeStatus.NOT_REACHED
     failed = next((e for e in result.entries if e.status == FAILED), None)

@@ -27,7 +27,8 @@ class EpisodeStatus(Enum):
     PLANNED = "planned"  # plan: a verified plan exists
     NOT_SATISFIED = "not satisfied"  # check: not in the goal
     NOT_REACHED = "not reached"  # run: executed, the goal is still not met
-    UNREACHABLE = "unreachable"  # the planner says no plan exists
+    UNREACHABLE = "unreachable"  # the planner proves that no plan exists
+    GAVE_UP = "gave up"  # the planner found no plan and proved nothing (a budget, an unsearched case)
     ERROR = "error"  # the variant or state could not be evaluated
 
     @property
