@@ -5,6 +5,7 @@ collected, and a graph written by another tool is still read."""
 from __future__ import annotations
 
 import threading
+import time
 import urllib.request
 
 import pyoxigraph as ox
@@ -110,3 +111,24 @@ def test_a_graph_written_without_a_pointer_is_read_then_replaced(server):
     store.put(graph, _document("0.5"))
     assert graph not in _raw_graphs(store)  # the unversioned copy is collected
     assert values_of(store.get(graph), "contentLevel") == {"0.5"} and store.graphs().count(graph) == 1
+
+
+def test_a_write_killed_between_load_and_switch_leaves_nothing_that_grows_the_store(tmp_path):
+    """A process killed after its bulk load and before its switch leaves a version graph no
+    pointer records; the next write collects it once it is older than any load could take,
+    and leaves a younger one alone (it may be a concurrent writer's, still loading)."""
+    folder = tmp_path / "store"
+    store = EmbeddedStore(folder)
+    graph = HOMES + "kim/kitchen"
+    store.put(graph, KITCHEN_ENV.read_bytes())
+    killed = f"{VERSION_PREFIX}1000-00000000-0000-0000-0000-000000000000"  # born in 1970
+    loading = f"{VERSION_PREFIX}{int(time.time() * 1000)}-11111111-1111-1111-1111-111111111111"
+    for version in (killed, loading):
+        store._load(version, KITCHEN_ENV.read_bytes())  # loaded, never switched to
+    del store  # the process that held it is gone
+    again = EmbeddedStore(folder)
+    again.put(graph, KITCHEN_ENV.read_bytes())
+    left = set(_raw_graphs(again))
+    assert killed not in left and loading in left
+    assert sum(g.startswith(VERSION_PREFIX) for g in left) == 2  # the current version and the young one
+    assert ENV_NS + "B" in subjects(again.get(graph))

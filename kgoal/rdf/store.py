@@ -21,6 +21,7 @@ so a user's string is always one literal, never query text.
 from __future__ import annotations
 
 import json
+import time
 import urllib.parse
 import uuid
 from abc import ABC, abstractmethod
@@ -38,6 +39,9 @@ CURRENT = "urn:kgoal:store:current"
 VERSION_OF = "urn:kgoal:store:versionOf"
 VERSION_PREFIX = "urn:kgoal:store:version:"
 READ_ATTEMPTS = 3  # a reader resolves again when the version it read was collected meanwhile
+# seconds a version graph no pointer records may still be loading before it counts as left by
+# a write that was killed (a load of 1.36 M triples takes minutes; a day is far beyond any)
+ORPHAN_SECONDS = 24 * 3600.0
 
 _CURRENT_QUERY = (f"SELECT ?graph ?version WHERE {{ GRAPH <{POINTERS}> {{ ?graph <{CURRENT}> ?version }} }}")
 
@@ -49,6 +53,8 @@ class StoreError(KGoalError):
 class GraphStore(ABC):
     """Named graphs of Turtle, each replaced atomically through a versioned pointer, and SPARQL
     over the current versions. A backend gives the five primitives below."""
+
+    orphan_seconds = ORPHAN_SECONDS
 
     # --- what a backend gives ------------------------------------------------------------------
     @abstractmethod
@@ -73,7 +79,7 @@ class GraphStore(ABC):
     def put(self, graph: str, turtle: bytes) -> None:
         """Replace the named graph with the Turtle document, atomically."""
         name = _iri(graph)
-        version = f"{VERSION_PREFIX}{uuid.uuid4()}"
+        version = f"{VERSION_PREFIX}{time.time_ns() // 1_000_000}-{uuid.uuid4()}"  # born then
         try:
             self._load(version, turtle)
         except BaseException:
@@ -133,7 +139,18 @@ class GraphStore(ABC):
         stale = [r["v"]["value"] for r in rows["results"]["bindings"]]
         drops = [f"DROP SILENT GRAPH <{v}> ;\n"
                  f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{v}> <{VERSION_OF}> <{name}> }} }}" for v in stale]
+        drops += [f"DROP SILENT GRAPH <{v}>" for v in self._orphans()]
         self._update(" ;\n".join([*drops, f"DROP SILENT GRAPH <{name}>"]), weight=weight)
+
+    def _orphans(self) -> list[str]:
+        """Version graphs that no pointer records and that were born more than ORPHAN_SECONDS
+        ago: what a write killed between its load and its switch left behind (younger ones may
+        be a concurrent writer's, still loading)."""
+        rows = self._query(f"SELECT ?v WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> ?g }} }}", None, None)
+        recorded = {r["v"]["value"] for r in rows["results"]["bindings"]}
+        now = time.time() * 1000
+        return [g for g in self._named() if g.startswith(VERSION_PREFIX) and g not in recorded
+                and (born := _born(g)) is not None and now - born > self.orphan_seconds * 1000]
 
     def _named(self) -> set[str]:
         """The IRIs of the store's non-empty named graphs, bookkeeping and versions included."""
@@ -277,6 +294,12 @@ class RemoteStore(GraphStore):
         except json.JSONDecodeError:
             raise StoreError(f"the SPARQL store at {self.base} answered with something that is not "
                              "SPARQL JSON results") from None
+
+
+def _born(version: str) -> int | None:
+    """When a version graph was made (milliseconds since the epoch), from its IRI."""
+    stamp = version[len(VERSION_PREFIX):].split("-", 1)[0]
+    return int(stamp) if stamp.isdigit() else None
 
 
 def _iri(name: str) -> str:
