@@ -31,6 +31,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--skills", metavar="FILE", help="write the recognised skills as JSON")
     parser.add_argument("--fps", type=float, default=10.0,
                         help="frame rate of a folder without frames.csv (default 10)")
+    parser.add_argument("--no-person", action="store_true",
+                        help="do not track the demonstrator even when kgoal[person] is installed")
+    parser.add_argument("--no-hands", action="store_true",
+                        help="track the demonstrator's skeleton but not the hands (faster; no grasps)")
     options.add_ontology_option(parser, "concepts")
 
 
@@ -50,7 +54,8 @@ def run(args) -> int:
     knowledge = load_knowledge(args.ontology)
     camera = read_camera(args.camera) if args.camera else None
     env = read_environment(args.markers, knowledge)
-    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps, topics=args.topics)
+    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps, topics=args.topics,
+                     person=not args.no_person, hands=not args.no_hands)
     result.before.write(outputs[0], knowledge)
     result.after.write(outputs[1], knowledge)
     if args.skills:
@@ -67,8 +72,10 @@ def _say(result) -> None:
     print(f"observed {result.frames} frames; tags seen in "
           + ", ".join(f"{rate:.0%} (id {i})" for i, rate in
                       ((i, n / result.frames) for i, n in sorted(result.seen.items()))))
+    print(result.person.note)
     for skill in result.skills:
-        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {skill.call()}"
+        by = f"  by the {skill.hand} hand of {short(skill.agent)}" if skill.hand else ""
+        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {skill.call()}{by}"
               + ("  [inferred]" if skill.inferred else "") + f"\n      {skill.evidence}")
     for entity in result.unseen:
         print(f"  never seen: {short(entity)} (kept where the marker map puts it)")

@@ -1,7 +1,9 @@
 """`kgoal observe`: a recorded demonstration -> tracks -> skills -> the states before and after.
 
 The marker map is the kitchen as it was before the demonstration (concepts, volumes, contents,
-open or closed) with each entity's AprilTag. Where things stood before and after comes from the
+open or closed) with each entity's AprilTag. When the person extra is installed the demonstrator's
+hands and skeleton are tracked too: grasp and release say which hand did each skill, and the
+states hold the demonstrator as a kg:Person (kgoal.perception.demonstrator). Where things stood before and after comes from the
 camera (each entity's first and last rest, relative to the furniture under it); contents and
 open or closed after come from the recognised skills' effects, as the ontology declares them.
 """
@@ -20,8 +22,11 @@ from kgoal.model.errors import InputFileError, KGoalError
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.perception.camera import Camera
+from kgoal.perception.demonstrator import Demonstrator, PersonStatus, agent_of, hand_tracks, with_agent
 from kgoal.perception.detectors import DEFAULT, detector
+from kgoal.perception.grasps import attributed, grasps
 from kgoal.perception.markers import entity_pose, marker_map
+from kgoal.perception.person import PersonFrame, person_tracker
 from kgoal.perception.recognition import Geometry, RecognisedSkill, recognise, rest_location
 from kgoal.perception.recording import Frame, frames
 from kgoal.perception.tracks import Rest, Sample, Track
@@ -39,47 +44,65 @@ class Observation:
     frames: int
     seen: dict[int, int]  # marker id -> frames it was detected in
     unseen: tuple[URIRef, ...]  # tagged entities the camera never saw (kept where the map has them)
+    person: Demonstrator = Demonstrator(PersonStatus.OFF)
 
     def to_json(self) -> dict:
         return {"frames": self.frames, "skills": [s.to_json() for s in self.skills],
                 "detection_rate": {str(k): round(v / self.frames, 3) for k, v in sorted(self.seen.items())},
-                "unseen": [str(u) for u in self.unseen]}
+                "unseen": [str(u) for u in self.unseen], "person": self.person.to_json()}
 
 
 def observe(recording: str | Path, camera: Camera | None, env: Environment, knowledge: Knowledge,
             map_file: str | Path, fps: float = 10.0, detector_name: str = DEFAULT,
-            topics: list[str] | None = None) -> Observation:
+            topics: list[str] | None = None, person: bool = True, hands: bool = True) -> Observation:
     """Observe a folder of frames, a video or a ROS 2 bag. `camera` is required for the first
     two; for a bag the intrinsics come from its camera_info, and `camera`, when given, supplies
-    the pose (else /tf_static does). `topics` picks one camera's topics in a bag."""
+    the pose (else /tf_static does). `topics` picks one camera's topics in a bag. `person` tracks
+    the demonstrator when the extra is installed; `hands` False tracks the skeleton alone."""
     markers = marker_map(env, map_file)
     raw: dict[URIRef, Track] = {}
     seen = {m: 0 for m in markers}
     count = 0
+    people: list[PersonFrame] = []
     with _opened(recording, camera, fps, topics) as (camera, stream):
         finder = detector(detector_name, camera, markers)
-        for frame in stream:
-            count += 1
-            if frame.image.shape[:2] != (camera.height, camera.width):
-                raise InputFileError(f"frame is {frame.image.shape[1]}x{frame.image.shape[0]} pixels but the "
-                                     f"camera file says {camera.width}x{camera.height}", file=frame.source)
-            for detection in finder.detect(frame.image, frame.depth):
-                marker = markers.get(detection.id)
-                if marker is None:
-                    raise InputFileError(f"marker id {detection.id} is seen but the marker map ({map_file}) "
-                                         "has no entity with that kg:markerId", file=frame.source)
-                seen[detection.id] += 1
-                if not detection.posed:
-                    continue
-                position, orientation = entity_pose(detection, marker)
-                raw.setdefault(marker.entity, Track(marker.entity)).samples.append(
-                    Sample(frame.time, position, orientation))
+        tracker = person_tracker(camera, hands) if person else None
+        status = PersonStatus.OFF if not person else \
+            PersonStatus.TRACKED if tracker is not None else PersonStatus.NOT_INSTALLED
+        try:
+            for frame in stream:
+                count += 1
+                _check_size(frame, camera)
+                if tracker is not None:
+                    people.append(tracker.track(frame.image, frame.depth, frame.time))
+                for detection in finder.detect(frame.image, frame.depth):
+                    marker = markers.get(detection.id)
+                    if marker is None:
+                        raise InputFileError(f"marker id {detection.id} is seen but the marker map ({map_file}) "
+                                             "has no entity with that kg:markerId", file=frame.source)
+                    seen[detection.id] += 1
+                    if not detection.posed:
+                        continue
+                    position, orientation = entity_pose(detection, marker)
+                    raw.setdefault(marker.entity, Track(marker.entity)).samples.append(
+                        Sample(frame.time, position, orientation))
+        finally:
+            if tracker is not None:
+                tracker.close()
+        held = hand_tracks(people, camera)
     if not raw:
         raise InputFileError("no marker of the map is ever seen in the recording", file=recording)
     tracks = {iri: track.smoothed() for iri, track in raw.items()}
     skills = load_skills(knowledge)
     geometry = Geometry(layout(env, knowledge))
     recognised = recognise(tracks, geometry, env, knowledge, skills)
+    demonstrator = Demonstrator(status)
+    if status is PersonStatus.TRACKED:
+        agent = agent_of(env, knowledge)
+        found = grasps(held, tracks, geometry)
+        recognised = attributed(recognised, found, agent)
+        demonstrator = Demonstrator(status, agent, sum(f.body is not None for f in people),
+                                    sum(bool(f.hands) for f in people), tuple(found))
     before, after = env, env
     for iri, track in tracks.items():
         rests = track.rests() or [_as_rest(track.samples[0]), _as_rest(track.samples[-1])]
@@ -90,8 +113,16 @@ def observe(recording: str | Path, camera: Camera | None, env: Environment, know
         if last is not None:
             after = after.with_value(iri, KG.location, last)
     after = _with_effects(after, recognised, skills)
+    if demonstrator.seen:
+        before, after = with_agent(before, demonstrator.agent), with_agent(after, demonstrator.agent)
     unseen = tuple(m.entity for m in markers.values() if m.entity not in tracks)
-    return Observation(before, after, tuple(recognised), tracks, count, seen, unseen)
+    return Observation(before, after, tuple(recognised), tracks, count, seen, unseen, demonstrator)
+
+
+def _check_size(frame: Frame, camera: Camera) -> None:
+    if frame.image.shape[:2] != (camera.height, camera.width):
+        raise InputFileError(f"frame is {frame.image.shape[1]}x{frame.image.shape[0]} pixels but the "
+                             f"camera file says {camera.width}x{camera.height}", file=frame.source)
 
 
 @contextmanager

@@ -46,6 +46,8 @@ class RecognisedSkill:
     parameters: tuple[tuple[str, object], ...]
     evidence: str
     inferred: bool = False
+    hand: str | None = None  # which of the demonstrator's hands did it, when the person was tracked
+    agent: URIRef | None = None  # the kg:Person who did it
 
     def call(self) -> str:
         """As a call: `kg:Pouring(source=M, target=B, amount=0.20)`."""
@@ -59,7 +61,8 @@ class RecognisedSkill:
     def to_json(self) -> dict:
         return {"skill": str(self.skill), "start": round(self.start, 2), "end": round(self.end, 2),
                 "parameters": {k: json_value(v) for k, v in self.parameters}, "evidence": self.evidence,
-                "inferred": self.inferred}
+                "inferred": self.inferred, "hand": self.hand,
+                "agent": str(self.agent) if self.agent is not None else None}
 
 
 @dataclass(frozen=True)
@@ -155,22 +158,14 @@ def _under(point, source: URIRef, containers, tracks, geometry: Geometry, env: E
     for other in containers:
         if other == source or env.entities[other].value(KG.isOpen) is False:
             continue
-        pose = _pose_at(tracks.get(other), time) or geometry.frame(other)
+        track = tracks.get(other)
+        pose = (track.at(time) if track is not None else None) or geometry.frame(other)
         opening = mouth(pose, geometry.height(other))
         across = math.dist(point[:2], opening[:2])
         if across < geometry.radius(other) + OVER_OPENING and point[2] > opening[2] \
                 and (best_distance is None or across < best_distance):
             best, best_distance = other, across
     return best
-
-
-def _pose_at(track: Track | None, time: float):
-    if track is None or not track.samples:
-        return None
-    nearest = min(track.samples, key=lambda s: abs(s.time - time))
-    if abs(nearest.time - time) > MAX_GAP:
-        return None
-    return nearest.position, nearest.orientation
 
 
 def _moves(track: Track, geometry: Geometry, env: Environment, knowledge: Knowledge,

@@ -52,6 +52,15 @@ class Track:
             out.append(Sample(sample.time, position, mean([s.orientation for s in near])))
         return Track(self.entity, out)
 
+    def at(self, time: float) -> tuple[Vector, Quaternion] | None:
+        """The pose sampled nearest `time`, or None when no sample lies within MAX_GAP of it."""
+        if not self.samples:
+            return None
+        nearest = min(self.samples, key=lambda s: abs(s.time - time))
+        if abs(nearest.time - time) > MAX_GAP:
+            return None
+        return nearest.position, nearest.orientation
+
     def tilt(self, sample: Sample) -> float:
         """Degrees between the entity's up axis and the world's."""
         return math.degrees(tilt(sample.orientation))
