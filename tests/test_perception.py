@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import statistics
 from decimal import Decimal
@@ -114,6 +115,20 @@ def test_kgoal_observe_writes_states_that_kgoal_learn_takes(poured, tmp_path):
     code, out, err = run_cli("learn", before, after, "--answers", DEMO / "answers.yaml", "-o", goal)
     assert code == 0, err
     assert "asked 5 questions" in out
+
+
+def test_without_the_person_extra_observe_says_once_the_person_was_not_tracked(poured, tmp_path):
+    if importlib.util.find_spec("mediapipe") is not None:
+        pytest.skip("the person extra is installed here")
+    before, after, skills = tmp_path / "before.ttl", tmp_path / "after.ttl", tmp_path / "skills.json"
+    code, out, err = run_cli("observe", poured, "--camera", CAMERA, "--markers", MAP,
+                             "-o", before, after, "--skills", skills)
+    assert code == 0, err
+    assert out.count("the person was not tracked (install kgoal[person])") == 1
+    found = json.loads(skills.read_text())
+    assert found["person"]["status"] == "not installed" and found["person"]["grasps"] == []
+    assert [s["hand"] for s in found["skills"]] == [None, None]
+    assert "Pouring(source=M, target=B, amount=0.20)" in out
 
 
 def test_kgoal_demo_runs_the_whole_loop(tmp_path):

@@ -17,7 +17,7 @@ from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
 from kgoal.perception.camera import Camera
 from kgoal.perception.grasps import Grasp, HandSample
-from kgoal.perception.person import NOT_INSTALLED, PersonFrame, Side
+from kgoal.perception.person import NOT_INSTALLED, PersonFrame, PersonTracker, Side
 from kgoal.world.frames import point_in
 
 
@@ -55,6 +55,15 @@ class Demonstrator:
                 "agent": str(self.agent) if self.agent is not None else None,
                 "frames_with_body": self.frames_with_body, "frames_with_hands": self.frames_with_hands,
                 "grasps": [g.to_json() for g in self.grasps]}
+
+
+def person_tracker(camera: Camera, hands: bool = True) -> PersonTracker | None:
+    """The installed tracker, or None when the extra is not installed (then say NOT_INSTALLED)."""
+    try:
+        from kgoal.perception.mediapipe_person import MediapipeTracker
+    except ImportError:
+        return None
+    return MediapipeTracker(camera, hands=hands)
 
 
 def hand_tracks(frames: list[PersonFrame], camera: Camera) -> dict[Side, list[HandSample]]:

@@ -2,7 +2,7 @@
 
 `mp.solutions.pose.Pose` with model complexity 1 (the only one whose model the wheel bundles) and
 `mp.solutions.hands.Hands`, both offline. Importing this module without mediapipe raises
-ImportError, which `kgoal.perception.person.person_tracker` turns into "not tracked".
+ImportError, which `kgoal.perception.demonstrator.person_tracker` turns into "not tracked".
 Mediapipe labels handedness as if the image were mirrored (a selfie); a camera watching a
 demonstration is not mirrored, so its labels are swapped here.
 """

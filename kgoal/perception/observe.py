@@ -1,11 +1,12 @@
 """`kgoal observe`: a recorded demonstration -> tracks -> skills -> the states before and after.
 
 The marker map is the kitchen as it was before the demonstration (concepts, volumes, contents,
-open or closed) with each entity's AprilTag. When the person extra is installed the demonstrator's
-hands and skeleton are tracked too: grasp and release say which hand did each skill, and the
-states hold the demonstrator as a kg:Person (kgoal.perception.demonstrator). Where things stood before and after comes from the
+open or closed) with each entity's AprilTag. Where things stood before and after comes from the
 camera (each entity's first and last rest, relative to the furniture under it); contents and
 open or closed after come from the recognised skills' effects, as the ontology declares them.
+With the person extra the demonstrator's hands and skeleton are tracked too: grasp and release
+say which hand did each skill, and the states hold the demonstrator as a kg:Person
+(kgoal.perception.demonstrator).
 """
 
 from __future__ import annotations
@@ -22,11 +23,18 @@ from kgoal.model.errors import InputFileError, KGoalError
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.perception.camera import Camera
-from kgoal.perception.demonstrator import Demonstrator, PersonStatus, agent_of, hand_tracks, with_agent
+from kgoal.perception.demonstrator import (
+    Demonstrator,
+    PersonStatus,
+    agent_of,
+    hand_tracks,
+    person_tracker,
+    with_agent,
+)
 from kgoal.perception.detectors import DEFAULT, detector
 from kgoal.perception.grasps import attributed, grasps
 from kgoal.perception.markers import entity_pose, marker_map
-from kgoal.perception.person import PersonFrame, person_tracker
+from kgoal.perception.person import PersonFrame
 from kgoal.perception.recognition import Geometry, RecognisedSkill, recognise, rest_location
 from kgoal.perception.recording import Frame, frames
 from kgoal.perception.tracks import Rest, Sample, Track
@@ -78,8 +86,9 @@ def observe(recording: str | Path, camera: Camera | None, env: Environment, know
                 for detection in finder.detect(frame.image, frame.depth):
                     marker = markers.get(detection.id)
                     if marker is None:
-                        raise InputFileError(f"marker id {detection.id} is seen but the marker map ({map_file}) "
-                                             "has no entity with that kg:markerId", file=frame.source)
+                        raise InputFileError(f"marker id {detection.id} is seen but the marker map "
+                                             f"({map_file}) has no entity with that kg:markerId",
+                                             file=frame.source)
                     seen[detection.id] += 1
                     if not detection.posed:
                         continue

@@ -1,11 +1,12 @@
 """The demonstrator: hands and skeleton per frame, in 3D, behind one tracker interface.
 
 The tracker is optional (the `kgoal[person]` extra, mediapipe 0.10.21, which ships its models in
-the wheel but pins numpy < 2): without it `person_tracker` says why, and observe goes on with the
-tags alone. Points are in the camera frame (OpenCV's: x right, y down, z along the view) in
-metres. The model gives each point's pixel and its offset from the hand's (or hips') centre in
-metres; the distance of that centre comes from the depth image when there is one, else from the
-point's spread in pixels against its spread in metres (a hand is as far as its size says).
+the wheel but pins numpy < 2): without it `kgoal.perception.demonstrator.person_tracker` gives
+None, and observe goes on with the tags alone. Points are in the camera frame (OpenCV's: x
+right, y down, z along the view) in metres. The model gives each point's pixel and its offset
+from the hand's (or hips') centre in metres; the distance of that centre comes from the depth
+image when there is one, else from the points' spread in pixels against their spread in metres
+(a hand is as far as its size says).
 """
 
 from __future__ import annotations
@@ -71,15 +72,6 @@ class PersonTracker(Protocol):
     def track(self, image: np.ndarray, depth: np.ndarray | None, time: float) -> PersonFrame: ...
 
     def close(self) -> None: ...
-
-
-def person_tracker(camera: Camera, hands: bool = True) -> PersonTracker | None:
-    """The installed tracker, or None when the extra is not installed (then say NOT_INSTALLED)."""
-    try:
-        from kgoal.perception.mediapipe_person import MediapipeTracker
-    except ImportError:
-        return None
-    return MediapipeTracker(camera, hands=hands)
 
 
 def closed(metric: Sequence[Sequence[float]]) -> bool:
