@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 import statistics
 from decimal import Decimal
 
@@ -16,13 +17,18 @@ from rdflib import URIRef
 
 from kgoal.model.terms import KG
 from kgoal.perception.camera import look_at, read_camera
+from kgoal.perception.demonstrator import PersonStatus
 from kgoal.perception.markers import marker_map, tag_image
 from kgoal.perception.observe import observe
+from kgoal.perception.person import HandObservation, PersonFrame, Side
+from kgoal.perception.recognition import Geometry
 from kgoal.rdf.environment_file import read_environment
 from kgoal.rdf.ontology import load_knowledge
 from kgoal.simulation.render import move_script, pose_errors, pour_script, render
 from kgoal.simulation.scene import build_scene
 from kgoal.variations.algebra import location_parts
+from kgoal.world.frames import point_in, relative
+from kgoal.world.layout import layout
 
 DEMO = ROOT / "examples" / "demonstrations" / "camera"
 MAP, CAMERA = DEMO / "markers.ttl", DEMO / "camera.yaml"
@@ -129,6 +135,44 @@ def test_without_the_person_extra_observe_says_once_the_person_was_not_tracked(p
     assert found["person"]["status"] == "not installed" and found["person"]["grasps"] == []
     assert [s["hand"] for s in found["skills"]] == [None, None]
     assert "Pouring(source=M, target=B, amount=0.20)" in out
+
+
+class _RenderedHand:
+    """A person tracker replayed from the render's truth: a right hand holds the carton at its
+    side (closed) whenever the carton is off its rest, and waits 25 cm away (open) otherwise."""
+
+    def __init__(self, recording, camera, geometry):
+        frames = json.loads((recording / "truth.json").read_text())["frames"]
+        self.poses = {f["time"]: f["poses"][str(M)] for f in frames}
+        self.home = frames[0]["poses"][str(M)][0]
+        self.camera, self.grip = camera, (0.0, -(geometry.radius(M) + 0.02), geometry.height(M) / 2)
+
+    def track(self, image, depth, time):
+        position, orientation = self.poses[round(time, 3)]
+        held = math.dist(position, self.home) > 0.01
+        palm = point_in((position, orientation), self.grip if held else (0.0, -0.25, 0.1))
+        in_camera = relative((self.camera.position, self.camera.orientation), (palm, (0, 0, 0, 1)))[0]
+        return PersonFrame(time, (HandObservation(Side.RIGHT, (in_camera,) * 21, held, 0.9),), None)
+
+    def close(self):
+        pass
+
+
+def test_a_rendered_hand_track_says_which_hand_poured_and_the_person_is_in_the_states(
+        setting, poured, monkeypatch):
+    knowledge, kitchen, _ = setting
+    camera = read_camera(CAMERA)
+    geometry = Geometry(layout(kitchen, knowledge))
+    monkeypatch.setattr("kgoal.perception.observe.person_tracker",
+                        lambda camera, hands=True: _RenderedHand(poured, camera, geometry))
+    observation = observe(poured, camera, kitchen, knowledge, MAP)
+    person = URIRef(ENV_NS + "Person")
+    assert observation.person.status is PersonStatus.TRACKED and observation.person.agent == person
+    assert [(g.hand, g.entity) for g in observation.person.grasps] == [(Side.RIGHT, M)]
+    assert [(s.skill, s.hand, s.agent) for s in observation.skills] == \
+        [(KG.OpeningContainer, "right", person), (KG.Pouring, "right", person)]
+    assert KG.Person in observation.after.entity(person).types
+    assert observation.to_json()["person"]["grasps"][0]["hand"] == "right"
 
 
 def test_kgoal_demo_runs_the_whole_loop(tmp_path):

@@ -1,0 +1,74 @@
+"""How fast `kgoal observe` runs with the person extra: tags alone (the baseline), with the
+skeleton, and with the skeleton and both hands.
+
+Run by hand in the person environment (README: "The person's hands and skeleton"):
+
+    /path/to/person-venv/bin/python benchmarks/person_speed.py [--repeats 3]
+
+Renders the bundled pour demonstration in PyBullet (0.20 L from the carton into the bowl, the
+640 x 480 RGB-D camera of examples/demonstrations/camera, 10 frames a second; no person is drawn,
+so the trackers search every frame and find no one: the cost a frame without a hit), then runs
+`kgoal.perception.observe.observe` in-process on the frame folder three ways and prints frames
+per second (median of the repeats), the ratio to the baseline and what was recognised.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from decimal import Decimal
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from rdflib import URIRef  # noqa: E402
+
+from kgoal.perception.camera import read_camera  # noqa: E402
+from kgoal.perception.markers import marker_map  # noqa: E402
+from kgoal.perception.observe import observe  # noqa: E402
+from kgoal.rdf.environment_file import read_environment  # noqa: E402
+from kgoal.rdf.ontology import load_knowledge  # noqa: E402
+from kgoal.simulation.render import pour_script, render  # noqa: E402
+from kgoal.simulation.scene import build_scene  # noqa: E402
+
+DEMO = ROOT / "examples" / "demonstrations" / "camera"
+NS = "https://w3id.org/kgoal/examples/kitchen#"
+WAYS = {"tags alone (baseline)": {"person": False}, "tags + skeleton": {"hands": False},
+        "tags + skeleton + hands": {}}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    knowledge = load_knowledge()
+    kitchen = read_environment(DEMO / "markers.ttl", knowledge)
+    camera = read_camera(DEMO / "camera.yaml")
+    with tempfile.TemporaryDirectory() as work:
+        with build_scene(kitchen, knowledge, robots=False) as scene:
+            script = pour_script(scene, URIRef(NS + "M"), URIRef(NS + "B"), Decimal("0.20"))
+        folder = render(kitchen, knowledge, marker_map(kitchen, DEMO / "markers.ttl"), script, camera,
+                        Path(work) / "frames")
+        print(f"\n| observe | frames | s (median of {args.repeats}) | frames/s | vs baseline | person | skills |")
+        print("|---|---:|---:|---:|---:|---|---|")
+        baseline = None
+        for label, options in WAYS.items():
+            seconds, result = [], None
+            for _ in range(args.repeats):
+                started = time.perf_counter()
+                result = observe(folder, camera, kitchen, knowledge, DEMO / "markers.ttl", **options)
+                seconds.append(time.perf_counter() - started)
+            median = statistics.median(seconds)
+            rate = result.frames / median
+            baseline = baseline or rate
+            skills = "; ".join(s.call() for s in result.skills)
+            print(f"| {label} | {result.frames} | {median:.2f} | {rate:.1f} | {rate / baseline:.2f} | "
+                  f"{result.person.status.value} | {skills} |")
+
+
+if __name__ == "__main__":
+    main()
