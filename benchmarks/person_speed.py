@@ -9,7 +9,7 @@ Renders the bundled pour demonstration in PyBullet (0.20 L from the carton into 
 640 x 480 RGB-D camera of examples/demonstrations/camera, 10 frames a second; no person is drawn,
 so the trackers search every frame and find no one: the cost a frame without a hit), then runs
 `kgoal.perception.observe.observe` in-process on the frame folder three ways and prints frames
-per second (median of the repeats), the ratio to the baseline and what was recognised.
+per second (median of the repeats, the three ways interleaved), the ratio to the baseline and what was recognised.
 """
 
 from __future__ import annotations
@@ -55,20 +55,21 @@ def main() -> None:
                         Path(work) / "frames")
         print(f"\n| observe | frames | s (median of {args.repeats}) | frames/s | vs baseline | person | skills |")
         print("|---|---:|---:|---:|---:|---|---|")
-        baseline = None
-        for label, options in WAYS.items():
-            seconds, result = [], None
-            for _ in range(args.repeats):
+        seconds = {label: [] for label in WAYS}
+        results = {}
+        for _ in range(args.repeats):  # interleaved, so that a busy spell on the machine hits all three
+            for label, options in WAYS.items():
                 started = time.perf_counter()
-                result = observe(folder, camera, kitchen, knowledge, DEMO / "markers.ttl", **options)
-                seconds.append(time.perf_counter() - started)
-            median = statistics.median(seconds)
+                results[label] = observe(folder, camera, kitchen, knowledge, DEMO / "markers.ttl", **options)
+                seconds[label].append(time.perf_counter() - started)
+        baseline = None
+        for label, result in results.items():
+            median = statistics.median(seconds[label])
             rate = result.frames / median
             baseline = baseline or rate
             skills = "; ".join(s.call() for s in result.skills)
             print(f"| {label} | {result.frames} | {median:.2f} | {rate:.1f} | {rate / baseline:.2f} | "
                   f"{result.person.status.value} | {skills} |")
-
 
 if __name__ == "__main__":
     main()

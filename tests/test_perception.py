@@ -170,7 +170,7 @@ def test_a_rendered_hand_track_says_which_hand_poured_and_the_person_is_in_the_s
     assert observation.person.status is PersonStatus.TRACKED and observation.person.agent == person
     assert [(g.hand, g.entity) for g in observation.person.grasps] == [(Side.RIGHT, M)]
     assert [(s.skill, s.hand, s.agent) for s in observation.skills] == \
-        [(KG.OpeningContainer, "right", person), (KG.Pouring, "right", person)]
+        [(KG.OpeningContainer, Side.RIGHT, person), (KG.Pouring, Side.RIGHT, person)]
     assert KG.Person in observation.after.entity(person).types
     assert observation.to_json()["person"]["grasps"][0]["hand"] == "right"
 

@@ -121,7 +121,7 @@ def test_skills_are_attributed_to_the_hand_whose_grasp_overlaps_them(setting):
     move = RecognisedSkill(KG.PickAndPlace, 6.1, 6.9, (("object", B),), "moved")
     alone = RecognisedSkill(KG.PickAndPlace, 9.0, 9.5, (("object", B),), "moved")
     out = attributed([pour, move, alone], held, agent)
-    assert [(s.hand, s.agent) for s in out] == [("left", agent), ("right", agent), (None, None)]
+    assert [(s.hand, s.agent) for s in out] == [(Side.LEFT, agent), (Side.RIGHT, agent), (None, None)]
     assert out[0].to_json()["hand"] == "left" and out[0].to_json()["agent"] == str(agent)
 
 

@@ -74,7 +74,7 @@ def _say(result) -> None:
                       ((i, n / result.frames) for i, n in sorted(result.seen.items()))))
     print(result.person.note)
     for skill in result.skills:
-        by = f"  by the {skill.hand} hand of {short(skill.agent)}" if skill.hand else ""
+        by = f"  by the {skill.hand.value} hand of {short(skill.agent)}" if skill.hand else ""
         print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {skill.call()}{by}"
               + ("  [inferred]" if skill.inferred else "") + f"\n      {skill.evidence}")
     for entity in result.unseen:

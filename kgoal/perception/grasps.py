@@ -68,7 +68,7 @@ def attributed(skills: list[RecognisedSkill], held: list[Grasp], agent: URIRef) 
             overlap = min(grasp.end, skill.end) - max(grasp.start, skill.start)
             if grasp.entity in entities and overlap >= -MAX_GAP and overlap > best_overlap:
                 best, best_overlap = grasp, overlap
-        out.append(replace(skill, hand=best.hand.value, agent=agent) if best is not None else skill)
+        out.append(replace(skill, hand=best.hand, agent=agent) if best is not None else skill)
     return out
 
 

@@ -22,6 +22,7 @@ from kgoal.model.environment import Environment, Node, location
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
+from kgoal.perception.person import Side
 from kgoal.perception.tracks import MAX_GAP, Rest, Track
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import json_value
@@ -46,7 +47,7 @@ class RecognisedSkill:
     parameters: tuple[tuple[str, object], ...]
     evidence: str
     inferred: bool = False
-    hand: str | None = None  # which of the demonstrator's hands did it, when the person was tracked
+    hand: Side | None = None  # which of the demonstrator's hands did it, when the person was tracked
     agent: URIRef | None = None  # the kg:Person who did it
 
     def call(self) -> str:
@@ -61,7 +62,7 @@ class RecognisedSkill:
     def to_json(self) -> dict:
         return {"skill": str(self.skill), "start": round(self.start, 2), "end": round(self.end, 2),
                 "parameters": {k: json_value(v) for k, v in self.parameters}, "evidence": self.evidence,
-                "inferred": self.inferred, "hand": self.hand,
+                "inferred": self.inferred, "hand": self.hand.value if self.hand is not None else None,
                 "agent": str(self.agent) if self.agent is not None else None}
 
 
