@@ -70,6 +70,28 @@ def main() -> None:
             skills = "; ".join(s.call() for s in result.skills)
             print(f"| {label} | {result.frames} | {median:.2f} | {rate:.1f} | {rate / baseline:.2f} | "
                   f"{result.person.status.value} | {skills} |")
+        _tracker_alone(folder, camera)
+
+
+def _tracker_alone(folder: Path, camera) -> None:
+    """Milliseconds a frame of the person tracker by itself (median over the frames), skeleton
+    alone and with the hands: the part of observe's time the extra adds, without the noise of
+    the rest of observe on a shared machine."""
+    from kgoal.perception.demonstrator import person_tracker
+    from kgoal.perception.recording import frames
+
+    print("\n| person tracker alone | ms a frame (median) | p90 |")
+    print("|---|---:|---:|")
+    for label, hands in (("skeleton", False), ("skeleton + hands", True)):
+        tracker = person_tracker(camera, hands)
+        spent = []
+        for frame in frames(folder):
+            started = time.perf_counter()
+            tracker.track(frame.image, frame.depth, frame.time)
+            spent.append((time.perf_counter() - started) * 1000)
+        tracker.close()
+        spent.sort()
+        print(f"| {label} | {statistics.median(spent):.1f} | {spent[int(0.9 * len(spent))]:.1f} |")
 
 if __name__ == "__main__":
     main()
