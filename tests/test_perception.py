@@ -159,7 +159,7 @@ class _RenderedHand:
 
 
 def test_a_rendered_hand_track_says_which_hand_poured_and_the_person_is_in_the_states(
-        setting, poured, monkeypatch):
+        setting, poured, monkeypatch, tmp_path):
     knowledge, kitchen, _ = setting
     camera = read_camera(CAMERA)
     geometry = Geometry(layout(kitchen, knowledge))
@@ -173,6 +173,11 @@ def test_a_rendered_hand_track_says_which_hand_poured_and_the_person_is_in_the_s
         [(KG.OpeningContainer, Side.RIGHT, person), (KG.Pouring, Side.RIGHT, person)]
     assert KG.Person in observation.after.entity(person).types
     assert observation.to_json()["person"]["grasps"][0]["hand"] == "right"
+    code, out, err = run_cli("observe", poured, "--camera", CAMERA, "--markers", MAP,
+                             "-o", tmp_path / "before.ttl", tmp_path / "after.ttl")
+    assert code == 0, err
+    assert "the person was tracked: skeleton in 0 frames, hands in 99, 1 grasp" in out
+    assert "kg:Pouring(source=M, target=B, amount=0.20)  by the right hand of Person" in out
 
 
 def test_kgoal_demo_runs_the_whole_loop(tmp_path):
