@@ -31,6 +31,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--skills", metavar="FILE", help="write the recognised skills as JSON")
     parser.add_argument("--fps", type=float, default=10.0,
                         help="frame rate of a folder without frames.csv (default 10)")
+    parser.add_argument("--no-person", action="store_true",
+                        help="do not track the demonstrator even when kgoal[person] is installed")
+    parser.add_argument("--no-hands", action="store_true",
+                        help="track the demonstrator's skeleton but not the hands (faster; no grasps)")
     options.add_ontology_option(parser, "concepts")
 
 
@@ -52,7 +56,8 @@ def run(args) -> int:
     if camera is not None and not is_bag(Path(args.recording)):  # a bag's frames are checked as read
         check_recording(args.recording, camera)
     env = read_environment(args.markers, knowledge)
-    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps, topics=args.topics)
+    result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps, topics=args.topics,
+                     person=not args.no_person, hands=not args.no_hands)
     texts = [result.before.turtle(knowledge), result.after.turtle(knowledge)]
     if args.skills:
         texts.append(json.dumps(result.to_json(), indent=2))
@@ -69,8 +74,10 @@ def _say(result) -> None:
     print(f"observed {result.frames} frames; tags seen in "
           + ", ".join(f"{rate:.0%} (id {i})" for i, rate in
                       ((i, n / result.frames) for i, n in sorted(result.seen.items()))))
+    print(result.person.note)
     for skill in result.skills:
-        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {skill.call()}"
+        by = f"  by the {skill.hand.value} hand of {short(skill.agent)}" if skill.hand else ""
+        print(f"  {skill.start:5.1f}-{skill.end:5.1f} s  {skill.call()}{by}"
               + ("  [inferred]" if skill.inferred else "") + f"\n      {skill.evidence}")
     for entity in result.unseen:
         print(f"  never seen: {short(entity)} (kept where the marker map puts it)")
