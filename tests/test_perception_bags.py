@@ -185,7 +185,7 @@ def test_bad_bags_are_one_sentence_and_exit_2(frames, tmp_path):
 
     code, _, err = _observe(bare, tmp_path, "--topics", "/camera/color/image_raw", "/elsewhere/camera_info",
                             "--camera", tmp_path / "missing.yaml")
-    assert code == 2 and "missing.yaml: camera file does not exist" in err
+    assert code == 2 and "missing.yaml: no such file" in err and err.count("\n") == 1
 
 
 def test_a_bag_with_an_unreadable_encoding_or_the_wrong_size(frames, tmp_path, monkeypatch):

@@ -53,7 +53,8 @@ def run(args) -> int:
         raise InputFileError(f"--fps must be a positive number, not {args.fps}", file=args.recording)
     knowledge = load_knowledge(args.ontology)
     camera = camera_file(args.camera) if args.camera else None
-    if camera is not None and not is_bag(Path(args.recording)):  # a bag's frames are checked as read
+    # a bag's frames are checked as they are read; --topics on a folder is refused by observe
+    if camera is not None and not is_bag(Path(args.recording)) and not args.topics:
         check_recording(args.recording, camera)
     env = read_environment(args.markers, knowledge)
     result = observe(args.recording, camera, env, knowledge, args.markers, fps=args.fps, topics=args.topics,
