@@ -60,7 +60,7 @@ START_EVERY = 2  # control updates between the points checked on the way to a po
 GRASPS_TRIED = 3  # side grasps of the source tried for a pouring pose before giving up
 PATH_SAMPLES = 6  # points along a held container's axis checked for clearance
 SWEEP_SAMPLES = 4  # poses between two checked for clearance as a held container moves
-COARSE_STEPS, FINE_STEPS = 12, 12  # physics steps between counts, before and after the first sphere
+COARSE_STEPS, FINE_STEPS = 12, 48  # physics steps after each tilt, before and after the first sphere
 LANDING_STEPS = 120  # physics steps to let poured spheres land
 
 
@@ -252,15 +252,11 @@ def _pour_particles(run: Execution, step: Step, pose: PourPose, mouth: Vector) -
     panda.move_to(above, _tipped(over, sign, angle), what, point=mouth)
     panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
     run.moment("tipped")
-    left, before = 0, -1
+    left = 0
     while left < wanted and angle < PARTICLE_MAX_TILT:
-        # coarse steps until the first sphere runs out, then fine ones, and only once the
-        # flow has stopped: as a person holds the tilt while it still pours
-        if left == before:
-            angle = min(angle + (PARTICLE_TILT_STEP if left == 0 else PARTICLE_TILT_STEP / 3),
-                        PARTICLE_MAX_TILT)
-            panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
-        before = left
+        # coarse steps until the first sphere runs out, then fine ones: they come in a rush
+        angle = min(angle + (PARTICLE_TILT_STEP if left == 0 else PARTICLE_TILT_STEP / 3), PARTICLE_MAX_TILT)
+        panda.move_to(lip_at(angle), _tipped(over, sign, angle), what, point=lip)
         scene.step(COARSE_STEPS if left == 0 else FINE_STEPS)
         check_holding(run, source)
         left = count_left(scene, source, above[2] - LANDED_BELOW) - left_before
