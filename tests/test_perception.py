@@ -258,3 +258,22 @@ def test_a_video_file_is_observed_too(setting, poured, tmp_path):
     pours = [dict(s.parameters) for s in observation.skills if s.skill == KG.Pouring]
     assert len(pours) == 1 and pours[0]["source"] == M and pours[0]["target"] == B
     assert abs(pours[0]["amount"] - Decimal("0.20")) <= Decimal("0.02")
+
+
+def test_a_demo_that_fails_half_way_leaves_its_folder_as_it_was(tmp_path, monkeypatch):
+    from kgoal.cli import demo as demo_command
+    from kgoal.model.errors import KGoalError
+    from kgoal.rdf.ontology import load_knowledge
+
+    def watch_then_fail(setting):
+        (setting.folder / "before.ttl").write_text("half of a demo")
+        raise KGoalError("the camera fell off")
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    monkeypatch.setattr(demo_command, "_watch", watch_then_fail)
+    with pytest.raises(KGoalError, match="camera fell off"):
+        demo_command.demo(out, load_knowledge(), say=lambda _: None)
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left behind

@@ -5,12 +5,13 @@
 2. observe it: tags -> poses -> tracks -> recognised skills -> the states before and after;
 3. learn a goal from them with scripted answers (a liquid container holding 0.28-0.32 L);
 4. run that goal on a different kitchen with the Panda, reading back after every skill.
-Each stage prints what it found and writes its files into the output folder.
+Each stage prints what it found; their files are moved into the output folder together at the end.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -67,14 +68,28 @@ class _Setting:
 
 def demo(folder: str | Path, knowledge: Knowledge, say: Callable[[str], None] = print,
          video: bool = True) -> DemoResult:
+    import shutil
+    import tempfile
+
     from kgoal.model.resources import data_dir
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    setting = _Setting(knowledge, folder, data_dir("examples") / "demonstrations" / "camera", say)
-    watched = _watch(setting)
-    goal = _learn(setting, watched.observation.before, watched.observation.after)
-    satisfied = _execute(setting, goal, video)
+    # every stage writes into a staging folder beside the output, moved into it only when the
+    # whole loop has run: a demo that fails half-way leaves the folder as it was
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
+    try:
+        setting = _Setting(knowledge, staging, data_dir("examples") / "demonstrations" / "camera", say)
+        watched = _watch(setting)
+        goal = _learn(setting, watched.observation.before, watched.observation.after)
+        satisfied = _execute(setting, goal, video)
+        for made in staging.iterdir():
+            target = folder / made.name
+            if target.is_dir() and not target.is_symlink():
+                shutil.rmtree(target)
+            os.replace(made, target)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
     return DemoResult(satisfied, folder, watched.position_error_mm, watched.recognised)
 
 
