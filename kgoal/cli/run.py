@@ -47,9 +47,9 @@ def run(args) -> int:
     result = execute(problem.environment, problem.goal, problem.knowledge, metric=args.metric, gui=args.gui,
                      realtime=args.realtime, particles=args.particles, max_replans=args.max_replans,
                      progress=TerminalProgress(sys.stderr), observers=(recorder,) if recorder else ())
-    # the video first: it is the output most likely to fail, and then no other file is written
-    video = [recorder.write()] if recorder is not None else []
-    written = _write(args, output, problem, result) + video
+    # the video encoded first (the output most likely to fail), then written with the rest
+    video = {Path(args.record): recorder.encode()} if recorder is not None else {}
+    written = _write(args, output, problem, result, video)
     if args.json:
         options.print_json(result.to_json())
     else:
@@ -58,8 +58,9 @@ def run(args) -> int:
     return EXIT_YES if result.satisfied else EXIT_NO
 
 
-def _write(args, output: Path, problem: options.Problem, result) -> list:
-    """final.ttl, trace.ttl and trace.json in the output folder, and with --store into the store."""
+def _write(args, output: Path, problem: options.Problem, result, video: dict) -> list:
+    """final.ttl, trace.ttl and trace.json in the output folder and the video, all together,
+    and with --store the state and trace into the store."""
     from rdflib import URIRef
 
     from kgoal.model.files import write_together
@@ -71,7 +72,8 @@ def _write(args, output: Path, problem: options.Problem, result) -> list:
     trace = result.trace_graph(trace_iri, problem.goal.goal.iri).serialize(format="turtle")
     report = json.dumps(result.to_json(), indent=2, ensure_ascii=False)
     written: list = [output / name for name in OUTPUTS]
-    write_together(dict(zip(written, (final, trace, report), strict=True)))
+    write_together({**dict(zip(written, (final, trace, report), strict=True)), **video})
+    written += list(video)
     if args.store:
         from kgoal.rdf.store import open_store
 

@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 
 from kgoal.model.errors import InputFileError
-from kgoal.model.files import ordinary_mode
 from kgoal.simulation.scene import Scene
 
 FORMATS = (".mp4", ".gif")
@@ -64,8 +63,8 @@ class Recorder:
         draw.text((6, 3), text, fill=(255, 255, 255))
         return np.asarray(picture)
 
-    def write(self) -> Path:
-        """Write the video (atomically) and return its path."""
+    def encode(self) -> bytes:
+        """The video, encoded (MP4 or GIF by the path's suffix), not yet written to its path."""
         import imageio.v2 as imageio
 
         if not self.frames:
@@ -73,7 +72,6 @@ class Recorder:
         suffix = self.path.suffix.lower()
         handle, temporary = tempfile.mkstemp(suffix=suffix, dir=self.path.parent, prefix=".kgoal-")
         os.close(handle)
-        os.chmod(temporary, ordinary_mode())
         try:
             if suffix == ".gif":
                 imageio.mimsave(temporary, self.frames, duration=1000 / self.fps, loop=0)
@@ -82,8 +80,13 @@ class Recorder:
                                         macro_block_size=8, ffmpeg_log_level="error") as writer:
                     for frame in self.frames:
                         writer.append_data(frame)
-            os.replace(temporary, self.path)
-        except BaseException:
+            return Path(temporary).read_bytes()
+        finally:
             Path(temporary).unlink(missing_ok=True)
-            raise
+
+    def write(self) -> Path:
+        """Write the video (atomically) and return its path."""
+        from kgoal.model.files import write_together
+
+        write_together({self.path: self.encode()})
         return self.path
