@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import free_port, run_cli
+from helpers import ENV_NS, free_port, run_cli
 
 from kgoal.model.environment import validate_environment
 from kgoal.model.terms import KG
@@ -28,8 +28,8 @@ from kgoal.sweep.fanout import Workers
 from kgoal.sweep.job import variant_job
 from kgoal.sweep.results import comparable, wilson_interval
 from kgoal.sweep.spec import read_spec
-from kgoal.sweep.variants import draw_variant, footprint_radius, movable_entities
-from kgoal.world.layout import layout
+from kgoal.sweep.variants import draw_variant, movable_entities
+from kgoal.world.layout import footprint_radius, layout
 
 ROOT = Path(__file__).resolve().parents[1]
 KITCHEN = ROOT / "examples" / "kitchen" / "kitchen.ttl"
@@ -76,7 +76,7 @@ def test_variants_stand_inside_their_tops_apart_and_within_reach(kitchen):
             node = variant.environment.entities[iri]
             if node.value(KG.contentVolume) is not None:
                 assert Decimal(0) <= node.value(KG.contentLevel) <= node.value(KG.contentVolume)
-                assert footprint_radius(world.solids[iri]) > 0
+                assert footprint_radius(world.solids[iri].shape, world.solids[iri].size) > 0
 
 
 def test_every_quantity_the_spec_names_varies(kitchen):
@@ -277,3 +277,31 @@ def test_keep_goal_reachable_redraws_only_the_unreachable_variants(tmp_path):
     for before, after in zip(plain, kept, strict=True):
         if before["variant"] not in unreachable:
             assert comparable(before) == comparable(after)  # a reachable draw is kept as it was
+
+
+def test_a_failing_variant_is_written_as_it_was_run_even_when_redrawn(tmp_path, knowledge):
+    """With keep_goal_reachable a variant may be a later draw; the report's Turtle file of it
+    must be that draw, not the first one (which the planner proved unreachable)."""
+    from kgoal.sweep.episode import drawn_variant, load_context
+    from kgoal.sweep.job import variant_job
+
+    spec = tmp_path / "reachable.yaml"
+    spec.write_text("contents:\n  level_share: [0.0, 0.9]\n  keep_goal_reachable: true\n")
+    job = variant_job(str(KITCHEN), str(ROOT / "examples" / "kitchen" / "goals" / "bowl_from_cup.ttl"),
+                      str(tmp_path / "out"),
+                      variants=8, seed=0, mode=Mode.PLAN, spec_file=str(spec))
+    loaded = load_context(job.context)
+    redrawn = [i for i in range(8) if drawn_variant(job.context, loaded, i).attempt > 0]
+    assert redrawn, "some of the first variants of seed 0 need a redraw for this test to mean anything"
+    from types import SimpleNamespace
+
+    from kgoal.rdf.environment_file import read_environment
+    from kgoal.sweep.report import _variant_files
+
+    folder = tmp_path / "report"
+    folder.mkdir()
+    links = _variant_files(folder, job.context, SimpleNamespace(causes=[("a cause", 1, redrawn[:1])]))
+    written = read_environment(folder / links[redrawn[0]], knowledge)
+    ran = drawn_variant(job.context, loaded, redrawn[0]).environment
+    level = KG.contentLevel
+    assert written.entity(ENV_NS + "B").value(level) == ran.entity(ENV_NS + "B").value(level)

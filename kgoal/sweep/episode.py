@@ -118,7 +118,7 @@ def evaluate(context: SweepContext, loaded: _Loaded, item) -> EpisodeResult:
     quantities, placed = {}, ()
     try:
         if isinstance(item, int):
-            variant = _variant(context, loaded, item)
+            variant = drawn_variant(context, loaded, item)
             env, quantities, placed = variant.environment, variant.quantities, variant.placed
         else:
             env = read_environment(item[0], loaded.knowledge, data=item[1])
@@ -133,7 +133,7 @@ def evaluate(context: SweepContext, loaded: _Loaded, item) -> EpisodeResult:
 REDRAWS = 20  # variants redrawn at most this often to keep the goal reachable
 
 
-def _variant(context: SweepContext, loaded: _Loaded, index: int):
+def drawn_variant(context: SweepContext, loaded: _Loaded, index: int):
     """Variant `index`; with keep_goal_reachable, drawn again (up to REDRAWS times) while the
     planner proves the goal unreachable from it, the last draw kept whatever it is."""
     keep = loaded.spec.contents is not None and loaded.spec.contents.keep_goal_reachable

@@ -15,9 +15,8 @@ from pathlib import Path
 
 from kgoal.model.files import write_text_atomically
 from kgoal.model.knowledge import short
-from kgoal.sweep.episode import SweepContext, load_context
+from kgoal.sweep.episode import SweepContext, drawn_variant, load_context
 from kgoal.sweep.results import Summary
-from kgoal.sweep.variants import draw_variant
 
 REPORT_FILE = "report.html"
 VARIANTS_FOLDER = "variants"
@@ -78,7 +77,7 @@ def _variant_files(folder: Path, context: SweepContext, summary: Summary) -> dic
     for _, _, worst in summary.causes:
         for index in worst:
             relative = f"{VARIANTS_FOLDER}/{index:05d}.ttl"
-            variant = draw_variant(loaded.base, loaded.knowledge, loaded.spec, context.seed, index)
+            variant = drawn_variant(context, loaded, index)  # redrawn as the episode drew it
             variant.environment.write(folder / relative, loaded.knowledge)
             links[index] = relative
     return links

@@ -21,7 +21,7 @@ from kgoal.model.terms import KG
 from kgoal.sweep.spec import Contents, Physics, Placement, VarySpec, share_of
 from kgoal.variations.algebra import location_parts
 from kgoal.world.frames import Pose, point_in, relative
-from kgoal.world.layout import Shape, Solid, layout
+from kgoal.world.layout import footprint_radius, layout
 from kgoal.world.rotations import IDENTITY, about_vertical
 
 PLACEMENT_TRIES = 400
@@ -141,13 +141,6 @@ def _vary_physics(env, knowledge, physics: Physics, rng, quantities) -> Environm
     return env
 
 
-def footprint_radius(solid: Solid) -> float:
-    """Half the largest horizontal extent of an entity's solid (its diagonal for a box, which
-    may stand at any yaw): what keeps two entities apart."""
-    width, depth = solid.size[0], solid.size[1]
-    return width / 2 if solid.shape is Shape.CYLINDER else math.hypot(width, depth) / 2
-
-
 class _Placer:
     """Puts the movable entities on their supports by rejection sampling, one after another."""
 
@@ -179,7 +172,8 @@ class _Placer:
         if support not in self.env.entities:
             raise VariantError(f"{short(iri)} stands on nothing the environment holds: it cannot be placed")
         top = self.env.entities[support]
-        radius = footprint_radius(self.world.solids[iri])
+        body = self.world.solids[iri]
+        radius = footprint_radius(body.shape, body.size)
         half_x = float(top.value(KG.width, Decimal("1.2"))) / 2 - self.placement.margin - radius
         half_y = float(top.value(KG.depth, Decimal("0.8"))) / 2 - self.placement.margin - radius
         if half_x < 0 or half_y < 0:
