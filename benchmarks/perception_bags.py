@@ -22,24 +22,17 @@ import subprocess
 import sys
 import tempfile
 import time
-from decimal import Decimal
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from rdflib import URIRef  # noqa: E402
 
 from kgoal.perception.bag_export import BagLayout, Storage, write_bag  # noqa: E402
-from kgoal.perception.camera import read_camera  # noqa: E402
-from kgoal.perception.markers import marker_map  # noqa: E402
-from kgoal.rdf.environment_file import read_environment  # noqa: E402
 from kgoal.rdf.ontology import load_knowledge  # noqa: E402
-from kgoal.simulation.render import pour_script, render  # noqa: E402
-from kgoal.simulation.scene import build_scene  # noqa: E402
+from kgoal.simulation.render import render_pour_demonstration  # noqa: E402
 
 DEMO = ROOT / "examples" / "demonstrations" / "camera"
-NS = "https://w3id.org/kgoal/examples/kitchen#"
 
 
 def observe(recording: Path, work: Path, *extra: str) -> tuple[float, dict, str]:
@@ -61,15 +54,11 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     knowledge = load_knowledge()
-    kitchen = read_environment(DEMO / "markers.ttl", knowledge)
-    camera = read_camera(DEMO / "camera.yaml")
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
-        with build_scene(kitchen, knowledge, robots=False) as scene:
-            script = pour_script(scene, URIRef(NS + "M"), URIRef(NS + "B"), Decimal("0.20"))
-        folder = render(kitchen, knowledge, marker_map(kitchen, DEMO / "markers.ttl"), script, camera,
-                        work / "frames")
-        recordings = {"frame folder (baseline)": (folder, ("--camera", str(DEMO / "camera.yaml")))}
+        shown = render_pour_demonstration(knowledge, work / "frames")
+        camera, folder = shown.camera, shown.recording
+        recordings = {"frame folder (baseline)": (folder, ("--camera", str(shown.camera_file)))}
         for label, storage, layout in (("MCAP rgb8 + 16UC1", Storage.MCAP, BagLayout()),
                                        ("sqlite3 rgb8 + 16UC1", Storage.SQLITE3, BagLayout()),
                                        ("MCAP JPEG + 16UC1", Storage.MCAP, BagLayout(colour="jpeg"))):

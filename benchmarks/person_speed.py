@@ -19,24 +19,17 @@ import statistics
 import sys
 import tempfile
 import time
-from decimal import Decimal
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from rdflib import URIRef  # noqa: E402
 
-from kgoal.perception.camera import read_camera  # noqa: E402
-from kgoal.perception.markers import marker_map  # noqa: E402
 from kgoal.perception.observe import observe  # noqa: E402
-from kgoal.rdf.environment_file import read_environment  # noqa: E402
 from kgoal.rdf.ontology import load_knowledge  # noqa: E402
-from kgoal.simulation.render import pour_script, render  # noqa: E402
-from kgoal.simulation.scene import build_scene  # noqa: E402
+from kgoal.simulation.render import render_pour_demonstration  # noqa: E402
 
 DEMO = ROOT / "examples" / "demonstrations" / "camera"
-NS = "https://w3id.org/kgoal/examples/kitchen#"
 WAYS = {"tags alone (baseline)": {"person": False}, "tags + skeleton": {"hands": False},
         "tags + skeleton + hands": {}}
 
@@ -46,13 +39,9 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     knowledge = load_knowledge()
-    kitchen = read_environment(DEMO / "markers.ttl", knowledge)
-    camera = read_camera(DEMO / "camera.yaml")
     with tempfile.TemporaryDirectory() as work:
-        with build_scene(kitchen, knowledge, robots=False) as scene:
-            script = pour_script(scene, URIRef(NS + "M"), URIRef(NS + "B"), Decimal("0.20"))
-        folder = render(kitchen, knowledge, marker_map(kitchen, DEMO / "markers.ttl"), script, camera,
-                        Path(work) / "frames")
+        shown = render_pour_demonstration(knowledge, Path(work) / "frames")
+        kitchen, camera, folder = shown.kitchen, shown.camera, shown.recording
         print(f"\n| observe | frames | s (median of {args.repeats}) | frames/s | vs baseline | person | skills |")
         print("|---|---:|---:|---:|---:|---|---|")
         seconds = {label: [] for label in WAYS}

@@ -24,7 +24,7 @@ from kgoal.perception.person import HandObservation, PersonFrame, Side
 from kgoal.perception.recognition import Geometry
 from kgoal.rdf.environment_file import read_environment
 from kgoal.rdf.ontology import load_knowledge
-from kgoal.simulation.render import move_script, pose_errors, pour_script, render
+from kgoal.simulation.render import move_script, pose_errors, render, render_pour_demonstration
 from kgoal.simulation.scene import build_scene
 from kgoal.variations.algebra import location_parts
 from kgoal.world.frames import point_in, relative
@@ -45,10 +45,7 @@ def setting():
 @pytest.fixture(scope="module")
 def poured(setting, tmp_path_factory):
     """Someone pours 0.20 L from the carton into the bowl, seen by the 640 x 480 RGB-D camera."""
-    knowledge, kitchen, markers = setting
-    with build_scene(kitchen, knowledge, robots=False) as scene:
-        script = pour_script(scene, M, B, Decimal("0.20"))
-    return render(kitchen, knowledge, markers, script, read_camera(CAMERA), tmp_path_factory.mktemp("pour"))
+    return render_pour_demonstration(setting[0], tmp_path_factory.mktemp("pour")).recording
 
 
 @pytest.fixture(scope="module")

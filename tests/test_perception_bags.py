@@ -33,23 +33,13 @@ SMALL = look_at((0.2, -0.5, 1.1), (0.0, 0.0, 0.8), width=160, height=120)
 def poured(tmp_path_factory):
     """The rendered pour (0.20 L, carton into bowl), with depth, at 5 frames a second (the
     comparison is with the same frames observed from their folder)."""
-    from decimal import Decimal
 
-    from rdflib import URIRef
-
-    from kgoal.perception.markers import marker_map
-    from kgoal.rdf.environment_file import read_environment
     from kgoal.rdf.ontology import load_knowledge
-    from kgoal.simulation.render import pour_script, render
-    from kgoal.simulation.scene import build_scene
+    from kgoal.simulation.render import render_pour_demonstration
 
     knowledge = load_knowledge()
-    kitchen = read_environment(MAP, knowledge)
-    ns = "https://w3id.org/kgoal/examples/kitchen#"
-    with build_scene(kitchen, knowledge, robots=False) as scene:
-        script = pour_script(scene, URIRef(ns + "M"), URIRef(ns + "B"), Decimal("0.20"))
-    folder = render(kitchen, knowledge, marker_map(kitchen, MAP), script, read_camera(CAMERA),
-                    tmp_path_factory.mktemp("pour"), fps=FPS)
+    shown = render_pour_demonstration(knowledge, tmp_path_factory.mktemp("pour"), fps=FPS)
+    kitchen, folder = shown.kitchen, shown.recording
     return knowledge, kitchen, folder, observe(folder, read_camera(CAMERA), kitchen, knowledge, MAP)
 
 

@@ -103,27 +103,15 @@ class _Watched:
 def _watch(setting: _Setting) -> _Watched:
     """Stages 1 and 2: render the demonstration, then observe it as a recording."""
     import statistics
-    from decimal import Decimal
-
-    from rdflib import URIRef
 
     from kgoal.model.files import write_text_atomically
-    from kgoal.perception.camera import read_camera
-    from kgoal.perception.markers import marker_map
     from kgoal.perception.observe import observe
-    from kgoal.rdf.environment_file import read_environment
-    from kgoal.simulation.render import pose_errors, pour_script, render
-    from kgoal.simulation.scene import build_scene
+    from kgoal.simulation.render import pose_errors, render_pour_demonstration
 
     knowledge, folder = setting.knowledge, setting.folder
-    map_file, camera_file = setting.files / "markers.ttl", setting.files / "camera.yaml"
-    kitchen = read_environment(map_file, knowledge)
-    camera = read_camera(camera_file)
-    markers = marker_map(kitchen, map_file)
-    with build_scene(kitchen, knowledge, robots=False) as scene:
-        script = pour_script(scene, URIRef(NS + "M"), URIRef(NS + "B"), Decimal("0.20"))
-    recording = render(kitchen, knowledge, markers, script, camera, folder / "recording", fps=FPS)
-    setting.say(f"1. rendered the demonstration: pour 0.20 L from M into B, {script.duration:.1f} s at "
+    shown = render_pour_demonstration(knowledge, folder / "recording", fps=FPS)
+    kitchen, camera, recording, map_file = shown.kitchen, shown.camera, shown.recording, shown.markers_file
+    setting.say(f"1. rendered the demonstration: pour 0.20 L from M into B, {shown.script.duration:.1f} s at "
                 f"{FPS} frames per second ({camera.width}x{camera.height}, RGB-D) in {recording}")
 
     observation = observe(recording, camera, kitchen, knowledge, map_file)

@@ -241,3 +241,40 @@ def view_matrices(camera: Camera):
     view = np.linalg.inv(world_from_gl).T.reshape(-1)
     projection = p.computeProjectionMatrixFOV(camera.fov, camera.width / camera.height, NEAR, FAR)
     return tuple(view), projection
+
+
+@dataclass(frozen=True)
+class PourDemonstration:
+    """The bundled demonstration, rendered: its kitchen (the marker map), camera and files, the
+    script played and the folder of frames it was rendered into."""
+
+    kitchen: Environment
+    camera: Camera
+    markers_file: Path
+    camera_file: Path
+    script: Script
+    recording: Path
+
+
+DEMONSTRATION_NS = "https://w3id.org/kgoal/examples/kitchen#"  # the bundled demonstration's entities
+
+
+def render_pour_demonstration(knowledge: Knowledge, folder: str | Path,
+                              fps: float = 10.0) -> PourDemonstration:
+    """Someone pours 0.20 L from the carton M into the bowl B, seen by the bundled 640 x 480 RGB-D
+    camera, rendered into `folder`: what `kgoal demo` observes, and its tests and the perception
+    benchmarks with it."""
+    from kgoal.model.resources import data_dir
+    from kgoal.perception.camera import read_camera
+    from kgoal.perception.markers import marker_map
+    from kgoal.rdf.environment_file import read_environment
+
+    files = data_dir("examples") / "demonstrations" / "camera"
+    markers_file, camera_file = files / "markers.ttl", files / "camera.yaml"
+    kitchen = read_environment(markers_file, knowledge)
+    camera = read_camera(camera_file)
+    with build_scene(kitchen, knowledge, robots=False) as scene:
+        script = pour_script(scene, URIRef(DEMONSTRATION_NS + "M"), URIRef(DEMONSTRATION_NS + "B"),
+                             Decimal("0.20"))
+    recording = render(kitchen, knowledge, marker_map(kitchen, markers_file), script, camera, folder, fps=fps)
+    return PourDemonstration(kitchen, camera, markers_file, camera_file, script, recording)
