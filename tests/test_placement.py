@@ -14,7 +14,7 @@ from rdflib import URIRef
 from kgoal.model.environment import location
 from kgoal.model.terms import KG
 from kgoal.planning.planner import PlanStatus, plan
-from kgoal.planning.targets import occupants
+from kgoal.planning.targets import Footprints
 from kgoal.rdf.goals import read_goal
 from kgoal.simulation.robot import DOWN, MotionError, Panda
 from kgoal.simulation.run import run
@@ -45,18 +45,16 @@ def _radius(env, knowledge, iri):
 
 
 def test_a_free_corner_of_a_covered_zone_is_found_exactly(knowledge, kitchen):
-    from kgoal.planning.targets import uncovered
-
     # the bowl covers all of the 5 cm zone but a sliver at its corner farthest away
     bowl = _standing(kitchen, B, "0.06", "-0.01")
     ranges = {axis: bounds for axis, bounds in ZONE.items()}
     cup = bowl.entity(C1)
-    spot = uncovered(bowl, knowledge, cup, TABLE, {}, ranges)
+    spot = Footprints.around(bowl, knowledge, cup, TABLE).uncovered({}, ranges)
     reach = _radius(bowl, knowledge, C1) + _radius(bowl, knowledge, B)
     assert spot is not None and all(lo <= spot[a] <= hi for a, (lo, hi) in ZONE.items())
     assert math.dist((float(spot[KG.x]), float(spot[KG.y])), (0.06, -0.01)) >= reach
     covered = _standing(kitchen, B, "-0.025", "0.025")
-    assert uncovered(covered, knowledge, covered.entity(C1), TABLE, {}, ranges) is None
+    assert Footprints.around(covered, knowledge, covered.entity(C1), TABLE).uncovered({}, ranges) is None
 
 
 def test_footprints_may_touch_but_not_overlap():
@@ -88,7 +86,7 @@ def test_what_stands_in_the_zone_is_set_aside_first(knowledge, kitchen, zone_goa
         obj = dict(step.arguments)["object"]
         after = after.with_value(obj, KG.location, dict(step.arguments)["destination"])
     _, cup_at = location_parts(after.entity(C1).value(KG.location))
-    assert occupants(after, knowledge, after.entity(C1), TABLE, cup_at) == []
+    assert Footprints.around(after, knowledge, after.entity(C1), TABLE).occupants(cup_at) == []
 
 
 def test_a_zone_covered_by_what_cannot_be_moved_is_unreachable_with_both_reasons(knowledge, kitchen,

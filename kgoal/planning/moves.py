@@ -37,7 +37,7 @@ from kgoal.planning.steps import (
     reach_failures,
     world_position,
 )
-from kgoal.planning.targets import aim_points, aside, crowded, occupants, spots, uncovered
+from kgoal.planning.targets import Footprints, aim_points, aside, spots
 from kgoal.variations.algebra import (
     AXES,
     BallZone,
@@ -241,7 +241,7 @@ class MoveGenerator:
         # them; sampled nearest the middle first, then searched exactly
         inset, near = ({a: (lo + min((hi - lo) / 4, d), hi - min((hi - lo) / 4, d))
                         for a, (lo, hi) in ranges.items()} for d in ZONE_INSETS)
-        knowledge = self.problem.knowledge
+        around = Footprints.around(env, self.problem.knowledge, node, reference)
         middle = {**coords, **{a: (lo + hi) / 2 for a, (lo, hi) in ranges.items()}}
         inside = []
         free = None
@@ -250,8 +250,8 @@ class MoveGenerator:
             sampled = [{**coords, **spot} for spot in spots(box)
                        if all(m.contains(spot[a]) for a in spot for m in wanted[a])]
             inside = inside or sampled
-            free = next((c for c in sampled if not crowded(env, knowledge, node, reference, c, room)), None) \
-                or uncovered(env, knowledge, node, reference, coords, box, room)
+            free = next((c for c in sampled if not around.crowded(c, room)), None) \
+                or around.uncovered(coords, box, room)
             if free is not None:
                 break
         if free is not None and not all(m.contains(free[a]) for a in ranges for m in wanted[a]):
@@ -360,7 +360,8 @@ class MoveGenerator:
         reference, position = location_parts(destination)
         if reference is None or entity not in env.entities:
             return []
-        return occupants(env, self.problem.knowledge, env.entities[entity], reference, position)
+        around = Footprints.around(env, self.problem.knowledge, env.entities[entity], reference)
+        return around.occupants(position)
 
     def _cleared(self, env: Environment, placed: tuple[URIRef, Node] | None, in_the_way: list[URIRef],
                  depth: int) -> tuple[Environment, list[Step]] | None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterator
+from dataclasses import dataclass
 from decimal import Decimal
 
 from rdflib import URIRef
@@ -87,48 +88,70 @@ def spots(ranges: dict[URIRef, tuple[Decimal, Decimal]]) -> Iterator[dict[URIRef
         yield dict(zip(axes, point, strict=True))
 
 
-def uncovered(env: Environment, knowledge: Knowledge, node: Node, reference: URIRef,
-              coords: dict[URIRef, Decimal], ranges: dict[URIRef, tuple[Decimal, Decimal]],
-              room: float = 0.0) -> dict[URIRef, Decimal] | None:
-    """A place in the zone (`ranges` in x and y, the rest as in `coords`) where `node` keeps
-    `room` from every footprint on `reference`, nearest the middle; None when there is none.
-    Exact, not sampled: the places left free are the zone minus open discs, and if any is
-    left, one of its corners is, so the zone's corners, where a disc's edge crosses the
-    zone's and where two discs' edges cross are all that need trying (each pushed out by
-    EDGE_SLACK so that rounding to 0.1 mm keeps it free)."""
-    own = solid(node.id, node, knowledge)
-    if own is None or not set(ranges) <= {KG.x, KG.y}:
+@dataclass(frozen=True)
+class Footprints:
+    """The footprints a place for one entity must keep clear of: every other entity standing
+    on the same reference (furniture aside), gathered once for all the places tried."""
+
+    radius: float  # the entity's own (0 for one without a solid)
+    others: tuple[tuple[URIRef, tuple[float, float], float], ...]  # entity, (x, y), radius
+
+    @classmethod
+    def around(cls, env: Environment, knowledge: Knowledge, node: Node, reference: URIRef) -> Footprints:
+        own = solid(node.id, node, knowledge)
+        if own is None:
+            return cls(0.0, ())
+        others = []
+        for other in env.entities.values():
+            other_reference, position = location_parts(other.value(KG.location))
+            if other.id == node.id or other_reference != reference:
+                continue
+            body = solid(other.id, other, knowledge)
+            if body is not None and body.kind is not Kind.FURNITURE:
+                others.append((other.id, _xy(position), footprint_radius(body.shape, body.size)))
+        return cls(footprint_radius(own.shape, own.size), tuple(others))
+
+    def occupants(self, coords: dict[URIRef, Decimal], room: float = 0.0) -> list[URIRef]:
+        """The entities the one set down at `coords` would come nearer than `room` (see
+        `kgoal.world.layout.crowds`): what stands where it should go."""
+        here = _xy(coords)
+        return [iri for iri, there, radius in self.others if crowds(here, self.radius, there, radius, room)]
+
+    def crowded(self, coords: dict[URIRef, Decimal], room: float = 0.0) -> bool:
+        return bool(self.occupants(coords, room))
+
+    def uncovered(self, coords: dict[URIRef, Decimal], ranges: dict[URIRef, tuple[Decimal, Decimal]],
+                  room: float = 0.0) -> dict[URIRef, Decimal] | None:
+        """A place in the zone (`ranges` in x and y, the rest as in `coords`) that keeps `room`
+        from every footprint, nearest the middle; None when there is none. Exact, not sampled:
+        the places left free are the zone minus open discs, and if any is left, one of its
+        corners is, so the zone's corners, where a disc's edge crosses the zone's and where two
+        discs' edges cross are all that need trying (each pushed out by EDGE_SLACK so that
+        rounding to 0.1 mm keeps it free)."""
+        if not set(ranges) <= {KG.x, KG.y}:
+            return None
+        box = [tuple(float(v) for v in ranges.get(a, (coords.get(a, Decimal(0)),) * 2)) for a in (KG.x, KG.y)]
+        discs = [(there, self.radius + room + EDGE_SLACK + radius) for _, there, radius in self.others]
+        candidates = [(x, y) for x in box[0] for y in box[1]]
+        for (cx, cy), r in discs:
+            for axis, (lo, hi) in enumerate(box):
+                for line in (lo, hi):  # where the circle crosses the zone's edge at x = line (or y)
+                    offset = line - (cx, cy)[axis]
+                    if abs(offset) <= r:
+                        half = math.sqrt(r * r - offset * offset)
+                        along = (cy, cx)[axis]
+                        candidates += [(line, along + half), (line, along - half)] if axis == 0 else \
+                            [(along + half, line), (along - half, line)]
+        for (a, ra), (b, rb) in itertools.combinations(discs, 2):
+            candidates += _crossings(a, ra, b, rb)
+        middle = [(lo + hi) / 2 for lo, hi in box]
+        for x, y in sorted(candidates, key=lambda c: math.dist(c, middle)):
+            if not (box[0][0] <= x <= box[0][1] and box[1][0] <= y <= box[1][1]):
+                continue
+            point = {**coords, KG.x: Decimal(f"{x:.4f}"), KG.y: Decimal(f"{y:.4f}")}
+            if not self.crowded(point, room):
+                return point
         return None
-    box = [tuple(float(v) for v in ranges.get(a, (coords.get(a, Decimal(0)),) * 2)) for a in (KG.x, KG.y)]
-    radius = footprint_radius(own.shape, own.size) + room + EDGE_SLACK
-    discs = []
-    for other in env.entities.values():
-        other_reference, position = location_parts(other.value(KG.location))
-        if other.id == node.id or other_reference != reference:
-            continue
-        body = solid(other.id, other, knowledge)
-        if body is not None and body.kind is not Kind.FURNITURE:
-            discs.append((_xy(position), radius + footprint_radius(body.shape, body.size)))
-    candidates = [(x, y) for x in box[0] for y in box[1]]
-    for (cx, cy), r in discs:
-        for axis, (lo, hi) in enumerate(box):
-            for line in (lo, hi):  # where the circle crosses the zone's edge at x = line (or y)
-                offset = line - (cx, cy)[axis]
-                if abs(offset) <= r:
-                    half = math.sqrt(r * r - offset * offset)
-                    along = (cy, cx)[axis]
-                    candidates += [(line, along + half), (line, along - half)] if axis == 0 else \
-                        [(along + half, line), (along - half, line)]
-    for (a, ra), (b, rb) in itertools.combinations(discs, 2):
-        candidates += _crossings(a, ra, b, rb)
-    middle = [(lo + hi) / 2 for lo, hi in box]
-    for x, y in sorted(candidates, key=lambda c: math.dist(c, middle)):
-        if not (box[0][0] <= x <= box[0][1] and box[1][0] <= y <= box[1][1]):
-            continue
-        point = {**coords, KG.x: Decimal(f"{x:.4f}"), KG.y: Decimal(f"{y:.4f}")}
-        if not crowded(env, knowledge, node, reference, point, room):
-            return point
-    return None
 
 
 def _crossings(a, ra: float, b, rb: float) -> list[tuple[float, float]]:
@@ -143,32 +166,6 @@ def _crossings(a, ra: float, b, rb: float) -> list[tuple[float, float]]:
             (mx - height * (b[1] - a[1]) / d, my + height * (b[0] - a[0]) / d)]
 
 
-def occupants(env: Environment, knowledge: Knowledge, node: Node, reference: URIRef,
-              coords: dict[URIRef, Decimal], room: float = 0.0) -> list[URIRef]:
-    """The entities on `reference` that `node` set down at `coords` would come nearer than
-    `room` (see `kgoal.world.layout.crowds`): what stands where it should go."""
-    own = solid(node.id, node, knowledge)
-    if own is None:
-        return []
-    here = _xy(coords)
-    found = []
-    for other in env.entities.values():
-        if other.id == node.id:
-            continue
-        other_reference, position = location_parts(other.value(KG.location))
-        body = solid(other.id, other, knowledge) if other_reference == reference else None
-        if body is not None and body.kind is not Kind.FURNITURE and crowds(
-                here, footprint_radius(own.shape, own.size), _xy(position),
-                footprint_radius(body.shape, body.size), room):
-            found.append(other.id)
-    return found
-
-
-def crowded(env: Environment, knowledge: Knowledge, node: Node, reference: URIRef,
-            coords: dict[URIRef, Decimal], room: float = 0.0) -> bool:
-    return bool(occupants(env, knowledge, node, reference, coords, room))
-
-
 def aside(env: Environment, knowledge: Knowledge, node: Node, keep_clear: tuple[Node, dict]
           ) -> Iterator[dict[URIRef, Decimal]]:
     """Free places for `node` on the support it stands on, nearest first, with room for the
@@ -177,10 +174,9 @@ def aside(env: Environment, knowledge: Knowledge, node: Node, keep_clear: tuple[
     reference, position = location_parts(node.value(KG.location))
     support = env.entities.get(reference)
     body = solid(support.id, support, knowledge) if support is not None else None
-    own = solid(node.id, node, knowledge)
-    if body is None or own is None:
+    around = Footprints.around(env, knowledge, node, reference)
+    if body is None or not around.radius:
         return
-    radius = footprint_radius(own.shape, own.size)
     other, there = keep_clear
     other_body = solid(other.id, other, knowledge)
     centre = _xy(position)
@@ -188,13 +184,13 @@ def aside(env: Environment, knowledge: Knowledge, node: Node, keep_clear: tuple[
         for k in range(ASIDE_DIRECTIONS):
             angle = 2 * math.pi * k / ASIDE_DIRECTIONS
             spot = (centre[0] + distance * math.cos(angle), centre[1] + distance * math.sin(angle))
-            if any(abs(spot[i]) > body.size[i] / 2 - EDGE - radius for i in (0, 1)):
+            if any(abs(spot[i]) > body.size[i] / 2 - EDGE - around.radius for i in (0, 1)):
                 continue
             coords = {**position, KG.x: Decimal(f"{spot[0]:.3f}"), KG.y: Decimal(f"{spot[1]:.3f}")}
-            if other_body is not None and crowds(spot, radius, _xy(there),
+            if other_body is not None and crowds(spot, around.radius, _xy(there),
                                                  footprint_radius(other_body.shape, other_body.size), ROOM):
                 continue
-            if not crowded(env, knowledge, node, reference, coords, ROOM):
+            if not around.crowded(coords, ROOM):
                 yield coords
 
 

@@ -100,6 +100,7 @@ class Panda:
         inertial = p.getDynamicsInfo(body, -1, physicsClientId=self.client)[3:5]
         base = chain(com, invert(inertial))  # the URDF frame
         self._shadow_body = p.loadURDF(urdf, *base, useFixedBase=True, physicsClientId=self._shadow)
+        self.ready_pose = self._ready()  # the tool's pose in the ready configuration
         for joint, angle in zip(ARM_JOINTS, READY, strict=True):
             p.resetJointState(body, joint, angle, physicsClientId=self.client)
         for joint in FINGER_JOINTS:
@@ -298,7 +299,7 @@ class Panda:
         pose and down to it in straight lines: a swing in joint space from a low pose sweeps
         the hand through whatever stands beside it. Where no straight way exists (an arm
         folded oddly after a failure), the joints are driven there directly."""
-        ready = self._ready_pose()
+        ready = self.ready_pose
         position, orientation = self.tool_pose()
         height = max(clear_height, position[2], ready[0][2])
         try:
@@ -310,7 +311,7 @@ class Panda:
         self._command(READY)
         self._settle(READY, 2.0)
 
-    def _ready_pose(self) -> tuple[Vector, Quaternion]:
+    def _ready(self) -> tuple[Vector, Quaternion]:
         """The tool's pose in the ready configuration (forward kinematics on the shadow arm)."""
         import pybullet as p
 
