@@ -154,18 +154,32 @@ def check_modules(modules: Sequence[str | os.PathLike[str]]) -> OntologyReport:
     graph = read_graph(*ontology_files(), *modules)  # a file that does not parse is named here
     label = " + ".join(["the bundled ontology", *map(str, modules)])
     with tempfile.TemporaryDirectory(prefix="kgoal-ontology-") as tmp:
-        rdfxml = Path(tmp) / "ontology.owl"
+        rdfxml, triples = Path(tmp) / "ontology.owl", Path(tmp) / "ontology.nt"
         graph.serialize(destination=str(rdfxml), format="xml")
-        violations = tuple(_profile_violations(rdfxml, label))
+        triples.write_text(declarations_first(graph), encoding="utf-8")
+        violations = tuple(_profile_violations(triples, label))
         reasoned = None if violations else _reason(rdfxml, label)
     return OntologyReport(tuple(map(str, modules)), violations, reasoned)
 
 
-def _profile_violations(rdfxml: Path, label) -> list[str]:
+def declarations_first(graph) -> str:
+    """The graph as N-Triples, every rdf:type triple (the declarations) before the rest, each
+    part sorted. The OWL API's parser (3.4) reads an annotation such as the ontology's
+    dcterms:license as an annotation only when the property's declaration came before it;
+    serialized in the store's own order, that held in some runs and not in others."""
+    from rdflib import RDF
+
+    lines = [line for line in graph.serialize(format="nt").splitlines() if line.strip()]
+    typed = f" <{RDF.type}> "
+    return "\n".join(sorted(line for line in lines if typed in line)
+                     + sorted(line for line in lines if typed not in line)) + "\n"
+
+
+def _profile_violations(document: Path, label) -> list[str]:
     classes, jar = compiled_checker()
     java = _tool("java")
     done = subprocess.run(
-        [java, "-cp", os.pathsep.join([str(classes), str(jar)]), _JAVA_CLASS, str(rdfxml)],
+        [java, "-cp", os.pathsep.join([str(classes), str(jar)]), _JAVA_CLASS, str(document)],
         capture_output=True,
         text=True,
     )
