@@ -69,6 +69,7 @@ PROPERTIES = {
     "hasEntity": ("Environment", KG.PhysicalEntity, "Collection", None),
     "location": ("PhysicalEntity", KG.Location, "Location", None),
     "reference": ("Location", KG.PhysicalEntity, "InstanceValue", None),
+    "relation": ("Location", KG.SpatialRelation, "ConceptValue", None),
     "pose": ("Location", KG.Pose, "Pose", None),
     "contentType": ("Container", KG.Substance, "ConceptValue", None),
     "contentLevel": ("Container", XSD.decimal, "NonNegativeNumber", "litre"),
@@ -296,7 +297,7 @@ def test_value_domains_name_sub_data_and_supported_variations(graph: Graph) -> N
         for variation in variations:
             assert KG.Variation in superclasses(graph, variation), (domain, variation)
         assert set(graph.objects(domain, KG.subData)) <= properties, domain
-    assert set(graph.objects(KG.Location, KG.subData)) == {KG.reference, KG.pose}
+    assert set(graph.objects(KG.Location, KG.subData)) == {KG.reference, KG.relation, KG.pose}
     pose = {KG.x, KG.y, KG.z, KG.qx, KG.qy, KG.qz, KG.qw}
     assert set(graph.objects(KG.Pose, KG.subData)) == pose
     numbers = set(graph.objects(KG.Number, KG.supportsVariation))

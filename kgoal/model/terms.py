@@ -55,6 +55,10 @@ class KG(DefinedNamespace):
     Jam: URIRef
     Granular: URIRef
     Sugar: URIRef
+    SpatialRelation: URIRef
+    OnTop: URIRef
+    Inside: URIRef
+    Under: URIRef
 
     # --- value domains ----------------------------------------------------------------------
     ValueDomain: URIRef
@@ -196,6 +200,7 @@ class KG(DefinedNamespace):
     hasEntity: URIRef
     location: URIRef
     reference: URIRef
+    relation: URIRef
     pose: URIRef
     contentType: URIRef
 
