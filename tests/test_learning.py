@@ -95,8 +95,9 @@ def test_a_union_from_another_range(tmp_path, knowledge):
 
 
 def test_interactive_mode(tmp_path, monkeypatch):
-    # kind: ? then an invalid answer then the default; bounds: defaults; another: no; concept: 3
-    monkeypatch.setattr("sys.stdin", io.StringIO("?\nsquare\n\n\n\nno\n3\n"))
+    # two assumptions kept with Enter; kind: ? then an invalid answer then the default;
+    # bounds: defaults; another: no; concept: 3
+    monkeypatch.setattr("sys.stdin", io.StringIO("\n\n?\nsquare\n\n\n\nno\n3\n"))
     out_file = tmp_path / "g.ttl"
     code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
                              "-o", out_file)
@@ -107,6 +108,45 @@ def test_interactive_mode(tmp_path, monkeypatch):
     assert "lower.B.contentLevel [0.28]:" in out and "upper.B.contentLevel [0.32]:" in out
     assert "3. any liquid container" in out
     assert "sh:class kg:LiquidContainer" in out_file.read_text()
+    # each assumption is shown before the question it replaces would have been asked
+    assert out.index("assumed entities: only B is relevant") < out.index("assumed properties.B") \
+        < out.index("kind.B.contentLevel [closed]:")
+
+
+def test_interactive_assumption_changed(tmp_path, monkeypatch, knowledge):
+    # c at the entities assumption asks the question: B and M; B's properties assumption kept;
+    # every other question by default, but M is this very entity (choice 1)
+    monkeypatch.setattr("sys.stdin", io.StringIO("c\nB M\n" + "\n" * 11 + "1\n"))
+    out_file = tmp_path / "g.ttl"
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "-o", out_file)
+    assert code == 0, err
+    summary = out[out.index("asked 12 questions: entities, "):]
+    assert "entities [B]:" in out and "assumed entities" not in summary
+    assert "assumed properties.B: only contentLevel matters" in summary
+    variations = read_goal(out_file, knowledge).goal.instance_variations
+    assert len(variations) == 2 and any(v.entity is not None for v in variations)
+
+
+@pytest.mark.parametrize("answers, concept", [
+    ("concept.B: exactly-Bowl\n", ConceptVariation(KG.Bowl, include_subconcepts=False)),
+    ("concept.B: several\nconcepts.B: [Bowl, Cup]\nsubconcepts.B: no\n",
+     ConceptVariation((KG.Bowl, KG.Cup), include_subconcepts=False)),
+    ("concept.B: several\nconcepts.B: [Bowl, Mug]\nsubconcepts.B: yes\n",
+     ConceptVariation((KG.Bowl, KG.Mug), include_subconcepts=True)),
+], ids=["exactly", "set", "set with subconcepts"])
+def test_every_concept_variation_is_offered(tmp_path, knowledge, answers, concept):
+    file = tmp_path / "a.yaml"
+    kept = [line for line in (DEMOS / "pour" / "answers.yaml").read_text().splitlines()
+            if not line.startswith("concept.B")]
+    file.write_text("\n".join(kept) + "\n" + answers)
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "--answers", file, "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    doc = read_goal(tmp_path / "g.ttl", knowledge)
+    (bowl,) = doc.goal.instance_variations
+    assert bowl.concept == concept
+    assert check(read_environment(DEMOS / "pour" / "after.ttl", knowledge), doc, knowledge).satisfied
 
 
 @pytest.mark.parametrize("typed", ["q\n", ""], ids=["q", "end of input"])

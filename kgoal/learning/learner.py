@@ -22,7 +22,7 @@ from decimal import Decimal
 from rdflib import URIRef
 
 from kgoal.check.difference import Difference, EntityChange, PropertyChange
-from kgoal.learning.questions import Question
+from kgoal.learning.questions import AnswerError, Question
 from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.terms import KG
 from kgoal.variations.algebra import (
@@ -62,6 +62,7 @@ KIND_TERMS = {
     "at-most": KG.UnboundedIntervalVariation, "outside": KG.NegationVariation,
     "any": KG.WholeDomainVariation,
 }
+EXACTLY, SEVERAL = "exactly-", "several"  # concept answers beside the ladder's concept names
 LOCATION_KINDS = (
     ("box", "a box around the final position, on the same reference"),
     ("ball", "a ball around the final position, on the same reference"),
@@ -95,9 +96,10 @@ class Learner:
         return self.answers.ask(question)
 
     def ask_or_assume(self, question: Question, assumption: str | None):
-        """Skip a question whose answer follows, unless the user answers it anyway."""
+        """Skip a question whose answer follows, unless the user answers it anyway (in a file)
+        or, shown the assumption first in a terminal, chooses to change it."""
         self.known_ids.add(question.id)
-        if assumption is not None and not self.ask_all and not self.answers.has(question.id):
+        if assumption is not None and not self.ask_all and self.answers.keeps(question, assumption):
             self.assumed.append(f"{question.id}: {assumption}")
             return question.default
         return self.ask(question)
@@ -194,19 +196,47 @@ class Learner:
                      for p in node.values if p in self.knowledge.properties)
 
     def _concept(self, name: str, iri: URIRef, types: frozenset) -> tuple[Variation | None, URIRef | None]:
+        """Every concept variation the model has for the entity: itself, its concept or a
+        broader one with subconcepts (the ladder, most specific first), exactly its concept, or
+        one of several concepts (asked next) with or without their subconcepts."""
         own = sorted(types)[0] if types else None
         ladder = [c for c in self.knowledge.generalisations(own)
                   if self.knowledge.is_subconcept(c, KG.PhysicalEntity)] if own else []
         choices = (("this", f"this very entity, {name}"),) + tuple(
             (local(c), f"any {self.knowledge.label(c)} ({short(c)} or a subconcept)")
             for c in ladder)
+        if own is not None:
+            choices += ((EXACTLY + local(own), f"exactly {short(own)}, not a subconcept of it"),
+                        (SEVERAL, "one of several concepts (asked next)"))
         question = Question(f"concept.{name}", f"Which entities may play {name}'s part?", "choice",
                             choices, default=local(own) if own else "this",
                             help="Generalise from this entity to its concept or a broader one.")
         picked = self.ask(question)
         if picked == "this":
             return None, iri
+        if picked.startswith(EXACTLY):
+            return ConceptVariation(own, include_subconcepts=False), None
+        if picked == SEVERAL:
+            return self._several_concepts(name, own, ladder), None
         return ConceptVariation(next(c for c in ladder if local(c) == picked)), None
+
+    def _several_concepts(self, name: str, own: URIRef, ladder: list[URIRef]) -> ConceptVariation:
+        """A set of concepts from the branch of the hierarchy the entity is in (every concept
+        below its broadest ancestor under kg:PhysicalEntity)."""
+        top = next((c for c in reversed(ladder) if c != KG.PhysicalEntity), own)
+        branch = sorted((c for c in self.knowledge.classes if self.knowledge.is_subconcept(c, top)),
+                        key=local)
+        picked = self.ask(Question(
+            f"concepts.{name}", f"Which concepts may {name}'s part be?", "multi",
+            tuple((local(c), f"{self.knowledge.label(c)} ({short(c)})") for c in branch),
+            default=[local(own)]))
+        if not picked:
+            raise AnswerError(f"question concepts.{name}: choose at least one concept")
+        subconcepts = self.ask(Question(f"subconcepts.{name}",
+                                        f"Also the subconcepts of {', '.join(picked)}?", "yesno",
+                                        default=True))
+        chosen = [c for c in branch if local(c) in picked]
+        return ConceptVariation(chosen, include_subconcepts=subconcepts)
 
     def _property_variation(self, name: str, change: PropertyChange) -> PropertyVariation:
         prop = change.prop

@@ -117,8 +117,9 @@ class ScriptedAnswers:
             raise AnswerError("must map question ids to answers", file=path)
         return ScriptedAnswers({str(k): v for k, v in data.items()}, str(path), defaults)
 
-    def has(self, question_id: str) -> bool:
-        return question_id in self.answers
+    def keeps(self, question: Question, assumption: str) -> bool:
+        """An assumption stands unless the file answers the question it replaces."""
+        return question.id not in self.answers
 
     def ask(self, question: Question) -> Any:
         self.asked.append(question.id)
@@ -141,14 +142,29 @@ class ScriptedAnswers:
 
 @dataclass
 class TerminalAnswers:
-    """Numbered choices, defaults in brackets, `?` for help, `q` or end of input to quit."""
+    """Numbered choices, defaults in brackets, `?` for help, `q` or end of input to quit; an
+    assumption is shown before the question it replaces, and Enter keeps it."""
 
     input: TextIO
     output: TextIO
     asked: list[str] = field(default_factory=list)
 
-    def has(self, question_id: str) -> bool:
-        return False
+    def keeps(self, question: Question, assumption: str) -> bool:
+        """Show the assumption before the question it replaces: Enter keeps it, `c` asks."""
+        out = self.output
+        out.write(f"\nassumed {question.id}: {assumption}\n")
+        while True:
+            out.write(f"{question.id}: Enter keeps it, c changes it: ")
+            out.flush()
+            line = self._line()
+            answer = line.strip().lower()
+            if not line or answer in ("q", "quit"):
+                raise LearningAborted("learning aborted; no goal written")
+            if answer in ("", "y", "yes", "k", "keep"):
+                return True
+            if answer in ("c", "change", "n", "no"):
+                return False
+            out.write("  answer Enter to keep the assumption or c to change it\n")
 
     def ask(self, question: Question) -> Any:
         self.asked.append(question.id)
