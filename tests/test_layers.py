@@ -16,7 +16,7 @@ BELOW = {
     "variations": {"model"},
     "rdf": {"variations"},
     "world": {"variations"},
-    "check": {"rdf"},
+    "check": {"rdf", "world"},
     "planning": {"check", "world"},
     "simulation": {"planning", "perception"},
     "perception": {"planning"},

@@ -54,10 +54,11 @@ SUBCLASSES = {
     "Variation": "EmptyVariation FixedVariation IntervalVariation FiniteSetVariation "
     "UnionVariation IntersectionVariation NegationVariation WholeDomainVariation "
     "ExactConceptVariation SubconceptVariation ConceptSetVariation InstanceVariation "
-    "LocationZoneVariation CollectionVariationTypeA EnvironmentVariation",
+    "LocationZoneVariation RelationVariation CollectionVariationTypeA EnvironmentVariation",
     "IntervalVariation": "ClosedIntervalVariation OpenIntervalVariation "
     "LeftOpenIntervalVariation RightOpenIntervalVariation UnboundedIntervalVariation",
     "LocationZoneVariation": "BoxZoneVariation BallZoneVariation",
+    "RelationVariation": "MatchedReferenceVariation NextToVariation",
     "EnvironmentVariation": "Goal",
     "Action": "TransferringContents Opening Moving",
     "Skill": "Pouring Scooping OpeningContainer PickAndPlace",

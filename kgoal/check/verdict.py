@@ -17,12 +17,14 @@ from rdflib import URIRef
 
 from kgoal.check.comparison import Comparison, describe, domain_set, explain_instance, path_text
 from kgoal.check.engines import CONCEPT, IDENTITY, MembershipReport, NativeEngine, ValidationEngine, Violation
+from kgoal.check.relations import assign_related
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.extremes import Empty
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import competing_group, maximum_matching
+from kgoal.variations.relations import part_relations
 from kgoal.variations.spans import interval_set, is_numeric
 
 SHOWN_CANDIDATES = 3
@@ -45,6 +47,7 @@ class VariationOutcome:
     entity: URIRef | None
     members: tuple[URIRef, ...]
     competitors: tuple[str, ...] = ()
+    relations: tuple[Comparison, ...] = ()  # its relations to other parts, holding or not
 
 
 @dataclass(frozen=True)
@@ -101,8 +104,14 @@ class CheckResult:
     def _variation_reasons(self, outcome: VariationOutcome) -> Comparison:
         if outcome.entity is not None:
             return Comparison("Assignment", True, value=outcome.entity, variation=outcome.id,
-                              reasons=(self.instance_comparison(outcome.index, outcome.entity),),
+                              reasons=(self.instance_comparison(outcome.index, outcome.entity),
+                                       *outcome.relations),
                               message=f"{short_id(outcome.id)} is met by {short(outcome.entity)}")
+        unmet = [r for r in outcome.relations if not r.holds]
+        if unmet:
+            return unmet[0] if len(unmet) == 1 else Comparison(
+                "Relation", False, variation=outcome.id, reasons=tuple(unmet),
+                message="; ".join(r.message for r in unmet))
         if outcome.members:
             taken = ", ".join(short(e) for e in outcome.members)
             rivals = ", ".join(short_id(c) for c in outcome.competitors)
@@ -156,6 +165,9 @@ class CheckResult:
         unmet = [o for o in self.outcomes if o.entity is None]
         failing, gap = 0, Decimal(0)
         for outcome in unmet:
+            if any(not r.holds for r in outcome.relations):
+                failing += 1
+                continue
             closest = next((c for c in self._candidate_reasons(outcome) if c.kind != "Excluded"), None)
             if closest is None:
                 failing += 1
@@ -311,14 +323,19 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     report = engine.evaluate(env, doc, knowledge)
     variations = doc.goal.instance_variations
     candidates = {i: report.members(i) for i in range(len(variations))}
-    matching = maximum_matching(candidates)
+    relations = part_relations(variations, doc.source)
+    related = assign_related(env, knowledge, candidates, relations,
+                             [short_id(doc.variation_id(i)) for i in range(len(variations))],
+                             SHOWN_CANDIDATES) if relations else None
+    matching = related.matching if related is not None else maximum_matching(candidates)
     outcomes = []
     for i, variation in enumerate(variations):
         competitors: tuple[str, ...] = ()
-        if i not in matching and candidates[i]:
+        if i not in matching and candidates[i] and related is None:
             group, _ = competing_group(candidates, matching, i)
             competitors = tuple(doc.variation_id(j) for j in sorted(group - {i}))
         outcomes.append(VariationOutcome(i, doc.variation_id(i), variation, matching.get(i),
-                                         tuple(candidates[i]), competitors))
+                                         tuple(candidates[i]), competitors,
+                                         related.reasons.get(i, ()) if related else ()))
     status = CheckStatus.SATISFIED if len(matching) == len(variations) else CheckStatus.UNSATISFIED
     return CheckResult(status, env, doc, report, tuple(outcomes), knowledge)

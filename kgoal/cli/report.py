@@ -27,8 +27,15 @@ def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool
     name = short_id(outcome.id)
     head = f"  {name} ({describe(outcome.variation)})"
     if outcome.entity is not None:
-        return [f"{head}\n    met by {short(outcome.entity)}"]
+        return [f"{head}\n    met by {short(outcome.entity)}"] + [
+            f"      {r.message}" for r in outcome.relations]
     lines = [head]
+    unmet = [r for r in outcome.relations if not r.holds]
+    if unmet:
+        for relation in unmet:
+            lines.append(f"    not met: {relation.message}")
+            lines.extend(f"    - {r.message}" for r in relation.reasons)
+        return lines
     if outcome.members:
         rivals = ", ".join(short_id(c) for c in outcome.competitors)
         lines.append(f"    not met: {', '.join(short(m) for m in outcome.members)} would satisfy it "

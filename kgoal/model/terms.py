@@ -96,6 +96,9 @@ class KG(DefinedNamespace):
     LocationZoneVariation: URIRef
     BoxZoneVariation: URIRef
     BallZoneVariation: URIRef
+    RelationVariation: URIRef
+    MatchedReferenceVariation: URIRef
+    NextToVariation: URIRef
     CollectionVariationTypeA: URIRef
     EnvironmentVariation: URIRef
     Goal: URIRef
@@ -235,6 +238,8 @@ class KG(DefinedNamespace):
     unit: URIRef
     center: URIRef
     radius: URIRef
+    nextTo: URIRef
+    within: URIRef
 
 
 # DefinedNamespace resolves every attribute through a slow metaclass __getattr__; binding the

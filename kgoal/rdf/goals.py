@@ -21,6 +21,7 @@ from kgoal.model.values import exact_number
 from kgoal.rdf.shacl import META_KEYS, ShapeReader, sh_name, write_goal
 from kgoal.rdf.turtle import read_graph
 from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation
+from kgoal.variations.relations import part_relations
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,8 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     _only_goals_have_targets(reader, goals)
     _only_keys(reader, node, GOAL_KEYS, f"goal {short(node)}")
     found: list[tuple[Identifier, InstanceVariation]] = []
+    reader.goal_parts = frozenset(t for s in graph.objects(node, SH.property)
+                                  for t in graph.objects(s, SH.qualifiedValueShape))
     for shape in graph.objects(node, SH.property):
         reader.check_shape(shape, "a property shape")
         _only_keys(reader, shape, ENTITY_SHAPE_KEYS, f"goal {short(node)}'s kg:hasEntity shape")
@@ -95,6 +98,7 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
                               file=source)
     collection = CollectionTypeA(v for _, v in found)
     elements = collection.elements
+    part_relations(elements, source)
     instance_nodes = [next(n for n, v in found if v is e) for e in elements]
     comment = graph.value(node, RDFS.comment)
     goal_variation = EnvironmentVariation(

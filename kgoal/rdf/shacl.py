@@ -28,6 +28,7 @@ from kgoal.variations.base import META_PARAMETERS, Variation, sh_name
 from kgoal.variations.extremes import WholeDomain
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.logic import Intersection
+from kgoal.variations.relations import read_matched_reference
 
 __all__ = ["META_KEYS", "ShapeReader", "ShapeWriter", "read_variation", "sh_name",
            "to_term", "write_goal", "write_variation"]
@@ -122,6 +123,7 @@ class ShapeReader:
         self.source = source
         self.kinds = kinds
         self._open: list[Identifier] = []  # the shapes being read, outermost first
+        self.goal_parts: frozenset[Identifier] = frozenset()  # a goal's part shapes (relations)
 
     def fail(self, message: str, term=None):
         raise GoalFormatError(message, file=self.source, term=str(term) if term else None)
@@ -199,7 +201,10 @@ class ShapeReader:
         """The variation a shape node expresses (value-level constraints only).
 
         Shapes nest (sh:not, sh:and, sh:or, sh:node); a shape that contains itself or nests
-        deeper than MAX_NESTING is refused here, before reading it could recurse without end."""
+        deeper than MAX_NESTING is refused here, before reading it could recurse without end.
+        A goal's part named here is a relation to the entity matched to it (form 6)."""
+        if node in self.goal_parts:
+            return read_matched_reference(self, self._open[-1] if self._open else None, node)
         if node in self._open:
             self.fail(f"shape {_shown(node)} contains itself (through sh:not, sh:and, sh:or or "
                       "sh:node), so it describes no set of values", node)

@@ -30,6 +30,7 @@ from kgoal.variations.instances import (
 )
 from kgoal.variations.logic import Intersection, Negation, Union
 from kgoal.variations.ranges import Interval, at_least, at_most, closed, open_interval
+from kgoal.variations.relations import MatchedReference, NextTo
 from kgoal.variations.sets import FiniteSet
 from kgoal.variations.values import AXES, as_decimal, location_parts, same_value
 from kgoal.variations.zones import BallZone, BoxZone
@@ -39,14 +40,16 @@ Scalar = Decimal | bool | URIRef | str
 # In reading order: a shape node's parts are intersected in this order.
 KINDS = KindRegistry((
     Empty, WholeDomain, Fixed, Interval, FiniteSet, ConceptVariation, Intersection, Union,
-    Negation, BoxZone, BallZone, InstanceVariation, CollectionTypeA, EnvironmentVariation,
+    Negation, BoxZone, BallZone, MatchedReference, NextTo, InstanceVariation, CollectionTypeA,
+    EnvironmentVariation,
 ))
 
 
 __all__ = [
     "AXES", "KINDS", "BallZone", "BoxZone", "CollectionTypeA", "ConceptVariation", "Empty",
     "EnvironmentVariation", "FiniteSet", "Fixed", "Goal", "InstanceVariation", "Intersection",
-    "Interval", "KindRegistry", "Negation", "PropertyVariation", "Scalar", "ShaclForm", "Union",
+    "Interval", "KindRegistry", "MatchedReference", "Negation", "NextTo", "PropertyVariation",
+    "Scalar", "ShaclForm", "Union",
     "Variation", "WholeDomain", "as_decimal", "at_least", "at_most", "closed",
     "location_parts", "open_interval", "same_value",
 ]

@@ -22,6 +22,7 @@ from kgoal.variations.base import META_PARAMETERS, ShapeSink, ShapeSource, Varia
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
 from kgoal.variations.logic import Intersection
+from kgoal.variations.relations import NextTo, read_next_to
 from kgoal.variations.spans import IntervalSet, Span
 from kgoal.variations.values import path_text, show
 
@@ -128,7 +129,8 @@ class InstanceVariation(_NotAValue):
     """kg:InstanceVariation — a concept variation plus variations of the concept's properties.
 
     `entity` pins one specific entity (`sh:hasValue` in the goal file); `iri` names the
-    variation so that comparisons and assignments can refer to it.
+    variation so that comparisons and assignments can refer to it. `relations` tie it to other
+    parts of its goal (next to; see `relations.py`); membership leaves them to the assignment.
     """
 
     iri: URIRef | None = None
@@ -136,6 +138,7 @@ class InstanceVariation(_NotAValue):
     properties: tuple[PropertyVariation, ...] = ()
     entity: URIRef | None = None
     comment: str | None = field(default=None, compare=False)
+    relations: tuple[NextTo, ...] = ()
     kind = KG.InstanceVariation
 
     def __post_init__(self):
@@ -156,6 +159,7 @@ class InstanceVariation(_NotAValue):
             parts.append(f"the entity {short(self.entity)}")
         parts += [f"{path_text(p.path)} {p.variation.relation} {p.variation.describe()}"
                   for p in self.properties]
+        parts += [r.describe() for r in self.relations]
         return "; ".join(parts) or "any entity"
 
     def why(self, value: Node, holds, knowledge, variation_id: str | None = None) -> Why:
@@ -201,11 +205,13 @@ class InstanceVariation(_NotAValue):
             sink.add(node, SH.node, sink.variation(self.concept))
         for prop in self.properties:
             prop.write_shacl(sink, node)
+        for relation in self.relations:
+            relation.write_shacl(sink, node)
 
     @staticmethod
     def read_shacl(reader: ShapeSource, node) -> InstanceVariation:
         keys = {p for p in reader.graph.predicates(node, None) if str(p).startswith(str(SH))}
-        unknown = keys - INSTANCE_PARAMETERS - META_PARAMETERS
+        unknown = keys - INSTANCE_PARAMETERS - META_PARAMETERS - {SH.sparql}
         if unknown:
             names = ", ".join(sorted(sh_name(k) for k in unknown))
             reader.fail(f"instance variation {short(node)} uses {names}, which kgoal does not "
@@ -227,9 +233,11 @@ class InstanceVariation(_NotAValue):
                 concept = exact_concepts(reader, shape)
                 continue
             properties.append(prop)
+        relations = tuple(read_next_to(reader, node, c) for c in reader.graph.objects(node, SH.sparql))
         return InstanceVariation(iri=node if isinstance(node, URIRef) else None, concept=concept,
                                  properties=tuple(properties), entity=entity,
-                                 comment=_comment(reader, node))
+                                 comment=_comment(reader, node),
+                                 relations=tuple(sorted(relations, key=lambda r: str(r.part))))
 
 
 def _element_key(element: InstanceVariation) -> tuple[bool, str]:

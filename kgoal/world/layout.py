@@ -159,37 +159,65 @@ def solid(iri: URIRef, node: Node, knowledge: Knowledge) -> Solid | None:
     return None
 
 
-def layout(env: Environment, knowledge: Knowledge,
-           chain: Callable[[Pose, Pose], Pose] = frames.chain) -> Layout:
-    """Frames and solids of every entity but people; LayoutError for locations that loop or
-    refer to something that is not an entity. A simulator passes its own `chain` so that its
-    bodies are placed exactly as it composes frames (see kgoal.simulation.transforms)."""
-    placed: dict[URIRef, Pose] = {}
+class WorldFrames:
+    """Each entity's frame in the world, composed along its locations on demand and kept.
 
-    def frame_of(iri: URIRef, trail: tuple = ()) -> Pose:
-        if iri in placed:
-            return placed[iri]
+    An entity with no location has its furniture top at its height above the world origin, or
+    stands on the floor. A location that gives a reference (and how the entity stands to it,
+    kg:relation) but no kg:pose does not say where the entity is, so asking for its frame, or the
+    frame of anything standing on it, is a LayoutError that says so.
+    """
+
+    def __init__(self, env: Environment, knowledge: Knowledge,
+                 chain: Callable[[Pose, Pose], Pose] = frames.chain):
+        self.env = env
+        self.knowledge = knowledge
+        self.chain = chain
+        self.placed: dict[URIRef, Pose] = {}
+
+    def frame(self, iri: URIRef, trail: tuple = ()) -> Pose:
+        if iri in self.placed:
+            return self.placed[iri]
         if iri in trail:
             raise LayoutError(f"the locations of {short(iri)} refer to each other in a loop")
-        node = env.entities.get(iri)
+        node = self.env.entities.get(iri)
         if node is None:
             raise LayoutError(f"{short(iri)} is a reference but not an entity of the environment")
         loc = node.value(KG.location)
         if not isinstance(loc, Node):
-            is_furniture = KG.Furniture in knowledge.ancestors_of_all(node.types)
+            is_furniture = KG.Furniture in self.knowledge.ancestors_of_all(node.types)
             height = number(node, KG.height) or (DEFAULT_TABLE[2] if is_furniture else 0.0)
-            placed[iri] = ((0.0, 0.0, height if is_furniture else 0.0), IDENTITY)
+            self.placed[iri] = ((0.0, 0.0, height if is_furniture else 0.0), IDENTITY)
         else:
             reference, pose = location_pose(loc)
-            placed[iri] = chain(frame_of(reference, (*trail, iri)), pose)
-        return placed[iri]
+            if not isinstance(loc.value(KG.pose), Node):
+                raise LayoutError(no_pose(iri, loc) + (f" (needed to place {short(trail[0])})"
+                                                       if trail else ""))
+            self.placed[iri] = self.chain(self.frame(reference, (*trail, iri)), pose)
+        return self.placed[iri]
 
+
+def no_pose(iri: URIRef, loc: Node) -> str:
+    """Why an entity whose location has no pose cannot be placed in the world."""
+    reference, relation = loc.value(KG.reference), loc.value(KG.relation)
+    how = f" and that it is {short(relation)} it" if isinstance(relation, URIRef) else ""
+    return (f"{short(iri)} has no pose: its location says only that its reference is "
+            f"{short(reference) if isinstance(reference, URIRef) else '?'}{how}, not where it is")
+
+
+def layout(env: Environment, knowledge: Knowledge,
+           chain: Callable[[Pose, Pose], Pose] = frames.chain) -> Layout:
+    """Frames and solids of every entity but people; LayoutError for locations that loop,
+    refer to something that is not an entity or give no pose. A simulator passes its own
+    `chain` so that its bodies are placed exactly as it composes frames (see
+    kgoal.simulation.transforms)."""
+    world = WorldFrames(env, knowledge, chain)
     frames, solids, robots = {}, {}, []
     for iri, node in env.entities.items():
         ancestors = knowledge.ancestors_of_all(node.types)
         if KG.Person in ancestors:
             continue  # people are not laid out
-        frames[iri] = frame_of(iri)
+        frames[iri] = world.frame(iri)
         if KG.Robot in ancestors:
             robots.append(iri)
         elif (body := solid(iri, node, knowledge)) is not None:

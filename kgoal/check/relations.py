@@ -1,0 +1,174 @@
+"""Checking a goal whose parts are related: which pairs of entities meet each relation, the
+assignment that meets them all (`variations.assignment`), and why none exists.
+
+A matched reference holds for (a, b) when a's location refers to b; next to within d when both
+have a pose and their frames in the world (`world.layout.WorldFrames`) are at most d apart.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from decimal import Decimal
+
+from rdflib import URIRef
+
+from kgoal.model.environment import Environment, Node
+from kgoal.model.knowledge import Knowledge, short
+from kgoal.model.terms import KG
+from kgoal.variations.assignment import AssignmentProblem, Link, minimal_conflict, solve
+from kgoal.variations.comparison import Comparison
+from kgoal.variations.relations import MatchedReference, PartRelation
+from kgoal.world.layout import LayoutError, WorldFrames, no_pose
+
+DISTANCE_PLACES = Decimal("0.001")  # metres shown in a next-to reason
+
+
+@dataclass(frozen=True)
+class RelatedAssignment:
+    """The entities matched to the parts (a part left out is unmet) and, per part that is the
+    source of a relation, the Relation comparisons saying whether and why its relations hold."""
+
+    matching: dict[int, URIRef]
+    reasons: dict[int, tuple[Comparison, ...]]
+
+
+class _Pairs:
+    """Whether an entity stands in a relation to another, and the reason in words."""
+
+    def __init__(self, env: Environment, knowledge: Knowledge):
+        self.env = env
+        self.world = WorldFrames(env, knowledge)
+        self._where: dict[URIRef, tuple | str] = {}
+
+    def reference(self, entity: URIRef) -> URIRef | None:
+        loc = self.env.entities[entity].value(KG.location)
+        ref = loc.value(KG.reference) if isinstance(loc, Node) else None
+        return ref if isinstance(ref, URIRef) else None
+
+    def where(self, entity: URIRef) -> tuple | str:
+        """The entity's position in the world, or why it has none."""
+        if entity not in self._where:
+            loc = self.env.entities[entity].value(KG.location)
+            if not isinstance(loc, Node):
+                self._where[entity] = f"{short(entity)} has no location, so no pose"
+            elif not isinstance(loc.value(KG.pose), Node):
+                self._where[entity] = no_pose(entity, loc)
+            else:
+                try:
+                    self._where[entity] = self.world.frame(entity)[0]
+                except LayoutError as error:
+                    self._where[entity] = str(error)
+        return self._where[entity]
+
+    def distance(self, a: URIRef, b: URIRef) -> float | str:
+        pa, pb = self.where(a), self.where(b)
+        if isinstance(pa, str):
+            return pa
+        if isinstance(pb, str):
+            return pb
+        return math.dist(pa, pb)
+
+    def test(self, variation) -> Callable[[URIRef, URIRef], bool]:
+        if isinstance(variation, MatchedReference):
+            return lambda a, b: self.reference(a) == b
+        limit = float(variation.within)
+
+        def near(a, b):
+            d = self.distance(a, b)
+            return not isinstance(d, str) and d <= limit
+        return near
+
+    def why_not(self, variation, a: URIRef, targets: Sequence[URIRef], target: str) -> str:
+        """Why `a` meets the relation with none of `targets`, the candidates of part `target`."""
+        whom = (f"the entity matched to {target} ({short(targets[0])})" if len(targets) == 1
+                else f"one of {target}'s candidates ({', '.join(short(t) for t in targets)})")
+        if isinstance(variation, MatchedReference):
+            ref = self.reference(a)
+            if ref is None:
+                return f"{short(a)} has no location reference, so it does not stand on {whom}"
+            return f"{short(a)}'s reference is {short(ref)}, not {whom}"
+        if isinstance(self.where(a), str):
+            return (f"{self.where(a)}; an entity without a pose cannot be within "
+                    f"{variation.within} m of anything")
+        if len(targets) != 1:
+            return f"{short(a)} is not within {variation.within} m of {whom}"
+        d = self.distance(a, targets[0])
+        if isinstance(d, str):
+            return f"{d}; so {short(a)} cannot be within {variation.within} m of it"
+        shown = Decimal(repr(d)).quantize(DISTANCE_PLACES)
+        return f"{short(a)} is {shown} m from {whom}, farther than {variation.within} m"
+
+    def why(self, variation, a: URIRef, b: URIRef, target: str) -> str:
+        """Why the relation holds for (a, b)."""
+        if isinstance(variation, MatchedReference):
+            return f"{short(a)}'s reference {short(b)} is the entity matched to {target}"
+        shown = Decimal(repr(self.distance(a, b))).quantize(DISTANCE_PLACES)
+        return (f"{short(a)} is {shown} m from {short(b)}, the entity matched to {target} "
+                f"(within {variation.within} m)")
+
+
+def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[int, Sequence[URIRef]],
+                   relations: Sequence[PartRelation], names: Sequence[str],
+                   shown: int | None = 3) -> RelatedAssignment | None:
+    """The assignment meeting every relation, or (when none exists) the parts left unmet by a
+    minimal set of relations that cannot hold together, each explained by the candidates that
+    fail it. None when the parts cannot be met by distinct entities even without relations:
+    then the relations are not the reason, and the matching's explanation stands."""
+    pairs = _Pairs(env, knowledge)
+    links = {r: Link(r.source, r.target, pairs.test(r.variation)) for r in relations}
+    by_link = {link: r for r, link in links.items()}
+    problem = AssignmentProblem(candidates, tuple(links.values()))
+    if solve(problem.without(problem.links)) is None:
+        return None
+    removed: list[Link] = []
+    current = problem
+    while (solution := solve(current)) is None:
+        conflict = minimal_conflict(current)
+        removed += conflict
+        current = current.without(conflict)
+    unmet = {link.source for link in removed}
+    matching = {part: entities[0] for part, entities in solution.items() if part not in unmet}
+    reasons: dict[int, list[Comparison]] = {}
+    for relation in relations:
+        link = links[relation]
+        target = names[relation.target]
+        b = matching.get(relation.target)
+        if link in removed:
+            conflict = [by_link[lk] for lk in removed if lk is not link]
+            comparison = _failing(pairs, relation, candidates, names, conflict, shown)
+        else:
+            a = matching[relation.source]
+            comparison = Comparison("Relation", True, value=a, target=b, entity=a,
+                                    variation=names[relation.source],
+                                    message=pairs.why(relation.variation, a, b, target))
+        reasons.setdefault(relation.source, []).append(comparison)
+    return RelatedAssignment(matching, {k: tuple(v) for k, v in reasons.items()})
+
+
+def _failing(pairs: _Pairs, relation: PartRelation, candidates, names, conflict,
+             shown: int | None) -> Comparison:
+    source, target = names[relation.source], names[relation.target]
+    test = pairs.test(relation.variation)
+    sources, targets = candidates[relation.source], candidates[relation.target]
+    meeting = [(a, c) for a in sources for c in targets if a != c and test(a, c)]
+    words = relation.describe(names)
+    if not meeting:
+        listed = sources if shown is None else sources[:shown]
+        reasons = tuple(Comparison("Relation", False, value=a, entity=a, variation=source,
+                                   message=pairs.why_not(relation.variation, a, targets, target))
+                        for a in listed)
+        more = len(sources) - len(listed)
+        message = (f"no candidate of {source} meets the relation ({words})"
+                   + (f"; {more} candidates are not shown" if more else ""))
+        return Comparison("Relation", False, variation=source, target=target, reasons=reasons,
+                          message=message)
+    listed = meeting if shown is None else meeting[:shown]
+    shown_pairs = ", ".join(f"{short(a)} with {short(c)}" for a, c in listed)
+    more = f" and {len(meeting) - len(listed)} more" if len(meeting) > len(listed) else ""
+    with_others = ("; it cannot hold together with "
+                   + "; ".join(r.describe(names) for r in conflict)) if conflict else ""
+    message = (f"the relation ({words}) holds only for {shown_pairs}{more}, and "
+               f"no choice among them leaves distinct entities for every part{with_others}")
+    return Comparison("Relation", False, variation=source, target=target, message=message)
