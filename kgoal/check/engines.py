@@ -102,7 +102,8 @@ def _component(name: str) -> URIRef:
     return SH[f"{name}ConstraintComponent"]
 
 
-MIN_COUNT, HAS_VALUE, CLASS, NODE = (_component(n) for n in ("MinCount", "HasValue", "Class", "Node"))
+MIN_COUNT, HAS_VALUE, CLASS, NODE, SPARQL = (_component(n) for n in
+                                             ("MinCount", "HasValue", "Class", "Node", "SPARQL"))
 
 
 def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> list[URIRef]:
@@ -216,6 +217,8 @@ class PyShaclEngine:
             index, aspect, path = owner[source]
             if aspect == CONCEPT and component == HAS_VALUE:
                 aspect = IDENTITY
+            elif aspect == CONCEPT and component == SPARQL:
+                aspect = PROPERTY  # a next-to constraint: the entity's own place, not its concept
             value = results_graph.value(result, SH.value)
             grouped[(index, focus)].append(Violation(
                 index, focus, aspect, component, path, _python(value),

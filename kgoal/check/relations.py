@@ -39,6 +39,7 @@ class _Pairs:
 
     def __init__(self, env: Environment, knowledge: Knowledge):
         self.env = env
+        self.knowledge = knowledge
         self.world = WorldFrames(env, knowledge)
         self._where: dict[URIRef, tuple | str] = {}
 
@@ -54,7 +55,7 @@ class _Pairs:
             if not isinstance(loc, Node):
                 self._where[entity] = f"{short(entity)} has no location, so no pose"
             elif not isinstance(loc.value(KG.pose), Node):
-                self._where[entity] = no_pose(entity, loc)
+                self._where[entity] = no_pose(entity, loc, self.knowledge)
             else:
                 try:
                     self._where[entity] = self.world.frame(entity)[0]
@@ -110,12 +111,13 @@ class _Pairs:
 
 
 def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[int, Sequence[URIRef]],
-                   relations: Sequence[PartRelation], names: Sequence[str],
+                   relations: Sequence[PartRelation], names: Sequence[str], ids: Sequence[str],
                    shown: int | None = 3) -> RelatedAssignment | None:
     """The assignment meeting every relation, or (when none exists) the parts left unmet by a
     minimal set of relations that cannot hold together, each explained by the candidates that
     fail it. None when the parts cannot be met by distinct entities even without relations:
-    then the relations are not the reason, and the matching's explanation stands."""
+    then the relations are not the reason, and the matching's explanation stands. `names` are
+    the parts as messages name them, `ids` as the reasons tree does."""
     pairs = _Pairs(env, knowledge)
     links = {r: Link(r.source, r.target, pairs.test(r.variation)) for r in relations}
     by_link = {link: r for r, link in links.items()}
@@ -124,10 +126,12 @@ def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[i
         return None
     removed: list[Link] = []
     current = problem
+    conflicts: dict[Link, tuple[Link, ...]] = {}
     while (solution := solve(current)) is None:
-        conflict = minimal_conflict(current)
-        removed += conflict
-        current = current.without(conflict)
+        *others, dropped = minimal_conflict(current)  # one part gives way; the rest are met
+        conflicts[dropped] = tuple(others)
+        removed.append(dropped)
+        current = current.without([dropped])
     unmet = {link.source for link in removed}
     matching = {part: entities[0] for part, entities in solution.items() if part not in unmet}
     reasons: dict[int, list[Comparison]] = {}
@@ -136,34 +140,34 @@ def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[i
         target = names[relation.target]
         b = matching.get(relation.target)
         if link in removed:
-            conflict = [by_link[lk] for lk in removed if lk is not link]
-            comparison = _failing(pairs, relation, candidates, names, conflict, shown)
+            conflict = [by_link[lk] for lk in conflicts[link]]
+            comparison = _failing(pairs, relation, candidates, names, ids, conflict, shown)
         else:
             a = matching[relation.source]
             comparison = Comparison("Relation", True, value=a, target=b, entity=a,
-                                    variation=names[relation.source],
+                                    variation=ids[relation.source],
                                     message=pairs.why(relation.variation, a, b, target))
         reasons.setdefault(relation.source, []).append(comparison)
     return RelatedAssignment(matching, {k: tuple(v) for k, v in reasons.items()})
 
 
-def _failing(pairs: _Pairs, relation: PartRelation, candidates, names, conflict,
+def _failing(pairs: _Pairs, relation: PartRelation, candidates, names, ids, conflict,
              shown: int | None) -> Comparison:
-    source, target = names[relation.source], names[relation.target]
+    source, target, source_id = names[relation.source], names[relation.target], ids[relation.source]
     test = pairs.test(relation.variation)
     sources, targets = candidates[relation.source], candidates[relation.target]
     meeting = [(a, c) for a in sources for c in targets if a != c and test(a, c)]
     words = relation.describe(names)
     if not meeting:
         listed = sources if shown is None else sources[:shown]
-        reasons = tuple(Comparison("Relation", False, value=a, entity=a, variation=source,
+        reasons = tuple(Comparison("Relation", False, value=a, entity=a, variation=source_id,
                                    message=pairs.why_not(relation.variation, a, targets, target))
                         for a in listed)
         more = len(sources) - len(listed)
         message = (f"no candidate of {source} meets the relation ({words})"
                    + (f"; {more} candidates are not shown" if more else ""))
-        return Comparison("Relation", False, variation=source, target=target, reasons=reasons,
-                          message=message)
+        return Comparison("Relation", False, variation=source_id, target=ids[relation.target],
+                          reasons=reasons, message=message)
     listed = meeting if shown is None else meeting[:shown]
     shown_pairs = ", ".join(f"{short(a)} with {short(c)}" for a, c in listed)
     more = f" and {len(meeting) - len(listed)} more" if len(meeting) > len(listed) else ""
@@ -171,4 +175,5 @@ def _failing(pairs: _Pairs, relation: PartRelation, candidates, names, conflict,
                    + "; ".join(r.describe(names) for r in conflict)) if conflict else ""
     message = (f"the relation ({words}) holds only for {shown_pairs}{more}, and "
                f"no choice among them leaves distinct entities for every part{with_others}")
-    return Comparison("Relation", False, variation=source, target=target, message=message)
+    return Comparison("Relation", False, variation=source_id, target=ids[relation.target],
+                      message=message)

@@ -324,9 +324,11 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     variations = doc.goal.instance_variations
     candidates = {i: report.members(i) for i in range(len(variations))}
     relations = part_relations(variations, doc.source)
-    related = assign_related(env, knowledge, candidates, relations,
-                             [short_id(doc.variation_id(i)) for i in range(len(variations))],
-                             SHOWN_CANDIDATES) if relations else None
+    related = None
+    if relations:  # else the plain matching below, as for every goal before relations
+        ids = [doc.variation_id(i) for i in range(len(variations))]
+        related = assign_related(env, knowledge, candidates, relations, [short_id(i) for i in ids],
+                                 ids, SHOWN_CANDIDATES)
     matching = related.matching if related is not None else maximum_matching(candidates)
     outcomes = []
     for i, variation in enumerate(variations):

@@ -13,8 +13,10 @@ def check_text(result: CheckResult, verbose: bool = False) -> str:
     for outcome in result.outcomes:
         lines.extend(_outcome_lines(result, outcome, verbose))
     if result.report.shacl_conforms is not None and result.report.shacl_conforms != result.satisfied:
+        related = any(o.relations for o in result.outcomes)
         lines.append("  note: plain SHACL " + ("accepts" if result.report.shacl_conforms else "rejects")
-                     + " this goal because it does not require distinct entities")
+                     + " this goal because it does not require distinct entities"
+                     + (" nor relations to the very entity matched to the other part" if related else ""))
     return "\n".join(lines)
 
 

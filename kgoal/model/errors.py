@@ -47,6 +47,11 @@ class VariationError(KGoalError):
     """A variation is built from values it cannot hold (NaN bounds, mixed kinds)."""
 
 
+class UnplannableGoalError(KGoalError):
+    """A goal kgoal can check but not yet plan for (relations between parts): refused with the
+    part named, rather than planned as if the relation were not there."""
+
+
 class OwlToolError(KGoalError):
     """An external OWL tool (Java, HermiT, the OWL API) is missing or failed."""
 

@@ -9,14 +9,16 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import replace
 
+from kgoal.check.verdict import check, short_id
 from kgoal.model.environment import Environment
-from kgoal.model.errors import KGoalError
+from kgoal.model.errors import KGoalError, UnplannableGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.planning.avoid import Avoided
 from kgoal.planning.results import MAX_EXPANSIONS, METRICS, TIMEOUT, PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.strategies import strategy as find_strategy
 from kgoal.planning.strategies import strategy_names
 from kgoal.rdf.goals import GoalDocument
+from kgoal.variations.relations import part_relations
 
 __all__ = ["METRICS", "STRATEGIES", "Avoided", "PlanResult", "PlanStatus", "plan"]
 
@@ -39,7 +41,28 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
     if timeout is not None and not timeout > 0:
         raise KGoalError(f"the planning timeout must be a positive number of seconds, not {timeout}")
     run = find_strategy(strategy)
+    _refuse_relations(env, doc, knowledge)
     result = run(PlanRequest(env, doc, knowledge, metric, max_expansions, avoid, timeout))
     if not avoid:
         return result
     return replace(result, avoided=tuple(sorted(avoid, key=lambda a: (str(a.skill), a.bindings, a.reason))))
+
+
+def _refuse_relations(env: Environment, doc: GoalDocument, knowledge: Knowledge) -> None:
+    """No strategy plans relations between parts yet: one that already holds is satisfied,
+    any other is refused naming the part, never planned as if the relation were not there."""
+    relations = part_relations(doc.goal.instance_variations, doc.source)
+    if not relations:
+        return
+    checked = check(env, doc, knowledge)
+    if checked.satisfied:
+        return
+    names = [short_id(doc.variation_id(i)) for i in range(len(doc.goal.instance_variations))]
+    unmet = {o.index for o in checked.outcomes if any(not r.holds for r in o.relations)}
+    first = next((r for r in relations if r.source in unmet), relations[0])
+    state = "the environment does not meet" if first.source in unmet else \
+        "holds now, but planning the other parts could break"
+    raise UnplannableGoalError(
+        f"kgoal plan does not plan relations between parts yet: part {names[first.source]} needs "
+        f"one ({first.describe(names)}), which {state}", file=doc.source,
+        term=str(doc.goal.instance_variations[first.source].iri))

@@ -87,7 +87,9 @@ class NextTo(_Relation):
     kind = KG.NextToVariation
 
     def __post_init__(self):
-        within = as_decimal(self.within, "next-to distance kg:within")
+        within = as_decimal(self.within, "next-to distance kg:within").normalize()
+        if within.as_tuple().exponent > 0:  # 1E+1 reads as 10
+            within = within.quantize(Decimal(1))
         if within < 0:
             raise VariationError(f"next-to distance kg:within {within} is negative")
         object.__setattr__(self, "within", within)
@@ -127,21 +129,20 @@ def next_to_query(within: Decimal, of: URIRef | None) -> str:
     frames decide those)."""
     loc, ref, pose = (f"<{KG.location}>", f"<{KG.reference}>", f"<{KG.pose}>")
     x, y, z = (f"<{a}>" for a in (KG.x, KG.y, KG.z))
-    concept = (f" ?other <{RDF.type}>/<{RDFS.subClassOf}>* <{of}> ." if of is not None else "")
+    concept = f"?c <{RDFS.subClassOf}>* <{of}> . ?other a ?c . " if of is not None else ""
     square = " + ".join(f"(?{a}1 - ?{a}2) * (?{a}1 - ?{a}2)" for a in "xyz")
     own, theirs = (" + ".join(f"?{a}{n} * ?{a}{n}" for a in "xyz") for n in "12")
-    limit = format(within * within, "f")
-    return (
-        "SELECT $this WHERE { FILTER NOT EXISTS { "
-        f"$this {loc} ?l1 . ?l1 {ref} ?r1 ; {pose} ?p1 . ?p1 {x} ?x1 ; {y} ?y1 ; {z} ?z1 . "
-        f"?env <{KG.hasEntity}> $this , ?other . FILTER (?other != $this){concept} "
+    limit = format((within * within).normalize(), "f")
+    return (  # the other entity's concept first: rdflib evaluates the patterns in this order
+        f"SELECT $this WHERE {{ FILTER NOT EXISTS {{ {concept}"
         f"?other {loc} ?l2 . ?l2 {ref} ?r2 ; {pose} ?p2 . ?p2 {x} ?x2 ; {y} ?y2 ; {z} ?z2 . "
+        f"$this {loc} ?l1 . ?l1 {ref} ?r1 ; {pose} ?p1 . ?p1 {x} ?x1 ; {y} ?y1 ; {z} ?z1 . "
+        f"?env <{KG.hasEntity}> $this , ?other . FILTER (?other != $this) "
         f"FILTER ((?r1 = ?r2 && {square} <= {limit}) "
         f"|| (?r1 = ?other && {own} <= {limit}) "
         f"|| (?r2 = $this && {theirs} <= {limit}) "
         "|| (?r1 != ?r2 && ?r1 != ?other && ?r2 != $this)) } }"
     )
-
 
 def read_matched_reference(reader: ShapeSource, holder, part) -> MatchedReference:
     """Form 6 from the property shape `holder` whose `sh:node` names the goal part `part`; a
@@ -180,7 +181,7 @@ def read_next_to(reader: ShapeSource, owner, constraint) -> NextTo:
     expected = next_to_query(relation.within, relation.of)
     if query is None or " ".join(str(query).split()) != " ".join(expected.split()):
         reader.fail(f"the sh:select of {short(owner)}'s next-to constraint is not the query kgoal "
-                    f"writes for kg:nextTo {short(part)} and kg:within {within}, so SHACL engines "
+                    f"writes for kg:nextTo {short(part)} and kg:within {relation.within}, so SHACL engines "
                     "would check something else; let kgoal write it (kgoal learn, or "
                     "write_goal_file)", SH.select)
     return relation

@@ -191,16 +191,16 @@ class WorldFrames:
         else:
             reference, pose = location_pose(loc)
             if not isinstance(loc.value(KG.pose), Node):
-                raise LayoutError(no_pose(iri, loc) + (f" (needed to place {short(trail[0])})"
-                                                       if trail else ""))
+                raise LayoutError(no_pose(iri, loc, self.knowledge)
+                                  + (f" (needed to place {short(trail[0])})" if trail else ""))
             self.placed[iri] = self.chain(self.frame(reference, (*trail, iri)), pose)
         return self.placed[iri]
 
 
-def no_pose(iri: URIRef, loc: Node) -> str:
+def no_pose(iri: URIRef, loc: Node, knowledge: Knowledge) -> str:
     """Why an entity whose location has no pose cannot be placed in the world."""
     reference, relation = loc.value(KG.reference), loc.value(KG.relation)
-    how = f" and that it is {short(relation)} it" if isinstance(relation, URIRef) else ""
+    how = f" and that it is {knowledge.label(relation)} it" if isinstance(relation, URIRef) else ""
     return (f"{short(iri)} has no pose: its location says only that its reference is "
             f"{short(reference) if isinstance(reference, URIRef) else '?'}{how}, not where it is")
 

@@ -1,0 +1,405 @@
+"""Relations between goal parts (issue 18, forms 6 and 7): reading and writing them, the verdict
+and its reasons, pyshacl's reading of the same files, bad input, and the commands."""
+
+from __future__ import annotations
+
+import json
+from decimal import Decimal
+
+import pytest
+from helpers import GOALS, KITCHEN_ENV, run_cli
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from rdflib import BNode, Graph, URIRef
+
+from kgoal.check.engines import PyShaclEngine
+from kgoal.check.verdict import check
+from kgoal.model.environment import Node, build_environment, entity, location
+from kgoal.model.errors import GoalFormatError, UnplannableGoalError
+from kgoal.model.terms import KG
+from kgoal.planning.planner import plan
+from kgoal.rdf.environment_file import read_environment
+from kgoal.rdf.goals import goal_from_graph, goal_to_graph, read_goal, write_goal_file
+from kgoal.variations.algebra import (
+    CollectionTypeA,
+    ConceptVariation,
+    EnvironmentVariation,
+    InstanceVariation,
+    NextTo,
+)
+from kgoal.variations.relations import MatchedReference, next_to_query
+from kgoal.world.layout import LayoutError, layout
+
+ENV = "https://w3id.org/kgoal/tests/relations#"
+EX = "https://w3id.org/kgoal/examples/goals#"
+PREFIXES = f"""@prefix sh:  <http://www.w3.org/ns/shacl#> .
+@prefix kg:  <https://w3id.org/kgoal#> .
+@prefix env: <{ENV}> .
+@prefix ex:  <{EX}> .
+"""
+
+
+def goal_text(cup: str = "", saucer: str = "") -> str:
+    """The cup on the saucer: a cup part whose reference is the entity matched to the saucer
+    part (a bowl), standing on it."""
+    return PREFIXES + f"""
+ex:Goal a sh:NodeShape, kg:Goal ;
+    sh:targetClass kg:Environment ;
+    sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:CupOnSaucer ; sh:qualifiedMinCount 1 ] ;
+    sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:Saucer ; sh:qualifiedMinCount 1 ] .
+ex:CupOnSaucer a sh:NodeShape, kg:InstanceVariation ;
+    sh:class kg:Cup ;
+    sh:property [ sh:path ( kg:location kg:reference ) ; sh:minCount 1 ; sh:node ex:Saucer ] ;
+    sh:property [ sh:path ( kg:location kg:relation ) ; sh:hasValue kg:OnTop ] {cup}.
+ex:Saucer a sh:NodeShape, kg:InstanceVariation ;
+    sh:class kg:Bowl {saucer}.
+"""
+
+
+def with_part(text: str, name: str, body: str) -> str:
+    """The goal with one more part, ex:`name`, described by `body`."""
+    last = "sh:qualifiedValueShape ex:Saucer ; sh:qualifiedMinCount 1 ] ."
+    return text.replace(last, last[:-1] + f"; sh:property [ sh:path kg:hasEntity ; "
+                        f"sh:qualifiedValueShape ex:{name} ; sh:qualifiedMinCount 1 ] .") + \
+        f"ex:{name} a sh:NodeShape, kg:InstanceVariation ; {body} .\n"
+
+
+def doc_of(text: str, knowledge, source: str = "goal.ttl"):
+    return goal_from_graph(Graph().parse(data=text, format="turtle"), knowledge, source=source)
+
+
+def on(reference: str, pose: bool = True, x="0", y="0") -> Node:
+    """A location on `reference`, standing on top of it, with or without a pose."""
+    if pose:
+        loc = location(ENV + reference, x=x, y=y)
+        return Node(loc.id, loc.types, {**loc.values, KG.relation: (KG.OnTop,)})
+    return Node(BNode(), frozenset({KG.Location}),
+                {KG.reference: (URIRef(ENV + reference),), KG.relation: (KG.OnTop,)})
+
+
+def tableware(knowledge, cups: dict[str, Node], bowls: dict[str, Node] | None = None, levels=None):
+    """A table T with bowls (on T unless given) and cups on what `cups` says."""
+    bowls = bowls if bowls is not None else {"S1": on("T"), "S2": on("T", x="0.3")}
+    levels = levels or {}
+    nodes = [entity(ENV + "T", KG.Table)]
+    nodes += [entity(ENV + b, KG.Bowl, location=loc, contentVolume="0.5",
+                     contentLevel=levels.get(b, "0")) for b, loc in bowls.items()]
+    nodes += [entity(ENV + c, KG.Cup, location=loc) for c, loc in cups.items()]
+    return build_environment(ENV + "K", nodes, knowledge)
+
+
+def relation_reasons(result, part: str):
+    (outcome,) = [o for o in result.outcomes if o.id == EX + part]
+    return outcome
+
+
+# --- form 6: the reference is the entity matched to another part -----------------------------
+
+
+def test_the_reference_must_be_the_matched_entity(knowledge):
+    doc = doc_of(goal_text(saucer="; sh:hasValue env:S1 "), knowledge)
+    env = tableware(knowledge, {"C1": on("T"), "C2": on("S2")})
+    result = check(env, doc, knowledge)
+    assert not result.satisfied
+    outcome = relation_reasons(result, "CupOnSaucer")
+    assert outcome.entity is None
+    messages = [r.message for rel in outcome.relations for r in rel.reasons]
+    assert messages == ["C1's reference is T, not the entity matched to Saucer (S1)",
+                        "C2's reference is S2, not the entity matched to Saucer (S1)"]
+    # plain SHACL reads "the reference satisfies ex:Saucer": C2 on S2 does not either
+    assert not check(env, doc, knowledge, PyShaclEngine()).report.shacl_conforms
+
+
+def test_the_relation_decides_which_cup_and_which_saucer(knowledge):
+    doc = doc_of(goal_text(), knowledge)
+    env = tableware(knowledge, {"C1": on("T"), "C2": on("S2")})
+    result = check(env, doc, knowledge)
+    assert result.satisfied
+    assert result.assignment == {EX + "CupOnSaucer": ENV + "C2", EX + "Saucer": ENV + "S2"}
+    (holds,) = relation_reasons(result, "CupOnSaucer").relations
+    assert holds.holds and holds.message == "C2's reference S2 is the entity matched to Saucer"
+
+
+def test_a_reference_satisfying_the_part_is_not_enough(knowledge):
+    """Plain SHACL accepts the cup on S2, which satisfies the saucer part, though S2 is needed
+    for the second saucer part; kgoal asks for the entity matched to the part."""
+    text = with_part(goal_text(saucer="; sh:property [ sh:path kg:contentLevel ; sh:maxInclusive 0.1 ] "),
+                     "Full", "sh:class kg:Bowl ; "
+                     "sh:property [ sh:path kg:contentLevel ; sh:minInclusive 0.0 ]")
+    doc = doc_of(text, knowledge)
+    env = tableware(knowledge, {"C1": on("S1")}, {"S1": on("T")})
+    result = check(env, doc, knowledge)
+    assert not result.satisfied  # S1 is the only bowl: Saucer and Full cannot both have it
+    env = tableware(knowledge, {"C1": on("S1")}, {"S1": on("T"), "S2": on("T", x="0.3")},
+                    levels={"S1": "0.2"})
+    result = check(env, doc, knowledge)
+    assert not result.satisfied  # S1 holds too much for Saucer; the cup is not on S2
+    assert check(env, doc, knowledge, PyShaclEngine()).report.shacl_conforms is False
+
+
+def test_no_assignment_names_the_relation_and_the_pairs_that_meet_it(knowledge):
+    """Two cups on the saucer part, one saucer candidate with one cup on it: the second cup's
+    relation cannot hold without the first cup's entity."""
+    text = with_part(goal_text(saucer="; sh:hasValue env:S1 "), "SecondCup",
+                     "sh:class kg:Cup ; "
+                     "sh:property [ sh:path ( kg:location kg:reference ) ; sh:node ex:Saucer ]")
+    doc = doc_of(text, knowledge)
+    env = tableware(knowledge, {"C1": on("S1"), "C2": on("T")})
+    result = check(env, doc, knowledge)
+    assert not result.satisfied
+    unmet = [o for o in result.outcomes if o.entity is None]
+    assert len(unmet) == 1  # a minimal reason: one relation, not both
+    (relation,) = unmet[0].relations
+    assert "holds only for C1 with S1" in relation.message
+    assert "distinct entities" in relation.message
+
+
+def test_a_part_without_relations_keeps_the_matching_explanation(knowledge):
+    """No bowl at all: the saucer part is unmet for want of a candidate, not for a relation."""
+    doc = doc_of(goal_text(), knowledge)
+    env = tableware(knowledge, {"C1": on("T")}, bowls={})
+    result = check(env, doc, knowledge)
+    kinds = {r.variation: r.kind for r in result.reasons.reasons}
+    assert kinds[EX + "Saucer"] == "Unmatched"
+
+
+def test_form_6_round_trips(knowledge):
+    doc = doc_of(goal_text(), knowledge)
+    (reference,) = [p for p in doc.goal.instance_variations[0].properties
+                    if isinstance(p.variation, MatchedReference)]
+    assert reference.variation.part == URIRef(EX + "Saucer")
+    again = goal_from_graph(goal_to_graph(doc.goal), knowledge)
+    assert again.goal == doc.goal
+
+
+def test_a_pose_region_relative_to_the_matched_reference(knowledge):
+    """A box zone with no reference of its own: the pose relative to whatever the saucer is."""
+    doc = doc_of(goal_text(cup="; sh:property [ sh:path ( kg:location kg:pose kg:x ) ; sh:minCount 1 ; "
+                               "sh:minInclusive -0.02 ; sh:maxInclusive 0.02 ] "), knowledge)
+    centred = tableware(knowledge, {"C1": on("S1", x="0.01")})
+    assert check(centred, doc, knowledge).satisfied
+    off = tableware(knowledge, {"C1": on("S1", x="0.05")})
+    assert not check(off, doc, knowledge).satisfied
+
+
+# --- states without poses ----------------------------------------------------------------------
+
+
+def test_a_state_without_poses_is_checked(knowledge, tmp_path):
+    path = tmp_path / "no_poses.ttl"
+    path.write_text(PREFIXES + """
+env:K a kg:Environment ; kg:hasEntity env:T, env:S1, env:C1 .
+env:T a kg:Table .
+env:S1 a kg:Bowl ; kg:location [ a kg:Location ; kg:reference env:T ; kg:relation kg:OnTop ] .
+env:C1 a kg:Cup ; kg:location [ a kg:Location ; kg:reference env:S1 ; kg:relation kg:OnTop ] .
+""")
+    env = read_environment(path, knowledge)
+    assert check(env, doc_of(goal_text(), knowledge), knowledge).satisfied
+    with pytest.raises(LayoutError, match="S1 has no pose: its location says only that its "
+                                          "reference is T and that it is on top of it"):
+        layout(env, knowledge)
+
+
+def test_a_location_needs_a_pose_or_a_relation(knowledge, tmp_path):
+    path = tmp_path / "bare.ttl"
+    path.write_text(PREFIXES + """
+env:K a kg:Environment ; kg:hasEntity env:T, env:C1 .
+env:T a kg:Table .
+env:C1 a kg:Cup ; kg:location [ a kg:Location ; kg:reference env:T ] .
+""")
+    code, _, err = run_cli("check", path, GOALS / "interval.ttl")
+    assert code == 2 and "C1's location has no kg:pose" in err and str(path) in err
+
+
+# --- form 7: next to within d --------------------------------------------------------------------
+
+
+def near_goal(within: str, of=KG.Bowl) -> EnvironmentVariation:
+    bowl = InstanceVariation(iri=URIRef(EX + "Bowlish"), concept=ConceptVariation(KG.Bowl))
+    cup = InstanceVariation(iri=URIRef(EX + "CupNearBowl"), concept=ConceptVariation(KG.Cup),
+                            relations=(NextTo(URIRef(EX + "Bowlish"), Decimal(within), of),))
+    return EnvironmentVariation(URIRef(EX + "Goal"), CollectionTypeA([bowl, cup]))
+
+
+def test_next_to_round_trips_and_is_measured_in_the_world(knowledge, kitchen, tmp_path):
+    path = tmp_path / "near.ttl"
+    write_goal_file(near_goal("0.3"), path)
+    doc = read_goal(path, knowledge)
+    assert doc.goal == near_goal("0.3")
+    result = check(kitchen, doc, knowledge)
+    assert result.satisfied and result.assignment[EX + "CupNearBowl"] == ENV_KITCHEN + "C1"
+    write_goal_file(near_goal("0.2"), path)
+    result = check(kitchen, read_goal(path, knowledge), knowledge)
+    (relation,) = relation_reasons(result, "CupNearBowl").relations
+    assert [r.message for r in relation.reasons] == [
+        "C1 is 0.262 m from the entity matched to Bowlish (B), farther than 0.2 m",
+        "C2 is 1.518 m from the entity matched to Bowlish (B), farther than 0.2 m"]
+
+
+ENV_KITCHEN = "https://w3id.org/kgoal/examples/kitchen#"
+
+
+def test_an_entity_without_a_pose_is_next_to_nothing(knowledge, tmp_path):
+    path = tmp_path / "near.ttl"
+    write_goal_file(near_goal("5"), path)
+    env = tableware(knowledge, {"C1": on("T", pose=False)})
+    result = check(env, read_goal(path, knowledge), knowledge)
+    (relation,) = relation_reasons(result, "CupNearBowl").relations
+    (reason,) = relation.reasons
+    assert reason.message == ("C1 has no pose: its location says only that its reference is T and "
+                              "that it is on top of it, not where it is; an entity without a pose cannot "
+                              "be within 5 m of anything")
+
+
+def test_a_query_that_is_not_kgoals_is_refused(knowledge, tmp_path):
+    path = tmp_path / "near.ttl"
+    write_goal_file(near_goal("0.3"), path)
+    path.write_text(path.read_text().replace("<= 0.09", "<= 0.9"))
+    code, _, err = run_cli("check", KITCHEN_ENV, path)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert str(path) in err and "is not the query kgoal writes for kg:nextTo Bowlish" in err
+
+
+# --- pyshacl reads the same files ------------------------------------------------------------------
+
+places = st.sampled_from(["T", "S1", "S2", "S3"])
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cups=st.lists(places, min_size=1, max_size=3), pinned=st.sampled_from([None, "S1", "S2"]),
+       posed=st.booleans())
+def test_pyshacl_agrees_on_matched_references(knowledge, cups, pinned, posed):
+    """kgoal-satisfied implies pyshacl-conforms; equal when the saucer part has one candidate."""
+    saucer = f"; sh:hasValue env:{pinned} " if pinned else ""
+    doc = doc_of(goal_text(saucer=saucer), knowledge)
+    bowls = {"S1": on("T", posed), "S2": on("T", posed, x="0.3"), "S3": on("S1", posed)}
+    env = tableware(knowledge, {f"C{i}": on(p, posed) for i, p in enumerate(cups)}, bowls)
+    ours = check(env, doc, knowledge)
+    theirs = check(env, doc, knowledge, PyShaclEngine())
+    assert ours.satisfied == theirs.satisfied
+    if ours.satisfied:
+        assert theirs.report.shacl_conforms
+    if pinned:
+        assert ours.satisfied == theirs.report.shacl_conforms
+
+
+coordinate = st.sampled_from(["-0.3", "-0.1", "0", "0.1", "0.3"])
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cups=st.lists(st.tuples(st.sampled_from(["T", "S1", "S2"]), coordinate, coordinate, st.booleans()),
+                     min_size=1, max_size=2),
+       within=st.sampled_from(["0.1", "0.25", "0.5"]), two_bowls=st.booleans())
+def test_pyshacl_agrees_on_next_to(knowledge, tmp_path_factory, cups, within, two_bowls):
+    """kgoal-satisfied implies pyshacl-conforms. SPARQL measures the pairs whose poses share a
+    frame (here every pair: the cups stand on T or on a bowl, the bowls on T), so with a single
+    bowl, which is the one candidate of the bowl part, the two readings are equal. (pyshacl
+    takes about a second per example here: rdflib runs the query per entity and shape.)"""
+    path = tmp_path_factory.mktemp("near") / "near.ttl"
+    write_goal_file(near_goal(within), path)
+    doc = read_goal(path, knowledge)
+    bowls = {"S1": on("T", x="0.2"), **({"S2": on("T", y="0.3")} if two_bowls else {})}
+    placed = {f"C{i}": on(r if r in bowls or r == "T" else "T", posed, x, y)
+              for i, (r, x, y, posed) in enumerate(cups)}
+    env = tableware(knowledge, placed, bowls)
+    ours = check(env, doc, knowledge)
+    theirs = check(env, doc, knowledge, PyShaclEngine())
+    if ours.satisfied:
+        assert theirs.report.shacl_conforms
+    if not two_bowls:
+        assert ours.satisfied == theirs.report.shacl_conforms
+    assert ours.satisfied == theirs.satisfied
+
+
+def test_next_to_query_bounds_the_squared_distance():
+    assert "<= 0.0625" in next_to_query(Decimal("0.25"), None)
+    assert f"<{KG.Bowl}>" in next_to_query(Decimal("1"), KG.Bowl)
+
+
+# --- bad input: exit 2 with one sentence naming the file and the term ----------------------------
+
+
+BAD_GOALS = {
+    "unknown shape": (goal_text().replace("sh:node ex:Saucer", "sh:node ex:Sauce"),
+                      "Sauce is used as a shape, but the file does not describe it"),
+    "itself": (goal_text().replace("sh:node ex:Saucer", "sh:node ex:CupOnSaucer"),
+               "CupOnSaucer relates to itself"),
+    "loop": (goal_text(saucer="; sh:property [ sh:path ( kg:location kg:reference ) ; "
+                              "sh:node ex:CupOnSaucer ] "),
+             "the parts' references form a loop (CupOnSaucer -> Saucer -> CupOnSaucer)"),
+    "elsewhere": (goal_text(saucer="; sh:not ex:CupOnSaucer "),
+                  "CupOnSaucer is a part of the goal; another part may name it only as sh:node"),
+}
+
+
+def bad_next_to(within: str) -> str:
+    return goal_text().replace(
+        "sh:class kg:Cup ;",
+        "sh:class kg:Cup ; sh:sparql [ a sh:SPARQLConstraint, kg:NextToVariation ; "
+        f"kg:nextTo ex:Saucer ; kg:within {within} ; sh:select \"SELECT $this WHERE {{ }}\" ] ;")
+
+
+BAD_GOALS["negative distance"] = (bad_next_to("-0.1"), "has kg:within -0.1, a negative distance")
+BAD_GOALS["NaN distance"] = (bad_next_to('"NaN"^^xsd:decimal'), "kg:within")
+BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextTo ex:Saucer", "kg:nextTo ex:CupOnSaucer"),
+                               "CupOnSaucer relates to itself")
+
+
+@pytest.mark.parametrize("name", sorted(BAD_GOALS))
+def test_bad_relations_are_refused(name, tmp_path, knowledge):
+    text, expected = BAD_GOALS[name]
+    if name == "next to itself":  # a valid query, so that the relation itself is what is refused
+        own = next_to_query(Decimal("0.1"), KG.Cup).replace('"', '\\"')
+        text = text.replace('"SELECT $this WHERE { }"', f'"{own}"')
+    path = tmp_path / "goal.ttl"
+    path.write_text(text.replace("@prefix ex:", "@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .\n"
+                                                "@prefix ex:"))
+    code, out, err = run_cli("check", KITCHEN_ENV, path)
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and str(path) in err
+    assert expected in err
+
+
+# --- the commands ---------------------------------------------------------------------------------
+
+
+def test_check_command_in_process(knowledge, tmp_path):
+    env = tableware(knowledge, {"C1": on("T"), "C2": on("S2")})
+    env_path, goal_path = tmp_path / "env.ttl", tmp_path / "goal.ttl"
+    env.write(env_path, knowledge)
+    goal_path.write_text(goal_text())
+    code, out, _ = run_cli("check", env_path, goal_path, "--json")
+    assert code == 0
+    answer = json.loads(out)
+    assert answer["assignment"] == {EX + "CupOnSaucer": ENV + "C2", EX + "Saucer": ENV + "S2"}
+    goal_path.write_text(goal_text(saucer="; sh:hasValue env:S1 "))
+    code, out, _ = run_cli("check", env_path, goal_path)
+    assert code == 1
+    assert "C1's reference is T, not the entity matched to Saucer (S1)" in out
+
+
+def test_plan_refuses_a_relation_it_cannot_plan(knowledge, tmp_path):
+    env = tableware(knowledge, {"C1": on("T")})
+    doc = doc_of(goal_text(), knowledge)
+    with pytest.raises(UnplannableGoalError, match="part CupOnSaucer needs one"):
+        plan(env, doc, knowledge)
+    env_path, goal_path = tmp_path / "env.ttl", tmp_path / "goal.ttl"
+    env.write(env_path, knowledge)
+    goal_path.write_text(goal_text())
+    code, out, err = run_cli("plan", env_path, goal_path)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "does not plan relations between parts yet: part CupOnSaucer" in err
+
+
+def test_plan_of_a_relation_that_holds_is_satisfied(knowledge, tmp_path):
+    env = tableware(knowledge, {"C1": on("S1")})
+    env_path, goal_path = tmp_path / "env.ttl", tmp_path / "goal.ttl"
+    env.write(env_path, knowledge)
+    goal_path.write_text(goal_text())
+    code, out, _ = run_cli("plan", env_path, goal_path, "--json")
+    assert code == 0 and json.loads(out)["status"] == "satisfied"
+
+
+def test_goal_format_error_is_the_error_class(knowledge):
+    with pytest.raises(GoalFormatError):
+        doc_of(BAD_GOALS["itself"][0], knowledge)
