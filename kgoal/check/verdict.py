@@ -17,7 +17,6 @@ from rdflib import URIRef
 
 from kgoal.check.comparison import Comparison, describe, domain_set, explain_instance, path_text
 from kgoal.check.engines import CONCEPT, IDENTITY, MembershipReport, NativeEngine, ValidationEngine, Violation
-from kgoal.check.relations import assign_related
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.rdf.goals import GoalDocument
@@ -326,6 +325,8 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     relations = part_relations(variations, doc.source)
     related = None
     if relations:  # else the plain matching below, as for every goal before relations
+        from kgoal.check.relations import assign_related  # with the world layer: only when needed
+
         ids = [doc.variation_id(i) for i in range(len(variations))]
         related = assign_related(env, knowledge, candidates, relations, [short_id(i) for i in ids],
                                  ids, SHOWN_CANDIDATES)
