@@ -88,7 +88,13 @@ def next_to_goal(tmp: Path, env: Path) -> Path:
     from kgoal.model.terms import KG
     from kgoal.rdf.goals import read_goal, write_goal_file
     from kgoal.rdf.ontology import load_knowledge
-    from kgoal.variations.algebra import CollectionTypeA, ConceptVariation, EnvironmentVariation, InstanceVariation, NextTo
+    from kgoal.variations.algebra import (
+        CollectionTypeA,
+        ConceptVariation,
+        EnvironmentVariation,
+        InstanceVariation,
+        NextTo,
+    )
 
     base = tmp / "five.ttl"
     doc = read_goal(base, load_knowledge())
