@@ -408,3 +408,25 @@ def test_plan_of_a_relation_that_holds_is_satisfied(knowledge, tmp_path):
 def test_goal_format_error_is_the_error_class(knowledge):
     with pytest.raises(GoalFormatError):
         doc_of(BAD_GOALS["itself"][0], knowledge)
+
+
+def no_poses_kitchen(tmp_path):
+    """The bundled kitchen with every pose replaced by "on top of its reference"."""
+    import re
+
+    text = re.sub(r"kg:pose \[ a kg:Pose ;[^\]]*\] \]", "kg:relation kg:OnTop ]", KITCHEN_ENV.read_text())
+    path = tmp_path / "kitchen_no_poses.ttl"
+    path.write_text(text)
+    return path
+
+
+def test_plan_and_run_in_a_state_without_poses(tmp_path):
+    path = no_poses_kitchen(tmp_path)
+    code, out, _ = run_cli("plan", path, GOALS / "interval.ttl")
+    assert code == 0 and "pour 0.18 L from M into B" in out  # pouring needs no place
+    code, out, err = run_cli("plan", path, GOALS / "zone.ttl")
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert f"{path}: kgoal plan cannot plan where things go in this state: B has no pose" in err
+    code, _, err = run_cli("run", path, GOALS / "interval.ttl", "-o", tmp_path / "run")
+    assert code == 2 and f"{path}: B has no pose: its location says only that its reference is " \
+                         "FrontTable and that it is on top of it, not where it is" in err

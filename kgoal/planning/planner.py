@@ -10,15 +10,18 @@ from collections.abc import Iterable
 from dataclasses import replace
 
 from kgoal.check.verdict import check, short_id
-from kgoal.model.environment import Environment
+from kgoal.model.environment import Environment, Node
 from kgoal.model.errors import KGoalError, UnplannableGoalError
 from kgoal.model.knowledge import Knowledge
+from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided
 from kgoal.planning.results import MAX_EXPANSIONS, METRICS, TIMEOUT, PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.strategies import strategy as find_strategy
 from kgoal.planning.strategies import strategy_names
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.relations import part_relations
+from kgoal.variations.zones import BallZone, BoxZone
+from kgoal.world.layout import no_pose
 
 __all__ = ["METRICS", "STRATEGIES", "Avoided", "PlanResult", "PlanStatus", "plan"]
 
@@ -42,6 +45,7 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
         raise KGoalError(f"the planning timeout must be a positive number of seconds, not {timeout}")
     run = find_strategy(strategy)
     _refuse_relations(env, doc, knowledge)
+    _refuse_places_without_poses(env, doc, knowledge)
     result = run(PlanRequest(env, doc, knowledge, metric, max_expansions, avoid, timeout))
     if not avoid:
         return result
@@ -66,3 +70,19 @@ def _refuse_relations(env: Environment, doc: GoalDocument, knowledge: Knowledge)
         f"kgoal plan does not plan relations between parts yet: part {names[first.source]} needs "
         f"one ({first.describe(names)}), which {state}", file=doc.source,
         term=str(doc.goal.instance_variations[first.source].iri))
+
+
+def _refuse_places_without_poses(env: Environment, doc: GoalDocument, knowledge: Knowledge) -> None:
+    """A goal that asks where things stand cannot be planned in a state whose locations say only
+    how things stand to their references (no kg:pose): the free places are not known, and
+    planning as if every such entity stood at its reference's origin would invent reasons."""
+    wants_a_place = any(KG.pose in p.path or isinstance(p.variation, BoxZone | BallZone)
+                        for v in doc.goal.instance_variations for p in v.properties)
+    if not wants_a_place:
+        return
+    for iri, node in env.entities.items():
+        loc = node.value(KG.location)
+        if isinstance(loc, Node) and not isinstance(loc.value(KG.pose), Node):
+            raise UnplannableGoalError(
+                f"kgoal plan cannot plan where things go in this state: {no_pose(iri, loc, knowledge)}",
+                file=env.source, term=str(iri))

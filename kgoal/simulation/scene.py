@@ -213,7 +213,7 @@ def build_scene(env: Environment, knowledge: Knowledge, gui: bool = False,
     try:
         placed = layout(env, knowledge, chain)
     except LayoutError as error:
-        raise SimulationError(error.detail) from None
+        raise SimulationError(error.detail, file=env.source) from None
     client = p.connect(p.GUI if gui else p.DIRECT)
     if client < 0:
         raise SimulationError("PyBullet could not start a physics server")
