@@ -27,7 +27,7 @@ from kgoal.variations.algebra import (
     InstanceVariation,
     NextTo,
 )
-from kgoal.variations.relations import MatchedReference, next_to_query
+from kgoal.variations.relations import MatchedReference, next_to_query, part_relations
 from kgoal.world.layout import LayoutError, layout
 
 ENV = "https://w3id.org/kgoal/tests/relations#"
@@ -430,3 +430,15 @@ def test_plan_and_run_in_a_state_without_poses(tmp_path):
     code, _, err = run_cli("run", path, GOALS / "interval.ttl", "-o", tmp_path / "run")
     assert code == 2 and f"{path}: B has no pose: its location says only that its reference is " \
                          "FrontTable and that it is on top of it, not where it is" in err
+
+
+def test_next_to_without_a_concept_round_trips_and_a_wrong_one_is_refused(knowledge, tmp_path):
+    path = tmp_path / "near.ttl"
+    write_goal_file(near_goal("0.3", of=None), path)
+    assert read_goal(path, knowledge).goal == near_goal("0.3", of=None)
+    with pytest.raises(GoalFormatError, match="next-to query asks for kg:Cup, which is not the "
+                                              "concept of Bowlish"):
+        part_relations(near_goal("0.3", of=KG.Cup).instance_variations)
+    write_goal_file(near_goal("0.3", of=KG.Cup), path)
+    with pytest.raises(GoalFormatError, match="is not the query kgoal writes"):
+        read_goal(path, knowledge)

@@ -32,7 +32,7 @@ from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
 from kgoal.variations.base import ShapeSink, ShapeSource, Variation, not_numeric
 from kgoal.variations.comparison import Why
-from kgoal.variations.concepts import ConceptVariation
+from kgoal.variations.concepts import ConceptVariation, single_class
 from kgoal.variations.spans import IntervalSet
 from kgoal.variations.values import as_decimal, show
 
@@ -78,8 +78,8 @@ class MatchedReference(_Relation):
 class NextTo(_Relation):
     """kg:NextToVariation — within `within` metres of the entity matched to part `part`.
 
-    `of` is the concept the SPARQL query asks of the other entity: the part's `sh:class`, if it
-    has exactly one (None: any entity).
+    `of` is the concept the SPARQL query asks of the other entity: None (any entity) or the
+    part's `sh:class` when it has exactly one (a sharper query; the goal reader refuses another).
     """
 
     part: URIRef
@@ -160,9 +160,9 @@ def read_matched_reference(reader: ShapeSource, holder, part) -> MatchedReferenc
 
 
 def read_next_to(reader: ShapeSource, owner, constraint) -> NextTo:
-    """Form 7 from an `sh:sparql` constraint of the instance variation `owner`; the query
-    must be the one kgoal writes for its kg:nextTo and kg:within (checked by the goal reader,
-    which knows the parts)."""
+    """Form 7 from an `sh:sparql` constraint of the instance variation `owner`; the query must
+    be the one kgoal writes for its kg:nextTo and kg:within, asking any entity or one of the
+    part's single sh:class (whether kg:nextTo names a part the goal reader checks)."""
     if KG.NextToVariation not in reader.types(constraint):
         reader.fail(f"instance variation {short(owner)} has an sh:sparql constraint that is not a "
                     "kg:NextToVariation; kgoal cannot tell what an arbitrary query means", SH.sparql)
@@ -177,16 +177,15 @@ def read_next_to(reader: ShapeSource, owner, constraint) -> NextTo:
         reader.fail(f"the next-to constraint of {short(owner)} has kg:within {within}, a negative "
                     "distance", KG.within)
     classes = list(reader.graph.objects(part, SH["class"]))
-    relation = NextTo(part, within, classes[0] if len(classes) == 1 else None)
     query = reader.single(constraint, SH.select)
-    expected = next_to_query(relation.within, relation.of)
-    if query is None or " ".join(str(query).split()) != " ".join(expected.split()):
-        reader.fail(f"the sh:select of {short(owner)}'s next-to constraint is not the query kgoal "
-                    f"writes for kg:nextTo {short(part)} and kg:within {relation.within}, so SHACL engines "
-                    "would check something else; let kgoal write it (kgoal learn, or "
-                    "write_goal_file)", SH.select)
-    return relation
-
+    text = " ".join(str(query).split()) if query is not None else None
+    for of in ([classes[0]] if len(classes) == 1 else []) + [None]:
+        relation = NextTo(part, within, of)
+        if text == " ".join(next_to_query(relation.within, of).split()):
+            return relation
+    reader.fail(f"the sh:select of {short(owner)}'s next-to constraint is not the query kgoal "
+                f"writes for kg:nextTo {short(part)} and kg:within {relation.within}, so SHACL "
+                "engines would check something else; let kgoal write it (write_goal_file)", SH.select)
 
 @dataclass(frozen=True)
 class PartRelation:
@@ -226,6 +225,11 @@ def part_relations(elements, source: str | None = None) -> tuple[PartRelation, .
                 raise GoalFormatError(f"{named} relates to itself ({what} is the entity matched to "
                                       f"{named}); a relation needs two parts", file=source,
                                       term=str(variation.part))
+            if isinstance(variation, NextTo) \
+                    and variation.of not in (None, single_class(elements[j].concept)):
+                raise GoalFormatError(f"{named}'s next-to query asks for {short(variation.of)}, which "
+                                      f"is not the concept of {short(variation.part)}", file=source,
+                                      term=str(variation.of))
             found.append(PartRelation(i, j, variation))
     _refuse_reference_loops(elements, found, source)
     _refuse_concepts_of_references(elements, source)
