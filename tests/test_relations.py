@@ -58,10 +58,8 @@ ex:Saucer a sh:NodeShape, kg:InstanceVariation ;
 
 def with_part(text: str, name: str, body: str) -> str:
     """The goal with one more part, ex:`name`, described by `body`."""
-    last = "sh:qualifiedValueShape ex:Saucer ; sh:qualifiedMinCount 1 ] ."
-    return text.replace(last, last[:-1] + f"; sh:property [ sh:path kg:hasEntity ; "
-                        f"sh:qualifiedValueShape ex:{name} ; sh:qualifiedMinCount 1 ] .") + \
-        f"ex:{name} a sh:NodeShape, kg:InstanceVariation ; {body} .\n"
+    return text + (f"ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:{name} ; "
+                   f"sh:qualifiedMinCount 1 ] .\nex:{name} a sh:NodeShape, kg:InstanceVariation ; {body} .\n")
 
 
 def doc_of(text: str, knowledge, source: str = "goal.ttl"):
@@ -442,3 +440,42 @@ def test_next_to_without_a_concept_round_trips_and_a_wrong_one_is_refused(knowle
     write_goal_file(near_goal("0.3", of=KG.Cup), path)
     with pytest.raises(GoalFormatError, match="is not the query kgoal writes"):
         read_goal(path, knowledge)
+
+
+def brute_force_satisfied(env, doc, knowledge) -> bool:
+    """Some injective assignment of the goal's parts to entities meets every part and every
+    matched reference (each part's entity satisfies it, the cup's reference is the saucer's)."""
+    import itertools
+
+    parts = doc.goal.instance_variations
+    index = {v.iri: i for i, v in enumerate(parts)}
+    nodes = list(env.entities.values())
+    for chosen in itertools.permutations(nodes, len(parts)):
+        if not all(v.contains(n, knowledge) for v, n in zip(parts, chosen, strict=True)):
+            continue
+        if all(n.value(KG.location).value(KG.reference) == chosen[index[p.variation.part]].id
+               for v, n in zip(parts, chosen, strict=True) for p in v.properties
+               if isinstance(p.variation, MatchedReference)):
+            return True
+    return False
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cups=st.lists(places, min_size=1, max_size=4), levels=st.lists(st.sampled_from(["0", "0.2"]),
+                                                                       min_size=3, max_size=3),
+       second=st.sampled_from(["Saucer", "Other"]))
+def test_check_agrees_with_brute_force(knowledge, cups, levels, second):
+    """Two cup parts on saucer parts (the same one or two different ones, each holding at most
+    0.1 L) in random tableware: check's verdict is that of every injective assignment tried."""
+    text = with_part(with_part(goal_text(saucer="; sh:property [ sh:path kg:contentLevel ; "
+                                                "sh:maxInclusive 0.1 ] "),
+                               "Other", "sh:class kg:Bowl ; "
+                                        "sh:property [ sh:path kg:contentLevel ; sh:maxInclusive 0.1 ]"),
+                     "SecondCup", "sh:class kg:Cup ; sh:property [ sh:path ( kg:location kg:reference ) ; "
+                                  f"sh:node ex:{second} ]")
+    doc = doc_of(text, knowledge)
+    assert len(doc.goal.instance_variations) == 4
+    bowls = {"S1": on("T"), "S2": on("T", x="0.3"), "S3": on("S1")}
+    env = tableware(knowledge, {f"C{i}": on(p) for i, p in enumerate(cups)}, bowls,
+                    levels=dict(zip(bowls, levels, strict=True)))
+    assert check(env, doc, knowledge).satisfied == brute_force_satisfied(env, doc, knowledge)
