@@ -479,3 +479,20 @@ def test_check_agrees_with_brute_force(knowledge, cups, levels, second):
     env = tableware(knowledge, {f"C{i}": on(p) for i, p in enumerate(cups)}, bowls,
                     levels=dict(zip(bowls, levels, strict=True)))
     assert check(env, doc, knowledge).satisfied == brute_force_satisfied(env, doc, knowledge)
+
+
+def test_answers_bound_the_candidates_a_relation_explains(knowledge, tmp_path):
+    env = tableware(knowledge, {f"C{i}": on("T") for i in range(5)})
+    env_path, goal_path = tmp_path / "env.ttl", tmp_path / "goal.ttl"
+    env.write(env_path, knowledge)
+    goal_path.write_text(goal_text(saucer="; sh:hasValue env:S1 "))
+    code, out, _ = run_cli("check", env_path, goal_path)
+    assert code == 1 and out.count("'s reference is T, not the entity matched to Saucer (S1)") == 3
+    assert "... and 2 more candidates (--verbose shows all)" in out
+    _, out, _ = run_cli("check", env_path, goal_path, "--json")
+    (relation,) = [r for r in json.loads(out)["reasons"]["reasons"] if r["kind"] == "Relation"]
+    assert [r["kind"] for r in relation["reasons"]] == ["Relation"] * 3 + ["Omitted"]
+    assert relation["reasons"][-1]["count"] == 2
+    _, out, _ = run_cli("check", env_path, goal_path, "--json", "--all-reasons")
+    (relation,) = [r for r in json.loads(out)["reasons"]["reasons"] if r["kind"] == "Relation"]
+    assert len(relation["reasons"]) == 5

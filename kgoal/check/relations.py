@@ -114,10 +114,11 @@ def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[i
                    relations: Sequence[PartRelation], names: Sequence[str], ids: Sequence[str],
                    shown: int | None = 3) -> RelatedAssignment | None:
     """The assignment meeting every relation, or (when none exists) the parts left unmet by a
-    minimal set of relations that cannot hold together, each explained by the candidates that
-    fail it. None when the parts cannot be met by distinct entities even without relations:
-    then the relations are not the reason, and the matching's explanation stands. `names` are
-    the parts as messages name them, `ids` as the reasons tree does."""
+    minimal set of relations that cannot hold together, each explained by every candidate that
+    fails it (answers bound how many they show), or by the first `shown` pairs that meet it.
+    None when the parts cannot be met by distinct entities even without relations: then the
+    relations are not the reason, and the matching's explanation stands. `names` are the parts
+    as messages name them, `ids` as the reasons tree does."""
     pairs = _Pairs(env, knowledge)
     links = {r: Link(r.source, r.target, pairs.test(r.variation)) for r in relations}
     by_link = {link: r for r, link in links.items()}
@@ -159,13 +160,10 @@ def _failing(pairs: _Pairs, relation: PartRelation, candidates, names, ids, conf
     meeting = [(a, c) for a in sources for c in targets if a != c and test(a, c)]
     words = relation.describe(names)
     if not meeting:
-        listed = sources if shown is None else sources[:shown]
         reasons = tuple(Comparison("Relation", False, value=a, entity=a, variation=source_id,
                                    message=pairs.why_not(relation.variation, a, targets, target))
-                        for a in listed)
-        more = len(sources) - len(listed)
-        message = (f"no candidate of {source} meets the relation ({words})"
-                   + (f"; {more} candidates are not shown" if more else ""))
+                        for a in sources)
+        message = f"no candidate of {source} meets the relation ({words})"
         return Comparison("Relation", False, variation=source_id, target=ids[relation.target],
                           reasons=reasons, message=message)
     listed = meeting if shown is None else meeting[:shown]

@@ -223,6 +223,10 @@ def _bounded(variation: Comparison, shown: int) -> dict:
     """One variation's reasons with at most `shown` candidates explained: the closest (they come
     first), each Excluded group as its count and first entities, and one Omitted node that
     counts the hidden candidates by what fails on them."""
+    if variation.kind == "Relation" and len(variation.reasons) > shown:  # candidates failing it
+        out = replace(variation, reasons=variation.reasons[:shown]).to_dict()
+        out["reasons"].append(omitted(list(variation.reasons[shown:]), variation.variation))
+        return out
     if variation.kind != "Unmatched":
         return variation.to_dict()
     out = replace(variation, reasons=()).to_dict()

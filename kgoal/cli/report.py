@@ -36,7 +36,12 @@ def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool
     if unmet:
         for relation in unmet:
             lines.append(f"    not met: {relation.message}")
-            lines.extend(f"    - {r.message}" for r in relation.reasons)
+            shown = relation.reasons if verbose else relation.reasons[:SHOWN_CANDIDATES]
+            lines.extend(f"    - {r.message}" for r in shown)
+            hidden = len(relation.reasons) - len(shown)
+            if hidden > 0:
+                lines.append(f"    ... and {hidden} more candidate{'s' if hidden > 1 else ''} "
+                             "(--verbose shows all)")
         return lines
     if outcome.members:
         rivals = ", ".join(short_id(c) for c in outcome.competitors)
