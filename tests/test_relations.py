@@ -15,7 +15,7 @@ from rdflib import BNode, Graph, URIRef
 from kgoal.check.engines import PyShaclEngine
 from kgoal.check.verdict import check
 from kgoal.model.environment import Node, build_environment, entity, location
-from kgoal.model.errors import GoalFormatError, UnplannableGoalError
+from kgoal.model.errors import GoalFormatError, UnplannableGoalError, VariationError
 from kgoal.model.terms import KG
 from kgoal.planning.planner import plan
 from kgoal.rdf.environment_file import read_environment
@@ -496,3 +496,14 @@ def test_answers_bound_the_candidates_a_relation_explains(knowledge, tmp_path):
     _, out, _ = run_cli("check", env_path, goal_path, "--json", "--all-reasons")
     (relation,) = [r for r in json.loads(out)["reasons"]["reasons"] if r["kind"] == "Relation"]
     assert len(relation["reasons"]) == 5
+
+
+def test_goal_membership_meets_matched_references(knowledge):
+    """The algebra's own membership (EnvironmentVariation.contains) agrees with check."""
+    doc = doc_of(goal_text(saucer="; sh:hasValue env:S1 "), knowledge)
+    on_s2 = tableware(knowledge, {"C1": on("S2")})
+    on_s1 = tableware(knowledge, {"C1": on("S1")})
+    assert not doc.goal.contains(on_s2, knowledge) and not check(on_s2, doc, knowledge).satisfied
+    assert doc.goal.contains(on_s1, knowledge) and check(on_s1, doc, knowledge).satisfied
+    with pytest.raises(VariationError, match="next-to relation is measured between world frames"):
+        near_goal("0.3").contains(on_s1, knowledge)

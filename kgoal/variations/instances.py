@@ -22,7 +22,7 @@ from kgoal.variations.base import META_PARAMETERS, ShapeSink, ShapeSource, Varia
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
 from kgoal.variations.logic import Intersection
-from kgoal.variations.relations import NextTo, read_next_to
+from kgoal.variations.relations import REFERENCE_PATH, NextTo, part_relations, read_next_to
 from kgoal.variations.spans import IntervalSet, Span
 from kgoal.variations.values import path_text, show
 
@@ -256,11 +256,27 @@ class CollectionTypeA(_NotAValue):
         object.__setattr__(self, "elements", tuple(sorted(elements, key=_element_key)))
 
     def matching(self, value: Iterable[Node], knowledge=None) -> dict[int, URIRef]:
+        """Distinct entities for the elements; with matched references between them (form 6)
+        the assignment that meets them too. A next-to relation needs the entities' frames in
+        the world, which `kgoal.check.verdict.check` has and this layer does not."""
         from kgoal.variations.matching import maximum_matching
 
         nodes = list(value)
-        return maximum_matching({i: [n.id for n in nodes if element.contains(n, knowledge)]
-                                 for i, element in enumerate(self.elements)})
+        candidates = {i: [n.id for n in nodes if element.contains(n, knowledge)]
+                      for i, element in enumerate(self.elements)}
+        relations = part_relations(self.elements)
+        if not relations:
+            return maximum_matching(candidates)
+        if any(isinstance(r.variation, NextTo) for r in relations):
+            raise VariationError("a next-to relation is measured between world frames; check the "
+                                 "goal with kgoal.check.verdict.check")
+        from kgoal.variations.assignment import AssignmentProblem, Link, solve
+
+        by_id = {n.id: n for n in nodes}
+        links = tuple(Link(r.source, r.target, lambda a, b: by_id[a].values_at(REFERENCE_PATH) == [b])
+                      for r in relations)
+        found = solve(AssignmentProblem(candidates, links))
+        return {} if found is None else {i: entities[0] for i, entities in found.items()}
 
     def contains(self, value: Iterable[Node], knowledge=None) -> bool:
         return len(self.matching(value, knowledge)) == len(self.elements)
