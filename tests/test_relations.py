@@ -507,3 +507,17 @@ def test_goal_membership_meets_matched_references(knowledge):
     assert doc.goal.contains(on_s1, knowledge) and check(on_s1, doc, knowledge).satisfied
     with pytest.raises(VariationError, match="next-to relation is measured between world frames"):
         near_goal("0.3").contains(on_s1, knowledge)
+
+
+def test_a_pose_without_z_is_not_measured(knowledge, tmp_path):
+    """SPARQL needs x, y and z of both poses; kgoal does not fill a missing one with 0."""
+    path = tmp_path / "near.ttl"
+    write_goal_file(near_goal("5"), path)
+    cup = on("T")
+    pose = cup.value(KG.pose)
+    flat = Node(pose.id, pose.types, {k: v for k, v in pose.values.items() if k != KG.z})
+    env = tableware(knowledge, {"C1": Node(cup.id, cup.types, {**cup.values, KG.pose: (flat,)})})
+    result = check(env, read_goal(path, knowledge), knowledge)
+    (relation,) = relation_reasons(result, "CupNearBowl").relations
+    assert relation.reasons[0].message.startswith("C1's pose gives no kg:z; an entity without a pose")
+    assert not check(env, read_goal(path, knowledge), knowledge, PyShaclEngine()).report.shacl_conforms

@@ -20,6 +20,7 @@ from kgoal.model.terms import KG
 from kgoal.variations.assignment import AssignmentProblem, Link, minimal_conflict, solve
 from kgoal.variations.comparison import Comparison
 from kgoal.variations.relations import MatchedReference, PartRelation
+from kgoal.variations.values import AXES, location_parts
 from kgoal.world.layout import LayoutError, WorldFrames, no_pose
 
 DISTANCE_PLACES = Decimal("0.001")  # metres shown in a next-to reason
@@ -56,6 +57,8 @@ class _Pairs:
                 self._where[entity] = f"{short(entity)} has no location, so no pose"
             elif not isinstance(loc.value(KG.pose), Node):
                 self._where[entity] = no_pose(entity, loc, self.knowledge)
+            elif missing := [short(a) for a in AXES if a not in location_parts(loc)[1]]:
+                self._where[entity] = f"{short(entity)}'s pose gives no {', '.join(missing)}"
             else:
                 try:
                     self._where[entity] = self.world.frame(entity)[0]
