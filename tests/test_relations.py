@@ -521,3 +521,39 @@ def test_a_pose_without_z_is_not_measured(knowledge, tmp_path):
     (relation,) = relation_reasons(result, "CupNearBowl").relations
     assert relation.reasons[0].message.startswith("C1's pose gives no kg:z; an entity without a pose")
     assert not check(env, read_goal(path, knowledge), knowledge, PyShaclEngine()).report.shacl_conforms
+
+
+def test_a_part_needing_two_entities_has_each_on_the_saucer(knowledge):
+    """The capacities the counting parts will pass: two cups, each on the saucer's entity."""
+    from kgoal.check.relations import assign_related
+    from kgoal.variations.relations import part_relations as relations_of
+
+    doc = doc_of(goal_text(saucer="; sh:hasValue env:S1 "), knowledge)
+    env = tableware(knowledge, {"C1": on("S1"), "C2": on("T"), "C3": on("S1")})
+    parts = doc.goal.instance_variations
+    candidates = {i: [e for e, n in env.entities.items() if v.contains(n, knowledge)]
+                  for i, v in enumerate(parts)}
+    cups = next(i for i, v in enumerate(parts) if v.iri == URIRef(EX + "CupOnSaucer"))
+    found = assign_related(env, knowledge, candidates, relations_of(parts), ["cups", "saucer"],
+                           ["cups", "saucer"], capacity={cups: 2})
+    assert found.entities[cups] == (URIRef(ENV + "C1"), URIRef(ENV + "C3"))
+    assert [r.entity for r in found.reasons[cups]] == [URIRef(ENV + "C1"), URIRef(ENV + "C3")]
+
+
+def test_a_part_with_a_relation_that_holds_and_one_that_cannot(knowledge):
+    """The cup must stand on the saucer part's entity and be next to the bowl part's; it is on
+    the saucer but far from every bowl: the part is unmet for the next-to alone."""
+    goal = doc_of(goal_text(saucer="; sh:hasValue env:S1 "), knowledge).goal
+    cup, saucer = goal.instance_variations
+    far = InstanceVariation(iri=URIRef(EX + "Bowlish"), concept=ConceptVariation(KG.Bowl),
+                            entity=URIRef(ENV + "S2"))
+    cup = InstanceVariation(iri=cup.iri, concept=cup.concept, properties=cup.properties,
+                            relations=(NextTo(far.iri, Decimal("0.01")),))
+    goal = EnvironmentVariation(goal.iri, CollectionTypeA([cup, saucer, far]))
+    doc = goal_from_graph(goal_to_graph(goal), knowledge)
+    env = tableware(knowledge, {"C1": on("S1")})
+    result = check(env, doc, knowledge)
+    outcome = relation_reasons(result, "CupOnSaucer")
+    assert outcome.entity is None
+    (failing,) = [r for r in outcome.relations if not r.holds]
+    assert "within 0.01 m of the entity matched to Bowlish" in failing.message

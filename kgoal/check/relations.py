@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from decimal import Decimal
 
 from rdflib import URIRef
@@ -33,6 +33,7 @@ class RelatedAssignment:
 
     matching: dict[int, URIRef]
     reasons: dict[int, tuple[Comparison, ...]]
+    entities: dict[int, tuple[URIRef, ...]] = field(default_factory=dict)  # all of a part's, in order
 
 
 class _Pairs:
@@ -115,17 +116,19 @@ class _Pairs:
 
 def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[int, Sequence[URIRef]],
                    relations: Sequence[PartRelation], names: Sequence[str], ids: Sequence[str],
-                   shown: int | None = 3) -> RelatedAssignment | None:
+                   shown: int | None = 3, capacity: Mapping[int, int] | None = None
+                   ) -> RelatedAssignment | None:
     """The assignment meeting every relation, or (when none exists) the parts left unmet by a
     minimal set of relations that cannot hold together, each explained by every candidate that
     fails it (answers bound how many they show), or by the first `shown` pairs that meet it.
     None when the parts cannot be met by distinct entities even without relations: then the
     relations are not the reason, and the matching's explanation stands. `names` are the parts
-    as messages name them, `ids` as the reasons tree does."""
+    as messages name them, `ids` as the reasons tree does; `capacity` the parts that need
+    several distinct entities (a relation's target needs one)."""
     pairs = _Pairs(env, knowledge)
     links = {r: Link(r.source, r.target, pairs.test(r.variation)) for r in relations}
     by_link = {link: r for r, link in links.items()}
-    problem = AssignmentProblem(candidates, tuple(links.values()))
+    problem = AssignmentProblem(candidates, tuple(links.values()), capacity)
     if solve(problem.without(problem.links)) is None:
         return None
     removed: list[Link] = []
@@ -137,7 +140,8 @@ def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[i
         removed.append(dropped)
         current = current.without([dropped])
     unmet = {link.source for link in removed}
-    matching = {part: entities[0] for part, entities in solution.items() if part not in unmet}
+    chosen = {part: entities for part, entities in solution.items() if part not in unmet}
+    matching = {part: entities[0] for part, entities in chosen.items()}
     reasons: dict[int, list[Comparison]] = {}
     for relation in relations:
         link = links[relation]
@@ -146,13 +150,13 @@ def assign_related(env: Environment, knowledge: Knowledge, candidates: Mapping[i
         if link in removed:
             conflict = [by_link[lk] for lk in conflicts[link]]
             comparison = _failing(pairs, relation, candidates, names, ids, conflict, shown)
-        else:
-            a = matching[relation.source]
-            comparison = Comparison("Relation", True, value=a, target=b, entity=a,
-                                    variation=ids[relation.source],
-                                    message=pairs.why(relation.variation, a, b, target))
-        reasons.setdefault(relation.source, []).append(comparison)
-    return RelatedAssignment(matching, {k: tuple(v) for k, v in reasons.items()})
+            reasons.setdefault(relation.source, []).append(comparison)
+            continue
+        for a in chosen.get(relation.source, ()):  # each entity of a part that needs several
+            reasons.setdefault(relation.source, []).append(Comparison(
+                "Relation", True, value=a, target=b, entity=a, variation=ids[relation.source],
+                message=pairs.why(relation.variation, a, b, target)))
+    return RelatedAssignment(matching, {k: tuple(v) for k, v in reasons.items()}, chosen)
 
 
 def _failing(pairs: _Pairs, relation: PartRelation, candidates, names, ids, conflict,
