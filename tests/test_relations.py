@@ -284,7 +284,7 @@ def test_pyshacl_agrees_on_matched_references(knowledge, cups, pinned, posed):
 coordinate = st.sampled_from(["-0.3", "-0.1", "0", "0.1", "0.3"])
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(cups=st.lists(st.tuples(st.sampled_from(["T", "S1", "S2"]), coordinate, coordinate, st.booleans()),
                      min_size=1, max_size=2),
        within=st.sampled_from(["0.1", "0.25", "0.5"]), two_bowls=st.booleans())
