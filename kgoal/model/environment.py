@@ -267,7 +267,8 @@ class _Validator:
 
     def location(self, iri: URIRef, loc: Value) -> None:
         """A location is a reference other than the entity itself plus a pose whose orientation,
-        if given, is a whole unit quaternion."""
+        if given, is a whole unit quaternion; a location that says its kg:relation (on top of,
+        inside, ...) may give no pose, as states imported from BEHAVIOR-1K do."""
         bad = EnvironmentDataError
         if not isinstance(loc, Node):
             self.fail(bad, f"{short(iri)} kg:location must be a location node with kg:reference and "
@@ -278,8 +279,10 @@ class _Validator:
         if reference == iri:
             self.fail(bad, f"{short(iri)}'s location is relative to itself", KG.reference)
         pose = loc.value(KG.pose)
+        if pose is None and loc.value(KG.relation) is not None:
+            return
         if not isinstance(pose, Node):
-            self.fail(bad, f"{short(iri)}'s location has no kg:pose", KG.pose)
+            self.fail(bad, f"{short(iri)}'s location has no kg:pose (nor a kg:relation)", KG.pose)
         quaternion = [pose.value(axis) for axis in (KG.qx, KG.qy, KG.qz, KG.qw)]
         if all(q is None for q in quaternion):
             return

@@ -59,6 +59,9 @@ class KG(DefinedNamespace):
     OnTop: URIRef
     Inside: URIRef
     Under: URIRef
+    Attached: URIRef
+    DrapedOver: URIRef
+    OverlaidOn: URIRef
 
     # --- value domains ----------------------------------------------------------------------
     ValueDomain: URIRef
@@ -203,12 +206,25 @@ class KG(DefinedNamespace):
     relation: URIRef
     pose: URIRef
     contentType: URIRef
+    coveredWith: URIRef
+    saturatedWith: URIRef
+    nextTo: URIRef
+    touching: URIRef
 
     # --- datatype properties ----------------------------------------------------------------
     contentLevel: URIRef
     contentVolume: URIRef
     isOpen: URIRef
     isDirty: URIRef
+    isCooked: URIRef
+    isFrozen: URIRef
+    isHot: URIRef
+    isToggledOn: URIRef
+    isBroken: URIRef
+    isFolded: URIRef
+    isUnfolded: URIRef
+    isOnFire: URIRef
+    isFilled: URIRef
     mass: URIRef
     friction: URIRef
     color: URIRef

@@ -1,0 +1,153 @@
+"""A BDDL state as kgoal models it, and its environment graph.
+
+A Scene holds the objects present and the atoms true among them (closed world: an atom not
+held is false), with kgoal's rules kept on every change: an entity has one location (setting
+`ontop a b` drops `inside a c`), one content type (filling with water drops juice; `filled`
+implies `contains`), `nextto` holds both ways, and an object that stops being `real` leaves the
+scene with every atom that names it. The importer builds the `:init` scene; the coverage
+benchmark builds the scene in which every goal atom has been made true.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from rdflib import RDF, BNode, Graph, Literal
+
+from kgoal.model.terms import KG
+from kgoal.rdf.bddl.predicates import PREDICATES, Role
+from kgoal.rdf.bddl.problem import Fact, Problem
+from kgoal.rdf.bddl.sexpr import BddlError
+from kgoal.rdf.bddl.terms import SYN, ActivityTerms
+
+AtomKey = tuple[str, ...]  # (predicate, *objects)
+
+
+@dataclass
+class Scene:
+    present: dict[str, str]  # object -> synset, for the entities in the world
+    true: set[AtomKey] = field(default_factory=set)
+
+    def copy(self) -> Scene:
+        return Scene(dict(self.present), set(self.true))
+
+    def holds(self, key: AtomKey, substances: frozenset[str]) -> bool:
+        if key[0] == "real":
+            return key[1] in self.present
+        return key in self.true and all(a in self.present or a in substances for a in key[1:])
+
+    def make(self, key: AtomKey, value: bool, synset_of: dict[str, str]) -> None:
+        """Make one atom true or false, keeping the rules above."""
+        name, args = key[0], key[1:]
+        role = PREDICATES[name].role
+        if role is Role.EXISTENCE:
+            if value:
+                self.present[args[0]] = synset_of[args[0]]
+            else:
+                self.present.pop(args[0], None)
+                self.true = {k for k in self.true if args[0] not in k[1:]}
+            return
+        if not value:
+            self.true.discard(key)
+            if role is Role.NEIGHBOUR:
+                self.true.discard((name, args[1], args[0]))
+            elif role is Role.CONTENT:
+                self.true.discard(("filled", *args))
+            return
+        if role is Role.LOCATION:
+            self.true = {k for k in self.true
+                         if not (PREDICATES[k[0]].role is Role.LOCATION and k[1] == args[0])}
+        elif role is Role.NEIGHBOUR:
+            self.true.add((name, args[1], args[0]))
+        elif role in (Role.CONTENT, Role.FILLED):
+            self.true = {k for k in self.true if not (PREDICATES[k[0]].role in (Role.CONTENT, Role.FILLED)
+                                                      and k[1] == args[0] and k[2] != args[1])}
+            if role is Role.FILLED:
+                self.true.add(("contains", *args))
+        self.true.add(key)
+
+
+def init_scene(terms: ActivityTerms) -> tuple[Scene, list[str]]:
+    """The `:init` scene, and a note per kind of fact it leaves out (rooms, sources)."""
+    problem = terms.problem
+    future = {f.fact.args[0] for f in problem.init if f.fact.predicate.name == "future" and f.positive}
+    scene = Scene({o: s for o, s in problem.objects.items()
+                   if o not in future and not terms.is_substance(o)})
+    left: dict[str, int] = {}
+    located: dict[str, Fact] = {}
+    for init in problem.init:
+        fact = init.fact
+        role = fact.predicate.role
+        if role is Role.SCENE:
+            if fact.predicate.name != "future":
+                left[fact.predicate.name] = left.get(fact.predicate.name, 0) + 1
+            continue
+        _check_roles(terms, fact, "init")
+        if role is Role.LOCATION and init.positive:
+            if fact.args[0] in located:
+                raise BddlError(f"{fact} at init line {fact.line} gives {fact.args[0]} a second location "
+                                f"after {located[fact.args[0]]} (line {located[fact.args[0]].line}); a "
+                                "kgoal entity has one", file=problem.file, line=fact.line)
+            located[fact.args[0]] = fact
+        if init.positive:
+            scene.make((fact.predicate.name, *fact.args), True, problem.objects)
+    notes = [f"left out {n} ({_why[name]}): {count} fact(s)" for name, count in sorted(left.items())
+             for n in [name]]
+    return scene, notes
+
+
+_why = {"inroom": "rooms are not objects", "insource": "kgoal has no source-of-substance property"}
+
+
+def _check_roles(terms: ActivityTerms, fact: Fact, where: str) -> None:
+    """Substances only where a predicate takes one, entities everywhere else."""
+    role = fact.predicate.role
+    for index, arg in enumerate(fact.args):
+        wants = role in (Role.SUBSTANCE, Role.CONTENT, Role.FILLED) and index == 1
+        if arg in terms.problem.objects and terms.is_substance(arg) != wants:
+            kind = "a substance" if wants else "an object (not a substance)"
+            raise BddlError(f"{fact} at {where} line {fact.line} is not expressible: its argument {arg} "
+                            f"should be {kind}", file=terms.problem.file, line=fact.line)
+
+
+check_roles = _check_roles
+
+
+def scene_graph(terms: ActivityTerms, scene: Scene, flags_false: set[AtomKey] = frozenset()) -> Graph:
+    """The scene as one kg:Environment; `flags_false` are Boolean atoms written as false."""
+    graph = Graph()
+    graph.bind("kg", str(KG._NS))
+    graph.bind("syn", str(SYN))
+    graph.bind("env", str(terms.env))
+    env = terms.environment
+    graph.add((env, RDF.type, KG.Environment))
+    for obj, synset in scene.present.items():
+        graph.add((env, KG.hasEntity, terms.entity(obj)))
+        graph.add((terms.entity(obj), RDF.type, SYN[synset]))
+    for key in sorted(scene.true):
+        if scene.holds(key, terms.substances):
+            _add_atom(graph, terms, key)
+    for key in sorted(flags_false):
+        if key[1] in scene.present and key not in scene.true:
+            graph.add((terms.entity(key[1]), PREDICATES[key[0]].term, Literal(False)))
+    return graph
+
+
+def _add_atom(graph: Graph, terms: ActivityTerms, key: AtomKey) -> None:
+    predicate = PREDICATES[key[0]]
+    subject = terms.entity(key[1])
+    role = predicate.role
+    if role is Role.FLAG:
+        graph.add((subject, predicate.term, Literal(True)))
+    elif role is Role.LOCATION:
+        location = BNode()
+        graph.add((subject, KG.location, location))
+        graph.add((location, RDF.type, KG.Location))
+        graph.add((location, KG.reference, terms.entity(key[2])))
+        graph.add((location, KG.relation, predicate.term))
+    elif role is Role.NEIGHBOUR:
+        graph.add((subject, predicate.term, terms.entity(key[2])))
+    elif role in (Role.SUBSTANCE, Role.CONTENT):
+        graph.add((subject, predicate.term, SYN[terms.problem.objects[key[2]]]))
+    elif role is Role.FILLED:
+        graph.add((subject, KG.isFilled, Literal(True)))
