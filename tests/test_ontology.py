@@ -74,6 +74,7 @@ PROPERTIES = {
     "pose": ("Location", KG.Pose, "Pose", None),
     "contentType": ("Container", KG.Substance, "ConceptValue", None),
     "coveredWith": ("Object", KG.Substance, "ConceptValue", None),
+    "containsSubstance": ("Container", KG.Substance, "ConceptValue", None),
     "saturatedWith": ("Object", KG.Substance, "ConceptValue", None),
     "nextTo": ("PhysicalEntity", KG.PhysicalEntity, "InstanceValue", None),
     "touching": ("PhysicalEntity", KG.PhysicalEntity, "InstanceValue", None),

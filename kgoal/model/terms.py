@@ -207,6 +207,7 @@ class KG(DefinedNamespace):
     pose: URIRef
     contentType: URIRef
     coveredWith: URIRef
+    containsSubstance: URIRef
     saturatedWith: URIRef
     nextTo: URIRef
     touching: URIRef

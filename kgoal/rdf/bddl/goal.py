@@ -32,7 +32,7 @@ from rdflib.collection import Collection
 from rdflib.namespace import SH
 
 from kgoal.model.terms import KG
-from kgoal.rdf.bddl.predicates import Role
+from kgoal.rdf.bddl.predicates import SUBSTANCE_ROLES, Role
 from kgoal.rdf.bddl.problem import Fact, Formula, Junction, Not, Pairs, Quantified
 from kgoal.rdf.bddl.scene import check_roles
 from kgoal.rdf.bddl.sexpr import BddlError
@@ -119,7 +119,13 @@ def _own(item: Formula, var: str) -> bool:
     nested quantifier that reaches it (`exists ?cork (attached ?cork ?bottle)`)."""
     if var in subjects(item, prefer=var):
         return True
-    return isinstance(item, Quantified) and var in mentions(item) and not subjects(item) - {var}
+    if not isinstance(item, Quantified) or var not in mentions(item) or subjects(item) - {var}:
+        return False
+    if item.op in ("exists", "forn"):
+        return True
+    # a universal reaches var only as "none stands so to it": its negation links positively
+    negation = conjuncts(nnf(item.body, item.op == "forall"))
+    return any(isinstance(i, Fact) and var in i.args and item.var in i.args for i in negation)
 
 
 def mentions(formula: Formula) -> set[str]:
@@ -254,6 +260,8 @@ class GoalWriter:
         if isinstance(fact, Fact) and fact.predicate.role is Role.EXISTENCE \
                 and self.terms.is_substance(fact.args[0]):
             return self.substance_exists(fact, isinstance(item, Not))
+        if isinstance(item, Junction) and self.substances_exist(item):
+            return
         about = subjects(item) - set(bindings)
         named = {s for s in about if s in self.terms.problem.objects}
         if len(about) > 1 and named == about and isinstance(item, Junction) and item.op == "or":
@@ -269,28 +277,43 @@ class GoalWriter:
         that must hold puts it there, and `not real` is "no entity holds or is covered with it"."""
         substance = SYN[self.terms.problem.objects[fact.args[0]]]
         if not negated:
-            if self.implies_substance(fact.args[0]):
+            if self.implies_substance({fact.args[0]}):
                 self.forms.append("real: implied by a content or covering the goal requires")
                 return
             self.fail(fact, f"some entity must hold or be covered with {fact.args[0]}, and an entity "
                       "the goal does not name would be met apart from the goal's other parts in kgoal")
         holding = self.node((SH["or"], self.rdf_list(
-            [self.prop(p, (SH.hasValue, substance)) for p in (KG.contentType, KG.coveredWith,
+            [self.prop(p, (SH.hasValue, substance)) for p in (KG.containsSubstance, KG.coveredWith,
                                                               KG.saturatedWith)])))
         self.add_part(holding, None, 0, None, Not(fact, fact.line), "none (spec 4)")
 
-    def implies_substance(self, substance: str) -> bool:
-        """Some fact every goal state has puts the substance in or on an entity."""
+    def implies_substance(self, substances: set[str]) -> bool:
+        """A conjunct every goal state meets puts one of the substances in or on an entity: a
+        fact naming one, or an `or` each of whose disjuncts is such a fact."""
+        def places(item) -> bool:
+            return isinstance(item, Fact) and item.predicate.role in SUBSTANCE_ROLES \
+                and item.args[1] in substances
         todo = conjuncts(nnf(self.terms.problem.goal))
         while todo:
             item = todo.pop()
-            if isinstance(item, Fact):
-                if item.predicate.role in (Role.SUBSTANCE, Role.CONTENT, Role.FILLED) \
-                        and item.args[1] == substance:
-                    return True
-            elif isinstance(item, Quantified) and item.op in ("exists", "forn") and item.n >= 1:
+            if places(item) or (isinstance(item, Junction) and item.op == "or" and item.items
+                                and all(places(i) for i in item.items)):
+                return True
+            if isinstance(item, Quantified) and item.op in ("exists", "forn") and item.n >= 1:
                 todo.extend(conjuncts(item.body))
         return False
+
+    def substances_exist(self, item: Junction) -> bool:
+        """`(or (real ?salt_1) (real ?cooked__salt_1))`, implied as `real` alone is."""
+        reals = [i for i in item.items if isinstance(i, Fact) and i.predicate.role is Role.EXISTENCE
+                 and self.terms.is_substance(i.args[0])]
+        if item.op != "or" or len(reals) != len(item.items):
+            return False
+        if not self.implies_substance({r.args[0] for r in reals}):
+            self.fail(item, "some entity must hold or be covered with one of its substances, and an "
+                      "entity the goal does not name would be met apart from the goal's other parts")
+        self.forms.append("real: implied by a content or covering the goal requires")
+        return True
 
     def either(self, item: Junction, bindings: dict[str, URIRef]) -> None:
         """An `or` whose disjuncts are each about one named object: one part some entity meets
@@ -364,6 +387,7 @@ class GoalWriter:
     def named_part(self, obj: str, items: list[tuple[Formula, dict[str, URIRef]]]) -> None:
         formula = items[0][0] if len(items) == 1 else Junction("and", tuple(i for i, _ in items),
                                                                items[0][0].line)
+        self.one_value_each(obj, [c for f, _ in items for c in conjuncts(f)])
         shapes = [self.shape(obj, f, b) for f, b in items]
         entity = self.node((SH.hasValue, self.terms.entity(obj)))
         absent = _when_absent(formula, obj)
@@ -395,6 +419,8 @@ class GoalWriter:
         if isinstance(formula, Junction):
             if not formula.items:
                 return self.node()
+            if formula.op == "and":
+                self.one_value_each(focus, formula.items)
             shapes = [self.shape(focus, i, bindings) for i in formula.items]
             if formula.op == "and" or len(shapes) == 1:
                 return self.both(shapes)
@@ -405,9 +431,34 @@ class GoalWriter:
             return self.fact(focus, formula, bindings)
         if isinstance(formula, Quantified) and formula.op in ("exists", "forn"):
             return self.related(focus, formula, bindings)
+        if isinstance(formula, Quantified):  # forall y phi = not exists y (not phi); at most n likewise
+            negation = replace(formula, op="exists" if formula.op == "forall" else "forn",
+                               n=1 if formula.op == "forall" else formula.n + 1,
+                               body=nnf(formula.body, formula.op == "forall"))
+            return self.node((SH["not"], self.related(focus, negation, bindings)))
         where = "a universal" if isinstance(formula, Quantified) and formula.op == "forall" else "it"
         self.fail(formula, f"{where} stands inside a formula about {focus}, and a goal part can only "
                   "reach the entities its location, its neighbours or what stands on it name")
+
+    def one_value_each(self, focus: str, items) -> None:
+        """Refuse a conjunction asking one entity for two locations or two content types at
+        once: kgoal's kg:location and kg:contentType take one value, BDDL's facts may hold
+        together (a pot filled with water and with broth)."""
+        seen: dict[str, Fact] = {}
+        for item in items:
+            if not isinstance(item, Fact) or not item.args or item.args[0] != focus:
+                continue
+            role = item.predicate.role
+            kind = ("location" if role is Role.LOCATION else
+                    "content type" if role is Role.FILLED else None)
+            if kind is None:
+                continue
+            earlier = seen.setdefault(kind, item)
+            differs = (earlier.args[1] != item.args[1] if kind == "content type"
+                       else (earlier.predicate, earlier.args) != (item.predicate, item.args))
+            if differs:
+                self.fail(item, f"it asks {focus} for a second {kind} beside {earlier} (line "
+                          f"{earlier.line}), and a kgoal entity has one {kind}")
 
     def fact(self, focus: str, fact: Fact, bindings: dict[str, URIRef]):
         check_roles(self.terms, fact, "goal")
@@ -423,7 +474,7 @@ class GoalWriter:
             self.fail(fact, f"it is about {args[0]}, inside a formula about {focus}")
         if role is Role.FLAG:
             return self.prop(term, (SH.hasValue, Literal(True)))
-        if role in (Role.SUBSTANCE, Role.CONTENT, Role.FILLED):
+        if role in SUBSTANCE_ROLES:
             if args[1] not in self.terms.problem.objects:
                 self.fail(fact, f"it quantifies over the substance {args[1]}")
             value = (SH.hasValue, SYN[self.terms.problem.objects[args[1]]])

@@ -3,7 +3,8 @@
 A predicate's Role says how it maps: a Boolean state property of its one argument, a location
 (the subject's kg:location with a kg:relation and kg:reference the object: an entity has one),
 a symmetric relation to another entity (kg:nextTo), a substance on or in the subject
-(kg:coveredWith; kg:contentType), or the object's existence (`real`). `inroom` (rooms are not
+(kg:coveredWith; kg:containsSubstance for some of it, kg:contentType with kg:isFilled for
+filled with it), or the object's existence (`real`). `inroom` (rooms are not
 objects), `insource` (a sink is a source of water) and `future` (not yet in the world) only set
 up the initial scene; the importer says what it leaves out.
 """
@@ -60,7 +61,7 @@ PREDICATES: dict[str, Predicate] = {p.name: p for p in (
     Predicate("touching", Role.NEIGHBOUR, KG.touching),
     Predicate("covered", Role.SUBSTANCE, KG.coveredWith),
     Predicate("saturated", Role.SUBSTANCE, KG.saturatedWith),
-    Predicate("contains", Role.CONTENT, KG.contentType),
+    Predicate("contains", Role.CONTENT, KG.containsSubstance),
     Predicate("filled", Role.FILLED, KG.contentType),
     Predicate("real", Role.EXISTENCE),
     Predicate("inroom", Role.SCENE),

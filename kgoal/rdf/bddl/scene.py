@@ -2,8 +2,8 @@
 
 A Scene holds the objects present and the atoms true among them (closed world: an atom not
 held is false), with kgoal's rules kept on every change: an entity has one location (setting
-`ontop a b` drops `inside a c`), one content type (filling with water drops juice; `filled`
-implies `contains`), `nextto` holds both ways, and an object that stops being `real` leaves the
+`ontop a b` drops `inside a c`), one content type (filling with water drops being filled with juice;
+`filled` implies `contains`, and a container may contain several substances), `nextto` holds both ways, and an object that stops being `real` leaves the
 scene with every atom that names it. The importer builds the `:init` scene; the coverage
 benchmark builds the scene in which every goal atom has been made true.
 """
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from rdflib import RDF, BNode, Graph, Literal
 
 from kgoal.model.terms import KG
-from kgoal.rdf.bddl.predicates import PREDICATES, Role
+from kgoal.rdf.bddl.predicates import PREDICATES, SUBSTANCE_ROLES, Role
 from kgoal.rdf.bddl.problem import Fact, Problem
 from kgoal.rdf.bddl.sexpr import BddlError
 from kgoal.rdf.bddl.terms import SYN, ActivityTerms
@@ -59,11 +59,9 @@ class Scene:
                          if not (PREDICATES[k[0]].role is Role.LOCATION and k[1] == args[0])}
         elif role is Role.NEIGHBOUR:
             self.true.add((name, args[1], args[0]))
-        elif role in (Role.CONTENT, Role.FILLED):
-            self.true = {k for k in self.true if not (PREDICATES[k[0]].role in (Role.CONTENT, Role.FILLED)
-                                                      and k[1] == args[0] and k[2] != args[1])}
-            if role is Role.FILLED:
-                self.true.add(("contains", *args))
+        elif role is Role.FILLED:
+            self.true = {k for k in self.true if not (k[0] == "filled" and k[1] == args[0])}
+            self.true.add(("contains", *args))
         self.true.add(key)
 
 
@@ -103,7 +101,7 @@ def _check_roles(terms: ActivityTerms, fact: Fact, where: str) -> None:
     """Substances only where a predicate takes one, entities everywhere else."""
     role = fact.predicate.role
     for index, arg in enumerate(fact.args):
-        wants = role in (Role.SUBSTANCE, Role.CONTENT, Role.FILLED) and index == 1
+        wants = role in SUBSTANCE_ROLES and index == 1
         if arg in terms.problem.objects and terms.is_substance(arg) != wants:
             kind = "a substance" if wants else "an object (not a substance)"
             raise BddlError(f"{fact} at {where} line {fact.line} is not expressible: its argument {arg} "
@@ -150,4 +148,5 @@ def _add_atom(graph: Graph, terms: ActivityTerms, key: AtomKey) -> None:
     elif role in (Role.SUBSTANCE, Role.CONTENT):
         graph.add((subject, predicate.term, SYN[terms.problem.objects[key[2]]]))
     elif role is Role.FILLED:
+        graph.add((subject, KG.contentType, SYN[terms.problem.objects[key[2]]]))
         graph.add((subject, KG.isFilled, Literal(True)))
