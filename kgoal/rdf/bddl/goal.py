@@ -435,7 +435,12 @@ class GoalWriter:
             negation = replace(formula, op="exists" if formula.op == "forall" else "forn",
                                n=1 if formula.op == "forall" else formula.n + 1,
                                body=nnf(formula.body, formula.op == "forall"))
-            return self.node((SH["not"], self.related(focus, negation, bindings)))
+            try:
+                return self.node((SH["not"], self.related(focus, negation, bindings)))
+            except NotExpressible:
+                self.fail(formula, f"inside a formula about {focus}, kgoal can say of its "
+                          f"{formula.synset} only that none stands in one relation to {focus}, and "
+                          "this universal says more")
         where = "a universal" if isinstance(formula, Quantified) and formula.op == "forall" else "it"
         self.fail(formula, f"{where} stands inside a formula about {focus}, and a goal part can only "
                   "reach the entities its location, its neighbours or what stands on it name")

@@ -1,0 +1,148 @@
+"""`kgoal import bddl`: BEHAVIOR-1K activities as kgoal files, checked against BDDL's own meaning.
+
+A fixed sample of 50 activities (random.Random(18).sample of the 1,016 names, sorted) goes
+through the importer; each expressed goal is checked on the :init scene and on the scene in
+which every goal literal was made true, by pyshacl and, where kgoal reads the goal, by kgoal:
+both must give BDDL's verdict, and the goal scene must meet the goal. The files come from the
+installed bddl package (no network). benchmarks/bddl_coverage.py runs all 1,016.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from rdflib import Graph
+
+pytest.importorskip("bddl")
+
+from kgoal.check.bddl import Outcome, check_activity  # noqa: E402
+from kgoal.cli.app import main  # noqa: E402
+from kgoal.rdf.bddl.goal import NotExpressible  # noqa: E402
+from kgoal.rdf.bddl.problem import parse_problem  # noqa: E402
+from kgoal.rdf.bddl.synsets import activity_files, bddl_data  # noqa: E402
+
+SAMPLE = [
+    "clean_a_knife_block", "clean_a_loofah_or_natural_sponge", "clean_baking_sheets", "clean_brass",
+    "clean_clear_plastic", "clean_copper_mugs", "clean_flip_flops", "clean_garden_gloves", "clean_gold",
+    "clean_gourds", "clean_nickel", "clean_rubber_bathmats", "clean_sheets", "clean_silver_coins",
+    "clean_the_interior_of_your_car", "clean_vintage_stereo_equipment", "cleaning_fishing_gear",
+    "cleaning_garden_path", "cleaning_the_yard", "clearing_food_from_table_into_fridge", "cook_carrots",
+    "fertilize_a_lawn", "filling_the_bird_feeder", "getting_organized_for_work", "hang_icicle_lights",
+    "hanging_clothes", "installing_a_fax_machine", "laying_clothes_out", "make_chicken_curry",
+    "make_pizza_sauce", "opening_windows", "pack_your_gym_bag", "packing_bags_or_suitcase",
+    "painting_house_exterior", "polish_wood_floors", "prepare_sea_salt_soak",
+    "putting_away_purchased_clothes", "putting_birdseed_in_cage", "putting_up_Christmas_decorations_inside",
+    "removing_ice_from_walkways", "removing_lint_from_dryer", "set_up_a_hot_dog_bar",
+    "sorting_household_items", "spray_stucco", "store_baby_clothes", "store_brownies", "store_honey",
+    "unloading_groceries", "unpacking_recreational_vehicle_for_trip", "wash_fruit_and_vegetables",
+]
+
+
+def problem_file(name: str) -> Path:
+    return bddl_data() / "activity_definitions" / name / "problem0.bddl"
+
+
+def test_the_package_ships_all_activities():
+    assert len(activity_files()) == 1016
+
+
+@pytest.fixture(scope="module")
+def sample():
+    return {name: check_activity(problem_file(name)) for name in SAMPLE}
+
+
+def test_most_of_the_sample_is_expressed(sample):
+    expressed = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED]
+    assert len(expressed) >= 40, sorted(set(SAMPLE) - set(expressed))
+
+
+@pytest.mark.parametrize("name", SAMPLE)
+def test_sample_activity(sample, name):
+    result = sample[name]
+    if result.outcome is not Outcome.EXPRESSED:
+        assert "not expressible" in result.message or result.outcome is Outcome.MALFORMED
+        assert str(problem_file(name)) in result.message and " line " in result.message
+        return
+    assert result.init.pyshacl == result.init.bddl, "pyshacl disagrees with BDDL on :init"
+    assert result.witness.bddl, "the scene with every goal literal made true misses the goal"
+    assert result.witness.pyshacl, "pyshacl finds the goal scene outside the goal"
+    if result.kgoal_checked:
+        assert result.init.kgoal == result.init.bddl and result.witness.kgoal, "kgoal disagrees"
+
+
+def test_kgoal_reads_and_checks_part_of_the_sample(sample):
+    """Today's kgoal reads the goals made only of named objects' facts; universals, counts and
+    nested references wait for the quantifiers and relations branches."""
+    checked = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED and r.kgoal_checked]
+    assert checked, "kgoal read none of the sample's goals"
+
+
+# --- the command -----------------------------------------------------------------------------------
+
+
+def run_cli(capsys, *argv) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_import_writes_three_files_kgoal_checks(tmp_path, capsys):
+    out = tmp_path / "bag"
+    code, text, _ = run_cli(capsys, "import", "bddl", str(problem_file("buy_alcohol")), "-o", str(out))
+    assert code == 0, text
+    assert sorted(p.name for p in out.iterdir()) == ["goal.ttl", "init.ttl", "synsets.ttl"]
+    module = Graph().parse(out / "synsets.ttl")
+    assert any("owl#imports" in str(p) for _, p, _ in module)
+    code, text, _ = run_cli(capsys, "check", str(out / "init.ttl"), str(out / "goal.ttl"),
+                            "--ontology", str(out / "synsets.ttl"))
+    assert code == 1 and "NOT SATISFIED" in text  # the bottles are not yet on the checkout
+
+
+def test_the_module_is_owl2_dl_and_consistent(tmp_path, capsys):
+    """A module with substances, containers and kgoal-aligned synsets (HermiT, OWL API)."""
+    from kgoal.rdf.owl_checks import check_modules
+
+    out = tmp_path / "soak"
+    assert run_cli(capsys, "import", "bddl", str(problem_file("make_chicken_curry")), "-o", str(out))[0] == 0
+    report = check_modules([out / "synsets.ttl"])
+    assert report.sound, (report.violations, report.reasoned)
+
+
+BAD = {
+    "malformed": ("(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1 - cup.n.01)\n"
+                  " (:init (ontop cup.n.01_1 cup.n.01_1)\n (:goal (cooked ?cup.n.01_1)))", "the '(' at line 1 is never closed"),
+    "unknown predicate": ("(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1 - cup.n.01)\n"
+                          " (:init)\n (:goal (sparkling ?cup.n.01_1)))", "unknown predicate sparkling at line 4"),
+    "object without a type": ("(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1)\n"
+                              " (:init)\n (:goal (cooked ?cup.n.01_1)))", "cup.n.01_1 has no type"),
+    "unsupported construct": (
+        "(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1 - cup.n.01 plate.n.04_1 - plate.n.04)\n"
+        " (:init)\n (:goal (and (cooked ?cup.n.01_1)\n   (forall (?plate.n.04 - plate.n.04)\n"
+        "     (forall (?cup.n.01 - cup.n.01) (ontop ?cup.n.01 ?plate.n.04))))))",
+        "(forall ...) at goal line 6 is not expressible"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_is_one_sentence_naming_file_line_and_construct(tmp_path, capsys, case):
+    text, expected = BAD[case]
+    problem = tmp_path / "problem.bddl"
+    problem.write_text(text)
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, "import", "bddl", str(problem), "-o", str(out))
+    assert code == 2
+    assert err.startswith(f"kgoal: {problem}: ") and expected in err and err.count("\n") == 1, err
+    assert not out.exists() or not any(out.iterdir())  # nothing written
+
+
+def test_two_sacks_that_may_be_one_are_refused_not_approximated():
+    text = ("(define (problem p) (:domain omnigibson)\n (:objects sack.n.01_1 sack.n.01_2 - sack.n.01 "
+            "egg.n.02_1 - egg.n.02 apple.n.01_1 - apple.n.01)\n (:init)\n (:goal (and\n"
+            "  (exists (?sack.n.01 - sack.n.01) (and (open ?sack.n.01) (inside ?egg.n.02_1 ?sack.n.01)))\n"
+            "  (exists (?sack.n.01 - sack.n.01) (and (open ?sack.n.01) (inside ?apple.n.01_1 ?sack.n.01))))))")
+    from kgoal.rdf.bddl.importer import import_parsed
+
+    with pytest.raises(NotExpressible) as refused:
+        import_parsed(parse_problem(text, "p.bddl"))
+    assert "(exists ...) at goal line 6" in str(refused.value) and "distinct entities" in str(refused.value)
