@@ -117,9 +117,9 @@ def subjects(formula: Formula, bound: frozenset[str] = frozenset(), prefer: str 
 def _own(item: Formula, var: str) -> bool:
     """Whether a conjunct of a quantifier's body describes its variable: facts about it, or a
     nested quantifier that reaches it (`exists ?cork (attached ?cork ?bottle)`)."""
-    if var in subjects(item, prefer=var):
-        return True
-    if not isinstance(item, Quantified) or var not in mentions(item) or subjects(item) - {var}:
+    if not isinstance(item, Quantified):
+        return var in subjects(item, prefer=var)
+    if var not in mentions(item) or subjects(item) - {var}:
         return False
     if item.op in ("exists", "forn"):
         return True
@@ -511,13 +511,20 @@ class GoalWriter:
         var = formula.var
         items = conjuncts(formula.body)
         links = [i for i in items if isinstance(i, Fact) and focus in i.args and var in i.args]
-        rest = [i for i in items if i not in links]
+        # facts about the focus alone stand outside: at least n y (phi(x) and psi(x, y)) is
+        # phi(x) and at least n y psi(x, y), for n >= 1
+        own = [i for i in items if i not in links and var not in mentions(i)]
+        rest = [i for i in items if i not in links and i not in own]
         if len(links) != 1 or any(focus in mentions(i) for i in rest):
             self.fail(formula, f"kgoal reaches {var} from {focus} through exactly one fact naming both "
                       f"(found {len(links)}) with the other facts about {var} alone")
         link = links[0]
         check_roles(self.terms, link, "goal")
         inner = self.both([self.exact(formula.synset), *(self.shape(var, i, bindings) for i in rest)])
+        return self.both([*(self.shape(focus, i, bindings) for i in own), self.link(focus, formula, link, inner)])
+
+    def link(self, focus: str, formula: Quantified, link: Fact, inner):
+        """The focus's side of the link fact to the quantified variable described by `inner`."""
         role, term, n = link.predicate.role, link.predicate.term, formula.n
         count = (SH.qualifiedMinCount, Literal(n))
         if role is Role.NEIGHBOUR:
