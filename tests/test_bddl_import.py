@@ -109,16 +109,18 @@ def test_the_module_is_owl2_dl_and_consistent(tmp_path, capsys):
     assert report.sound, (report.violations, report.reasoned)
 
 
+HEAD = "(define (problem p) (:domain omnigibson)\n"
 BAD = {
-    "malformed": ("(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1 - cup.n.01)\n"
-                  " (:init (ontop cup.n.01_1 cup.n.01_1)\n (:goal (cooked ?cup.n.01_1)))", "the '(' at line 1 is never closed"),
-    "unknown predicate": ("(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1 - cup.n.01)\n"
-                          " (:init)\n (:goal (sparkling ?cup.n.01_1)))", "unknown predicate sparkling at line 4"),
-    "object without a type": ("(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1)\n"
-                              " (:init)\n (:goal (cooked ?cup.n.01_1)))", "cup.n.01_1 has no type"),
+    "malformed": (HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init (ontop cup.n.01_1 cup.n.01_1)\n"
+                  " (:goal (cooked ?cup.n.01_1)))", "the '(' at line 1 is never closed"),
+    "unknown predicate": (HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init)\n"
+                          " (:goal (sparkling ?cup.n.01_1)))",
+                          "unknown predicate sparkling at line 4"),
+    "object without a type": (HEAD + " (:objects cup.n.01_1)\n (:init)\n (:goal (cooked ?cup.n.01_1)))",
+                              "cup.n.01_1 has no type"),
     "unsupported construct": (
-        "(define (problem p) (:domain omnigibson)\n (:objects cup.n.01_1 - cup.n.01 plate.n.04_1 - plate.n.04)\n"
-        " (:init)\n (:goal (and (cooked ?cup.n.01_1)\n   (forall (?plate.n.04 - plate.n.04)\n"
+        HEAD + " (:objects cup.n.01_1 - cup.n.01 plate.n.04_1 - plate.n.04)\n (:init)\n"
+        " (:goal (and (cooked ?cup.n.01_1)\n   (forall (?plate.n.04 - plate.n.04)\n"
         "     (forall (?cup.n.01 - cup.n.01) (ontop ?cup.n.01 ?plate.n.04))))))",
         "(forall ...) at goal line 6 is not expressible"),
 }
@@ -137,10 +139,11 @@ def test_bad_input_is_one_sentence_naming_file_line_and_construct(tmp_path, caps
 
 
 def test_two_sacks_that_may_be_one_are_refused_not_approximated():
-    text = ("(define (problem p) (:domain omnigibson)\n (:objects sack.n.01_1 sack.n.01_2 - sack.n.01 "
+    text = (HEAD + " (:objects sack.n.01_1 sack.n.01_2 - sack.n.01 "
             "egg.n.02_1 - egg.n.02 apple.n.01_1 - apple.n.01)\n (:init)\n (:goal (and\n"
             "  (exists (?sack.n.01 - sack.n.01) (and (open ?sack.n.01) (inside ?egg.n.02_1 ?sack.n.01)))\n"
-            "  (exists (?sack.n.01 - sack.n.01) (and (open ?sack.n.01) (inside ?apple.n.01_1 ?sack.n.01))))))")
+            "  (exists (?sack.n.01 - sack.n.01)\n"
+            "    (and (open ?sack.n.01) (inside ?apple.n.01_1 ?sack.n.01))))))")
     from kgoal.rdf.bddl.importer import import_parsed
 
     with pytest.raises(NotExpressible) as refused:

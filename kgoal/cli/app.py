@@ -17,8 +17,21 @@ import sys
 import warnings
 from collections.abc import Iterator, Sequence
 
-from kgoal.cli import (check, demo, importing, learn, observe, ontology, plan, query, run, serve, skills, store,
-                       sweep)
+from kgoal.cli import (
+    check,
+    demo,
+    importing,
+    learn,
+    observe,
+    ontology,
+    plan,
+    query,
+    run,
+    serve,
+    skills,
+    store,
+    sweep,
+)
 from kgoal.cli.options import EXIT_ERROR, EXIT_YES
 
 COMMANDS = (check, plan, learn, run, sweep, observe, demo, query, serve, store, skills, ontology, importing)

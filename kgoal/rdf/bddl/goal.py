@@ -186,7 +186,9 @@ class GoalWriter:
         return head
 
     def path(self, path) -> URIRef | BNode:
-        return path if isinstance(path, URIRef | BNode) else (path[0] if len(path) == 1 else self.rdf_list(path))
+        if isinstance(path, URIRef | BNode):
+            return path
+        return path[0] if len(path) == 1 else self.rdf_list(path)
 
     def prop(self, path, *pairs) -> BNode:
         """A node shape holding one property shape."""
@@ -521,7 +523,8 @@ class GoalWriter:
         link = links[0]
         check_roles(self.terms, link, "goal")
         inner = self.both([self.exact(formula.synset), *(self.shape(var, i, bindings) for i in rest)])
-        return self.both([*(self.shape(focus, i, bindings) for i in own), self.link(focus, formula, link, inner)])
+        outside = [self.shape(focus, i, bindings) for i in own]
+        return self.both([*outside, self.link(focus, formula, link, inner)])
 
     def link(self, focus: str, formula: Quantified, link: Fact, inner):
         """The focus's side of the link fact to the quantified variable described by `inner`."""

@@ -2,10 +2,11 @@
 
 A Scene holds the objects present and the atoms true among them (closed world: an atom not
 held is false), with kgoal's rules kept on every change: an entity has one location (setting
-`ontop a b` drops `inside a c`), one content type (filling with water drops being filled with juice;
-`filled` implies `contains`, and a container may contain several substances), `nextto` holds both ways, and an object that stops being `real` leaves the
-scene with every atom that names it. The importer builds the `:init` scene; the coverage
-benchmark builds the scene in which every goal atom has been made true.
+`ontop a b` drops `inside a c`), one substance it is filled with (filling with water drops
+being filled with juice; `filled` implies `contains`, and a container may contain several
+substances), `nextto` holds both ways, and an object that stops being `real` leaves the scene
+with every atom that names it. The importer builds the `:init` scene; the coverage benchmark
+builds the scene in which every goal literal has been made true.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from rdflib import RDF, BNode, Graph, Literal
 
 from kgoal.model.terms import KG
 from kgoal.rdf.bddl.predicates import PREDICATES, SUBSTANCE_ROLES, Role
-from kgoal.rdf.bddl.problem import Fact, Problem
+from kgoal.rdf.bddl.problem import Fact
 from kgoal.rdf.bddl.sexpr import BddlError
 from kgoal.rdf.bddl.terms import SYN, ActivityTerms
 

@@ -8,9 +8,10 @@ compares the SHACL verdicts with.
 
 `witness` starts from the init scene and makes the goal true literal by literal: every member of
 a `forall`; for an `exists` or `forn` the objects already meeting its body, then those whose
-making keeps most of the goal's conjuncts true (declaration order breaks ties); the first disjunct of an `or`, the first L objects paired in order for pairs; a literal
-made later may undo an earlier one (one location per entity), so the goal is made true up to
-PASSES times; what still fails `holds` reports.
+making keeps most of the goal's conjuncts true (declaration order breaks ties); the first
+disjunct of an `or`; the first L objects paired in order for pairs. A literal made later may
+undo an earlier one (one location per entity), so the goal is made true up to PASSES times;
+what still fails `holds` reports.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ def _members(terms: ActivityTerms, scene: Scene, synset: str) -> list[str]:
     return [o for o in terms.problem.of_synset(synset) if o in scene.present or terms.is_substance(o)]
 
 
-def holds(terms: ActivityTerms, scene: Scene, formula: Formula, binding: dict[str, str] | None = None) -> bool:
+def holds(terms: ActivityTerms, scene: Scene, formula: Formula,
+          binding: dict[str, str] | None = None) -> bool:
     binding = binding or {}
     if isinstance(formula, Fact):
         return scene.holds(_ground(formula, binding), terms.substances)
