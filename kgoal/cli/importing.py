@@ -39,6 +39,8 @@ def run(args) -> int:
     scene = activity.init_scene
     print(f"{activity.problem.name}: {len(scene.present)} entities, "
           f"{len(activity.goal.forms)} goal part(s): " + "; ".join(activity.goal.forms))
+    for fact in activity.goal.implied:
+        print(f"implied: {fact}")
     for note in activity.notes:
         print(note)
     print("wrote " + ", ".join(str(p) for p in written))

@@ -155,7 +155,8 @@ class GoalTranslation:
 
     graph: Graph
     goal: URIRef
-    forms: list[str] = field(default_factory=list)
+    forms: list[str] = field(default_factory=list)  # one per goal part, in order
+    implied: list[str] = field(default_factory=list)  # goal facts implied by the parts
 
 
 class GoalWriter:
@@ -169,6 +170,7 @@ class GoalWriter:
         self.parts: list[_Part] = []
         self.named: dict[str, list[tuple[Formula, dict[str, URIRef]]]] = {}
         self.forms: list[str] = []
+        self.implied: list[str] = []
 
     def fail(self, formula: Formula, why: str):
         raise _refusal(formula, why, self.file)
@@ -251,7 +253,7 @@ class GoalWriter:
             if part.maximum is not None:
                 pairs.append((SH.qualifiedMaxCount, Literal(part.maximum)))
             g.add((goal, SH.property, self.node(*pairs)))
-        return GoalTranslation(g, goal, self.forms)
+        return GoalTranslation(g, goal, self.forms, self.implied)
 
     def top(self, item: Formula, bindings: dict[str, URIRef]) -> None:
         if isinstance(item, Quantified):
@@ -280,7 +282,8 @@ class GoalWriter:
         substance = SYN[self.terms.problem.objects[fact.args[0]]]
         if not negated:
             if self.implies_substance({fact.args[0]}):
-                self.forms.append("real: implied by a content or covering the goal requires")
+                self.implied.append(f"{fact} (line {fact.line}): a content or covering the goal "
+                                    "requires puts it somewhere")
                 return
             self.fail(fact, f"some entity must hold or be covered with {fact.args[0]}, and an entity "
                       "the goal does not name would be met apart from the goal's other parts in kgoal")
@@ -314,7 +317,8 @@ class GoalWriter:
         if not self.implies_substance({r.args[0] for r in reals}):
             self.fail(item, "some entity must hold or be covered with one of its substances, and an "
                       "entity the goal does not name would be met apart from the goal's other parts")
-        self.forms.append("real: implied by a content or covering the goal requires")
+        self.implied.append(f"(or (real ...) ...) (line {item.line}): a content or covering the goal "
+                            "requires puts one of them somewhere")
         return True
 
     def either(self, item: Junction, bindings: dict[str, URIRef]) -> None:
