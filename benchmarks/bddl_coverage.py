@@ -74,7 +74,9 @@ def main() -> None:
           f"{', '.join(r.name for r in disagree)} |")
     for construct, count in refused.most_common():
         rs = [r for r in results if r.outcome is Outcome.REFUSED and r.construct == construct]
-        print(f"| refused: ({construct} ...) | {pct(count)} | {names(rs)} |")
+        name, _, section = construct.partition(" in the ")
+        where = f" in the :{section}" if section else ""
+        print(f"| refused: ({name} ...){where} | {pct(count)} | {names(rs)} |")
     print(f"| refused: malformed file | {pct(len(malformed))} | {', '.join(r.name for r in malformed)} |")
 
     reasons = collections.Counter(_reason(r.message) for r in results if r.outcome is Outcome.REFUSED)

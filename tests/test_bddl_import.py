@@ -18,8 +18,8 @@ pytest.importorskip("bddl")
 
 from kgoal.check.bddl import Outcome, check_activity  # noqa: E402
 from kgoal.cli.app import main  # noqa: E402
-from kgoal.rdf.bddl.goal import NotExpressible  # noqa: E402
 from kgoal.rdf.bddl.problem import parse_problem  # noqa: E402
+from kgoal.rdf.bddl.sexpr import NotExpressible  # noqa: E402
 from kgoal.rdf.bddl.synsets import activity_files, bddl_data  # noqa: E402
 
 SAMPLE = [

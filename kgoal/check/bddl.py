@@ -23,11 +23,11 @@ from kgoal.check.verdict import check
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.resources import ontology_files
-from kgoal.rdf.bddl.goal import NotExpressible
 from kgoal.rdf.bddl.importer import ImportedActivity, import_parsed, import_problem
 from kgoal.rdf.bddl.problem import parse_problem
 from kgoal.rdf.bddl.scene import scene_graph
 from kgoal.rdf.bddl.semantics import holds, witness
+from kgoal.rdf.bddl.sexpr import NotExpressible
 from kgoal.rdf.environment_file import environment_from_graph
 from kgoal.rdf.goals import goal_from_graph
 from kgoal.rdf.turtle import read_graph
@@ -93,7 +93,8 @@ def check_activity(path: str | Path, with_kgoal: bool = True) -> ActivityCheck:
     try:
         activity = import_problem(path)
     except NotExpressible as exc:
-        return ActivityCheck(name, Outcome.REFUSED, exc.construct, str(exc))
+        construct = exc.construct if exc.section == "goal" else f"{exc.construct} in the {exc.section}"
+        return ActivityCheck(name, Outcome.REFUSED, construct, str(exc))
     except KGoalError as exc:
         return ActivityCheck(name, Outcome.MALFORMED, "malformed", str(exc))
     result = ActivityCheck(name, Outcome.EXPRESSED, forms=activity.goal.forms)

@@ -152,6 +152,7 @@ def check_modules(modules: Sequence[str | os.PathLike[str]]) -> OntologyReport:
     from kgoal.rdf.turtle import read_graph
 
     graph = read_graph(*ontology_files(), *modules)  # a file that does not parse is named here
+    _drop_bundled_imports(graph)
     label = " + ".join(["the bundled ontology", *map(str, modules)])
     with tempfile.TemporaryDirectory(prefix="kgoal-ontology-") as tmp:
         rdfxml, triples = Path(tmp) / "ontology.owl", Path(tmp) / "ontology.nt"
@@ -160,6 +161,19 @@ def check_modules(modules: Sequence[str | os.PathLike[str]]) -> OntologyReport:
         violations = tuple(_profile_violations(triples, label))
         reasoned = None if violations else _reason(rdfxml, label)
     return OntologyReport(tuple(map(str, modules)), violations, reasoned)
+
+
+def _drop_bundled_imports(graph) -> None:
+    """A module's `owl:imports` of kgoal's ontology (as Protégé writes it, and `kgoal import
+    bddl`) is met by reading the bundled files with it; left in, owlready2 would try to download
+    the ontology from its IRI."""
+    from rdflib import OWL
+
+    from kgoal.model.terms import ONTOLOGY_IRI
+
+    versions = set(graph.objects(ONTOLOGY_IRI, OWL.versionIRI))
+    for target in (ONTOLOGY_IRI, *versions):
+        graph.remove((None, OWL.imports, target))
 
 
 def declarations_first(graph) -> str:

@@ -35,21 +35,12 @@ from kgoal.model.terms import KG
 from kgoal.rdf.bddl.predicates import SUBSTANCE_ROLES, Role
 from kgoal.rdf.bddl.problem import Fact, Formula, Junction, Not, Pairs, Quantified
 from kgoal.rdf.bddl.scene import check_roles
-from kgoal.rdf.bddl.sexpr import BddlError
+from kgoal.rdf.bddl.sexpr import NotExpressible
 from kgoal.rdf.bddl.terms import SYN, ActivityTerms
 
 LOCATION_REFERENCE = (KG.location, KG.reference)
 LOCATION_RELATION = (KG.location, KG.relation)
 _FLAT = frozenset({SH.property, SH.hasValue})
-
-
-class NotExpressible(BddlError):
-    """The goal uses a construct kgoal cannot state exactly; `construct` names it."""
-
-    def __init__(self, construct: str, line: int, why: str, file: str):
-        self.construct = construct
-        super().__init__(f"({construct} ...) at goal line {line} is not expressible: {why}",
-                         file=file, line=line)
 
 
 # --- negation normal form -------------------------------------------------------------------------

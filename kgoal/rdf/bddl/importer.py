@@ -18,6 +18,7 @@ from rdflib import Graph
 from kgoal.model.files import write_together
 from kgoal.rdf.bddl.goal import GoalTranslation, goal_graph
 from kgoal.rdf.bddl.module import module_graph
+from kgoal.rdf.bddl.predicates import Role
 from kgoal.rdf.bddl.problem import Problem, read_problem
 from kgoal.rdf.bddl.scene import Scene, init_scene, scene_graph
 from kgoal.rdf.bddl.synsets import load_synsets
@@ -56,7 +57,7 @@ def import_parsed(problem: Problem) -> ImportedActivity:
     module = module_graph(terms)
     scene, notes = init_scene(terms)
     false_flags = {(f.fact.predicate.name, *f.fact.args) for f in problem.init
-                   if not f.positive and f.fact.predicate.role.name == "FLAG"}
+                   if not f.positive and f.fact.predicate.role is Role.FLAG}
     goal = goal_graph(terms)
     return ImportedActivity(terms, module, scene_graph(terms, scene, false_flags), scene, goal, notes)
 

@@ -18,7 +18,7 @@ from rdflib import RDF, BNode, Graph, Literal
 from kgoal.model.terms import KG
 from kgoal.rdf.bddl.predicates import PREDICATES, SUBSTANCE_ROLES, Role
 from kgoal.rdf.bddl.problem import Fact
-from kgoal.rdf.bddl.sexpr import BddlError
+from kgoal.rdf.bddl.sexpr import NotExpressible
 from kgoal.rdf.bddl.terms import SYN, ActivityTerms
 
 AtomKey = tuple[str, ...]  # (predicate, *objects)
@@ -81,35 +81,33 @@ def init_scene(terms: ActivityTerms) -> tuple[Scene, list[str]]:
             if fact.predicate.name != "future":
                 left[fact.predicate.name] = left.get(fact.predicate.name, 0) + 1
             continue
-        _check_roles(terms, fact, "init")
+        check_roles(terms, fact, "init")
         if role is Role.LOCATION and init.positive:
             if fact.args[0] in located:
-                raise BddlError(f"{fact} at init line {fact.line} gives {fact.args[0]} a second location "
-                                f"after {located[fact.args[0]]} (line {located[fact.args[0]].line}); a "
-                                "kgoal entity has one", file=problem.file, line=fact.line)
+                first = located[fact.args[0]]
+                raise NotExpressible(fact.predicate.name, fact.line, f"it gives {fact.args[0]} a second "
+                                     f"location beside {first} (line {first.line}), and a kgoal entity "
+                                     "has one", problem.file, section="init")
             located[fact.args[0]] = fact
         if init.positive:
             scene.make((fact.predicate.name, *fact.args), True, problem.objects)
-    notes = [f"left out {n} ({_why[name]}): {count} fact(s)" for name, count in sorted(left.items())
-             for n in [name]]
+    notes = [f"left out {name} ({LEFT_OUT[name]}): {count} fact(s)" for name, count in sorted(left.items())]
     return scene, notes
 
 
-_why = {"inroom": "rooms are not objects", "insource": "kgoal has no source-of-substance property"}
+LEFT_OUT = {"inroom": "rooms are not objects", "insource": "kgoal has no source-of-substance property"}
 
 
-def _check_roles(terms: ActivityTerms, fact: Fact, where: str) -> None:
+def check_roles(terms: ActivityTerms, fact: Fact, where: str) -> None:
     """Substances only where a predicate takes one, entities everywhere else."""
     role = fact.predicate.role
     for index, arg in enumerate(fact.args):
         wants = role in SUBSTANCE_ROLES and index == 1
         if arg in terms.problem.objects and terms.is_substance(arg) != wants:
             kind = "a substance" if wants else "an object (not a substance)"
-            raise BddlError(f"{fact} at {where} line {fact.line} is not expressible: its argument {arg} "
-                            f"should be {kind}", file=terms.problem.file, line=fact.line)
+            raise NotExpressible(fact.predicate.name, fact.line, f"its argument {arg} should be {kind}",
+                                 terms.problem.file, section=where)
 
-
-check_roles = _check_roles
 
 
 def scene_graph(terms: ActivityTerms, scene: Scene, flags_false: set[AtomKey] = frozenset()) -> Graph:

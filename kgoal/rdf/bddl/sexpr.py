@@ -23,6 +23,17 @@ class BddlError(KGoalError):
         super().__init__(message, file=file)
 
 
+class NotExpressible(BddlError):
+    """The file uses a construct kgoal cannot state exactly; `construct` names it."""
+
+    def __init__(self, construct: str, line: int, why: str, file: str | Path | None,
+                 section: str = "goal"):
+        self.construct = construct
+        self.section = section
+        super().__init__(f"({construct} ...) at {section} line {line} is not expressible: {why}",
+                         file=file, line=line)
+
+
 @dataclass(frozen=True)
 class Atom:
     text: str
