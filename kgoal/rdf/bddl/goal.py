@@ -342,6 +342,13 @@ class GoalWriter:
                 fails = self.node((SH["not"], self.shape(var, body, bindings)))
                 self.add_part(self.both([scope, fails]), None, 0, None, item, "every (spec 5)")
             return
+        if item.op in ("exists", "forn") and var not in mentions(item.body):
+            # its body does not name the variable: "some C exists" beside the body
+            self.add_part(self.exact(synset), item.n, None, ("synset", synset), item,
+                          "some (spec 1)" if item.n == 1 else "at least n (spec 2)")
+            for other in conjuncts(item.body):
+                self.top(other, bindings)
+            return
         items = conjuncts(item.body)
         own = [i for i in items if _own(i, var)]
         others = [i for i in items if not _own(i, var)]
@@ -472,6 +479,8 @@ class GoalWriter:
             if args[0] != focus:
                 self.fail(fact, f"it stands in a formula about {focus}")
             return self.node()
+        if role is Role.LOCATION and args[1] == focus and args[0] in self.terms.problem.objects:
+            return self.stands_on(focus, fact)
         if args[0] != focus:
             self.fail(fact, f"it is about {args[0]}, inside a formula about {focus}")
         if role is Role.FLAG:
@@ -500,6 +509,15 @@ class GoalWriter:
             return self.both([self.prop(LOCATION_REFERENCE, value),
                               self.prop(LOCATION_RELATION, (SH.hasValue, term))])
         return self.prop(term, value)
+
+    def stands_on(self, focus: str, fact: Fact):
+        """`(ontop ?feta_1 ?eggplant)` in a formula about the eggplant: the named object's
+        location is the one whose reference is the focus (an inverse path), with the relation."""
+        standing = self.both([self.prop(KG.relation, (SH.hasValue, fact.predicate.term)),
+                              self.prop(self.node((SH.inversePath, KG.location)),
+                                        (SH.hasValue, self.terms.entity(fact.args[0])))])
+        return self.prop(self.node((SH.inversePath, KG.reference)), (SH.qualifiedValueShape, standing),
+                         (SH.qualifiedMinCount, Literal(1)))
 
     def related(self, focus: str, formula: Quantified, bindings: dict[str, URIRef]):
         """`exists`/`forn` nested in a formula about `focus`: the variable is reached from the
