@@ -255,7 +255,7 @@ def test_a_query_that_is_not_kgoals_is_refused(knowledge, tmp_path):
     path.write_text(path.read_text().replace("<= 0.09", "<= 0.9"))
     code, _, err = run_cli("check", KITCHEN_ENV, path)
     assert code == 2 and len(err.strip().splitlines()) == 1
-    assert str(path) in err and "is not the query kgoal writes for kg:nextTo Bowlish" in err
+    assert str(path) in err and "is not the query kgoal writes for kg:nextToPart Bowlish" in err
 
 
 # --- pyshacl reads the same files ------------------------------------------------------------------
@@ -339,12 +339,12 @@ def bad_next_to(within: str) -> str:
     return goal_text().replace(
         "sh:class kg:Cup ;",
         "sh:class kg:Cup ; sh:sparql [ a sh:SPARQLConstraint, kg:NextToVariation ; "
-        f"kg:nextTo ex:Saucer ; kg:within {within} ; sh:select \"SELECT $this WHERE {{ }}\" ] ;")
+        f"kg:nextToPart ex:Saucer ; kg:within {within} ; sh:select \"SELECT $this WHERE {{ }}\" ] ;")
 
 
 BAD_GOALS["negative distance"] = (bad_next_to("-0.1"), "has kg:within -0.1, a negative distance")
 BAD_GOALS["NaN distance"] = (bad_next_to('"NaN"^^xsd:decimal'), "kg:within")
-BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextTo ex:Saucer", "kg:nextTo ex:CupOnSaucer"),
+BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextToPart ex:Saucer", "kg:nextToPart ex:CupOnSaucer"),
                                "CupOnSaucer relates to itself")
 
 

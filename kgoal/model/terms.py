@@ -59,6 +59,9 @@ class KG(DefinedNamespace):
     OnTop: URIRef
     Inside: URIRef
     Under: URIRef
+    Attached: URIRef
+    DrapedOver: URIRef
+    OverlaidOn: URIRef
 
     # --- value domains ----------------------------------------------------------------------
     ValueDomain: URIRef
@@ -206,12 +209,26 @@ class KG(DefinedNamespace):
     relation: URIRef
     pose: URIRef
     contentType: URIRef
+    coveredWith: URIRef
+    containsSubstance: URIRef
+    saturatedWith: URIRef
+    nextTo: URIRef
+    touching: URIRef
 
     # --- datatype properties ----------------------------------------------------------------
     contentLevel: URIRef
     contentVolume: URIRef
     isOpen: URIRef
     isDirty: URIRef
+    isCooked: URIRef
+    isFrozen: URIRef
+    isHot: URIRef
+    isToggledOn: URIRef
+    isBroken: URIRef
+    isFolded: URIRef
+    isUnfolded: URIRef
+    isOnFire: URIRef
+    isFilled: URIRef
     mass: URIRef
     friction: URIRef
     color: URIRef
@@ -238,7 +255,7 @@ class KG(DefinedNamespace):
     unit: URIRef
     center: URIRef
     radius: URIRef
-    nextTo: URIRef
+    nextToPart: URIRef
     within: URIRef
 
 

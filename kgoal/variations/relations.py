@@ -116,7 +116,7 @@ class NextTo(_Relation):
         sink.add(node, SH.sparql, constraint)
         sink.add(constraint, RDF.type, SH.SPARQLConstraint)
         sink.add(constraint, RDF.type, self.kind)
-        sink.add(constraint, KG.nextTo, self.part)
+        sink.add(constraint, KG.nextToPart, self.part)
         sink.add(constraint, KG.within, sink.term(self.within))
         sink.add(constraint, SH.message, Literal(self.message()))
         sink.add(constraint, SH.select, Literal(next_to_query(self.within, self.of)))
@@ -161,15 +161,15 @@ def read_matched_reference(reader: ShapeSource, holder, part) -> MatchedReferenc
 
 def read_next_to(reader: ShapeSource, owner, constraint) -> NextTo:
     """Form 7 from an `sh:sparql` constraint of the instance variation `owner`; the query must
-    be the one kgoal writes for its kg:nextTo and kg:within, asking any entity or one of the
-    part's single sh:class (whether kg:nextTo names a part the goal reader checks)."""
+    be the one kgoal writes for its kg:nextToPart and kg:within, asking any entity or one of the
+    part's single sh:class (whether kg:nextToPart names a part the goal reader checks)."""
     if KG.NextToVariation not in reader.types(constraint):
         reader.fail(f"instance variation {short(owner)} has an sh:sparql constraint that is not a "
                     "kg:NextToVariation; kgoal cannot tell what an arbitrary query means", SH.sparql)
-    part = reader.single(constraint, KG.nextTo)
+    part = reader.single(constraint, KG.nextToPart)
     if not isinstance(part, URIRef):
-        reader.fail(f"the next-to constraint of {short(owner)} needs kg:nextTo naming a part of "
-                    "the goal by its IRI", KG.nextTo)
+        reader.fail(f"the next-to constraint of {short(owner)} needs kg:nextToPart naming a part of "
+                    "the goal by its IRI", KG.nextToPart)
     within = reader.number(constraint, KG.within)
     if within is None:
         reader.fail(f"the next-to constraint of {short(owner)} needs kg:within (metres)", KG.within)
@@ -184,7 +184,7 @@ def read_next_to(reader: ShapeSource, owner, constraint) -> NextTo:
         if text == " ".join(next_to_query(relation.within, of).split()):
             return relation
     reader.fail(f"the sh:select of {short(owner)}'s next-to constraint is not the query kgoal "
-                f"writes for kg:nextTo {short(part)} and kg:within {relation.within}, so SHACL "
+                f"writes for kg:nextToPart {short(part)} and kg:within {relation.within}, so SHACL "
                 "engines would check something else; let kgoal write it (write_goal_file)", SH.select)
 
 @dataclass(frozen=True)
