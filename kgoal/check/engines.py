@@ -142,7 +142,7 @@ class NativeEngine:
         self.complete = complete
 
     def evaluate(self, env: Environment, doc: GoalDocument, knowledge: Knowledge) -> MembershipReport:
-        variations = doc.goal.instance_variations
+        variations = doc.goal.evaluated
         report = MembershipReport(self.name, tuple(env.entities), len(variations))
         violations, excluded = report.violations, report.excluded
         nodes = list(env.entities.values())
@@ -185,20 +185,21 @@ class PyShaclEngine:
         shapes = Graph()
         shapes += doc.graph
         reader = ShapeReader(doc.graph, doc.source)
-        owner: dict[Identifier, tuple[int, str, tuple | None]] = {}
-        for index, node in enumerate(doc.instance_nodes):
+        # a shape node may serve several evaluated variations (a universal's scope reused)
+        owner: dict[Identifier, list[tuple[int, str, tuple | None]]] = defaultdict(list)
+        for index, node in enumerate(doc.evaluated_nodes):
             shapes.add((node, SH.targetObjectsOf, KG.hasEntity))
-            owner[node] = (index, CONCEPT, None)
+            owner[node].append((index, CONCEPT, None))
             for shape in doc.graph.objects(node, SH.property):
                 path = reader.path(shape)
-                owner[shape] = (index, CONCEPT, None) if path == (RDF.type,) else \
-                    (index, PROPERTY, path)
+                owner[shape].append((index, CONCEPT, None) if path == (RDF.type,) else
+                                    (index, PROPERTY, path))
         data = env.to_graph(knowledge)
         _, results_graph, _ = pyshacl.validate(
             data, shacl_graph=shapes, ont_graph=knowledge.hierarchy_graph, inference="none",
             abort_on_first=False, allow_warnings=True, advanced=False, meta_shacl=False,
         )
-        report = MembershipReport(self.name, tuple(env.entities), len(doc.instance_nodes),
+        report = MembershipReport(self.name, tuple(env.entities), len(doc.evaluated_nodes),
                                   shacl_conforms=True)
         grouped: dict[tuple[int, URIRef], list[Violation]] = defaultdict(list)
         # Only top-level results: nested ones (sh:detail, from sh:node) explain their parent.
@@ -213,13 +214,13 @@ class PyShaclEngine:
             if source not in owner:
                 raise KGoalError(f"pyshacl reported a result for a shape kgoal did not write "
                                  f"({source}); the goal uses SHACL kgoal cannot explain")
-            index, aspect, path = owner[source]
-            if aspect == CONCEPT and component == HAS_VALUE:
-                aspect = IDENTITY
             value = results_graph.value(result, SH.value)
-            grouped[(index, focus)].append(Violation(
-                index, focus, aspect, component, path, _python(value),
-                str(message) if message is not None else ""))
+            for index, aspect, path in owner[source]:
+                if aspect == CONCEPT and component == HAS_VALUE:
+                    aspect = IDENTITY
+                grouped[(index, focus)].append(Violation(
+                    index, focus, aspect, component, path, _python(value),
+                    str(message) if message is not None else ""))
         report.violations = dict(grouped)
         return report
 

@@ -22,7 +22,16 @@ from kgoal.model.knowledge import Knowledge, short
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.extremes import Empty
 from kgoal.variations.instances import InstanceVariation
-from kgoal.variations.matching import competing_group, maximum_matching
+from kgoal.variations.matching import b_competing_group, competing_group, maximum_matching
+from kgoal.variations.quantifiers import (
+    CountedPart,
+    CountVerdict,
+    Universal,
+    UniversalVerdict,
+    decide,
+    names,
+    part_indices,
+)
 from kgoal.variations.spans import interval_set, is_numeric
 
 SHOWN_CANDIDATES = 3
@@ -48,6 +57,25 @@ class VariationOutcome:
 
 
 @dataclass(frozen=True)
+class PartOutcome:
+    """What happened to one counted or universal part: its verdict, and `start`, the evaluated
+    index of its first shape (a universal's requirement is `start + 1`)."""
+
+    index: int
+    id: str
+    start: int
+    verdict: CountVerdict | UniversalVerdict
+
+    @property
+    def part(self) -> CountedPart | Universal:
+        return self.verdict.part
+
+    @property
+    def holds(self) -> bool:
+        return self.verdict.holds
+
+
+@dataclass(frozen=True)
 class GoalDistance:
     """Variations not met, Boolean checks failing on their closest candidates, and the sum of
     those candidates' signed distances in absolute value (litres and metres)."""
@@ -68,6 +96,7 @@ class CheckResult:
     report: MembershipReport
     outcomes: tuple[VariationOutcome, ...]
     knowledge: Knowledge
+    parts: tuple[PartOutcome, ...] = ()
 
     @property
     def satisfied(self) -> bool:
@@ -75,14 +104,27 @@ class CheckResult:
 
     @property
     def assignment(self) -> dict[str, str | None]:
+        """The one-entity parts and their entity; counted and universal parts are in `matched`
+        and `parts` (they have no single entity)."""
         return {o.id: (str(o.entity) if o.entity is not None else None) for o in self.outcomes}
 
+    @property
+    def matched(self) -> dict[str, list[str]]:
+        """Every part that takes entities of its own, and the entities matched to it: each
+        one-entity part, and each counted part with a least count (at most, none and every
+        take none: they count or judge, they do not match)."""
+        out = {o.id: [str(o.entity)] if o.entity is not None else [] for o in self.outcomes}
+        for p in self.parts:
+            if isinstance(p.verdict, CountVerdict) and p.part.least:
+                out[p.id] = [str(e) for e in p.verdict.matched]
+        return out
+
     def instance_comparison(self, index: int, entity: URIRef) -> Comparison:
-        """The reasons an entity does (not) satisfy variation `index`, with the engine's results
-        attached: each report result becomes (or confirms) one reason."""
-        outcome = self.outcomes[index]
+        """The reasons an entity does (not) satisfy evaluated variation `index`, with the
+        engine's results attached: each report result becomes (or confirms) one reason."""
         node = self.environment.entities[entity]
-        base = explain_instance(node, outcome.variation, self.knowledge, outcome.id)
+        base = explain_instance(node, self.goal.goal.evaluated[index], self.knowledge,
+                                self.goal.variation_id(index))
         violations = self.report.violations_of(index, entity)
         return attach_violations(base, violations)
 
@@ -90,11 +132,17 @@ class CheckResult:
     def reasons(self) -> Comparison:
         """The whole comparison tree: goal -> variations -> entities -> properties -> Booleans."""
         children = [self._variation_reasons(o) for o in self.outcomes]
+        children += [self._part_reasons(p) for p in self.parts]
         holds = self.satisfied
         matched = sum(1 for o in self.outcomes if o.entity is not None)
         message = (f"all {len(self.outcomes)} instance variations met by distinct entities" if holds
                    else f"{matched} of {len(self.outcomes)} instance variations met by distinct "
                         "entities")
+        if self.parts:
+            met = matched + sum(p.holds for p in self.parts)
+            total = len(self.outcomes) + len(self.parts)
+            message = (f"all {total} goal parts hold, with distinct entities" if holds else
+                       f"{met} of {total} goal parts hold, with distinct entities")
         return Comparison("Environment", holds, value=self.environment.iri,
                           target=self.goal.goal.iri, reasons=tuple(children), message=message)
 
@@ -125,30 +173,116 @@ class CheckResult:
                                   f"({describe(outcome.variation)})")
 
     def _candidate_reasons(self, outcome: VariationOutcome) -> tuple[Comparison, ...]:
-        """Why each candidate fails, closest first; entities excluded by identity or concept
-        alone are grouped per concept (one line for 3 000 tables, not 3 000 lines)."""
+        return self.candidate_reasons(outcome.index)
+
+    def candidate_reasons(self, index: int, skip: frozenset = frozenset()) -> tuple[Comparison, ...]:
+        """Why each candidate of evaluated variation `index` fails, closest first (entities in
+        `skip` left out); entities excluded by identity or concept alone are grouped per concept
+        (one line for 3 000 tables, not 3 000 lines)."""
+        variation, variation_id = self.goal.goal.evaluated[index], self.goal.variation_id(index)
         candidates: list[Comparison] = []
         excluded: dict[tuple[str, frozenset], list[URIRef]] = {}
         for entity in self.environment.entities:
-            violations = self.report.violations_of(outcome.index, entity)
+            if entity in skip:
+                continue
+            violations = self.report.violations_of(index, entity)
             aspects = [v.aspect for v in violations if v.aspect in (IDENTITY, CONCEPT)]
             if aspects:
                 types = self.environment.entities[entity].types
                 excluded.setdefault((aspects[0], types), []).append(entity)
             else:
-                candidates.append(self.instance_comparison(outcome.index, entity))
+                candidates.append(self.instance_comparison(index, entity))
         candidates.sort(key=_closeness)
         groups = []
         for (aspect, types), entities in excluded.items():
-            names = ", ".join(sorted(short(t) for t in types))
+            concepts = ", ".join(sorted(short(t) for t in types))
             count = f"{len(entities)} entit{'y is' if len(entities) == 1 else 'ies are'}"
             if aspect == IDENTITY:
-                message = f"{count} not {short(outcome.variation.entity)}"
+                message = f"{count} not {short(variation.entity)}"
             else:
-                message = f"{count} {names}, not {describe(outcome.variation.concept)}"
+                message = f"{count} {concepts}, not {describe(variation.concept)}"
             groups.append(Comparison("Excluded", False, value=tuple(entities), target=types,
-                                     variation=outcome.id, message=message))
+                                     variation=variation_id, message=message))
         return (*candidates, *groups)
+
+    def _part_reasons(self, outcome: PartOutcome) -> Comparison:
+        verdict = outcome.verdict
+        if isinstance(verdict, UniversalVerdict):
+            return self._universal_reasons(outcome, verdict)
+        return self._count_reasons(outcome, verdict)
+
+    def _count_reasons(self, outcome: PartOutcome, verdict: CountVerdict) -> Comparison:
+        """At least n: the entities matched, those taken by other parts, then the closest
+        failing candidates; at most m: every entity in the variation, each with the comparisons
+        that put it there. The distance is signed: entities still needed (+) or too many (-)."""
+        part, index = verdict.part, outcome.start
+        name = short_id(self.goal.variation_id(index))
+        count = f"{part.count_text()} entities in {name}"
+        reasons: list[Comparison] = [
+            Comparison("Matched", True, value=e, entity=e, variation=outcome.id,
+                       reasons=(self.instance_comparison(index, e),),
+                       message=f"{short(e)} is matched to {name}") for e in verdict.matched]
+        messages = []
+        if verdict.short:
+            taken = [e for e in verdict.members if e not in verdict.matched]
+            found = f"only {names(verdict.matched)} {'does' if len(verdict.matched) == 1 else 'do'}" \
+                if verdict.matched else "none does"
+            messages.append(f"{found}, {verdict.short} short")
+            if taken:
+                owners = self._owners()
+                rivals = sorted({owners.get(e, "?") for e in taken})
+                reasons += [Comparison("Taken", False, value=e, entity=e, variation=outcome.id,
+                                       message=f"{short(e)} is in {name} but is matched to "
+                                               f"{short_id(owners.get(e, '?'))}") for e in taken]
+                messages.append(f"{names(taken)} also {'is' if len(taken) == 1 else 'are'} but "
+                                f"{'is' if len(taken) == 1 else 'are'} needed by "
+                                + ", ".join(short_id(r) for r in rivals)
+                                + "; each part needs entities of its own")
+            reasons += [c for c in self.candidate_reasons(index, frozenset(verdict.members))]
+        if verdict.over:
+            reasons += [Comparison("Counted", False, value=e, entity=e, variation=outcome.id,
+                                   reasons=(self.instance_comparison(index, e),),
+                                   message=f"{short(e)} is in {name}")
+                        for e in verdict.members if e not in verdict.matched]
+            messages.append(f"{len(verdict.members)} {'is' if len(verdict.members) == 1 else 'are'}"
+                            f" ({names(verdict.members)}), {verdict.over} over")
+        if verdict.holds:
+            messages.append(f"{len(verdict.members)} {'is' if len(verdict.members) == 1 else 'are'}"
+                            + (f", {names(verdict.matched)} matched" if verdict.matched else ""))
+        distance = Decimal(verdict.short) if verdict.short else \
+            Decimal(-verdict.over) if verdict.over else None
+        return Comparison("Count", verdict.holds, value=Decimal(len(verdict.members)),
+                          target=part.variation, reasons=tuple(reasons), distance=distance,
+                          variation=outcome.id, message=f"{count}: " + "; ".join(messages))
+
+    def _universal_reasons(self, outcome: PartOutcome, verdict: UniversalVerdict) -> Comparison:
+        """Every entity in scope satisfies the requirement: one reason per entity that does
+        not, with the requirement's failing comparisons on it."""
+        scope = short_id(self.goal.variation_id(outcome.start))
+        requirement = short_id(self.goal.variation_id(outcome.start + 1))
+        head = (f"every entity in {scope} ({describe(verdict.part.scope)}) satisfies "
+                f"{requirement} ({describe(verdict.part.requirement)})")
+        reasons = tuple(self.instance_comparison(outcome.start + 1, e) for e in verdict.failing)
+        if verdict.vacuous:
+            message = f"{head}: holds, as no entity is in {scope}"
+        elif verdict.holds:
+            message = f"{head}: all {len(verdict.scope)} do ({names(verdict.scope)})"
+        else:
+            because = "; ".join(r.message for r in reasons[:2])
+            message = (f"{head}: {names(verdict.failing)} "
+                       f"{'does' if len(verdict.failing) == 1 else 'do'} not ({because}"
+                       + ("; ..." if len(reasons) > 2 else "") + ")")
+        return Comparison("Universal", verdict.holds, value=tuple(verdict.scope),
+                          target=verdict.part.requirement, reasons=reasons,
+                          variation=outcome.id, message=message)
+
+    def _owners(self) -> dict[URIRef, str]:
+        """Which part each matched entity serves."""
+        owners = {o.entity: o.id for o in self.outcomes if o.entity is not None}
+        for p in self.parts:
+            if isinstance(p.verdict, CountVerdict):
+                owners.update({e: p.id for e in p.verdict.matched})
+        return owners
 
     def distance(self) -> GoalDistance:
         """How far the environment is from the goal: the variations not met and, for each,
@@ -163,13 +297,22 @@ class CheckResult:
             reasons = closest.failing()
             failing += len(reasons)
             gap += sum((abs(r.distance) for r in reasons if r.distance is not None), start=Decimal(0))
-        return GoalDistance(len(unmet), failing, gap)
+        broken = [p for p in self.parts if not p.holds]
+        for part in broken:
+            verdict = part.verdict
+            if isinstance(verdict, UniversalVerdict):
+                failing += len(verdict.failing)
+                concerned = [self.instance_comparison(part.start + 1, e) for e in verdict.failing]
+            else:
+                failing += verdict.short + verdict.over
+                concerned = [c for c in self.candidate_reasons(part.start, frozenset(verdict.members))
+                             if c.kind != "Excluded"][:verdict.short]
+            gap += sum((abs(r.distance) for c in concerned for r in c.failing()
+                        if r.distance is not None), start=Decimal(0))
+        return GoalDistance(len(unmet) + len(broken), failing, gap)
 
     def _owner(self, entity: URIRef) -> str:
-        for o in self.outcomes:
-            if o.entity == entity:
-                return o.id
-        return "?"
+        return self._owners().get(entity, "?")
 
     def to_json(self, shown: int | None = SHOWN_CANDIDATES) -> dict:
         """The answer as JSON. An unmet variation explains its `shown` closest candidates and
@@ -197,7 +340,33 @@ class CheckResult:
                 for o in self.outcomes
             ],
             "reasons": reasons,
+            **self._parts_json(shown),
         }
+
+    def _parts_json(self, shown: int | None) -> dict:
+        """`matched` and `parts`, present when the goal has counted or universal parts (a plain
+        goal's answer stays as it was)."""
+        if not self.parts:
+            return {}
+        parts = []
+        for p in self.parts:
+            verdict, part = p.verdict, p.part
+            entry = {"part": p.id, "quantifier": part.quantifier.value, "holds": p.holds,
+                     "description": part.describe()}
+            if isinstance(verdict, CountVerdict):
+                entry.update({"variation": self.goal.variation_id(p.start), "least": part.least,
+                              "most": part.most, "matched": [str(e) for e in verdict.matched],
+                              "members": [str(e) for e in _first(verdict.members, shown, None)],
+                              "member_count": len(verdict.members), "short": verdict.short,
+                              "over": verdict.over})
+            else:
+                entry.update({"scope": self.goal.variation_id(p.start),
+                              "requirement": self.goal.variation_id(p.start + 1),
+                              "scope_count": len(verdict.scope),
+                              "failing": [str(e) for e in _first(verdict.failing, shown, None)],
+                              "failing_count": len(verdict.failing), "vacuous": verdict.vacuous})
+            parts.append(entry)
+        return {"matched": self.matched, "parts": parts}
 
 
 def _first(members: tuple[URIRef, ...], shown: int | None, entity: URIRef | None) -> tuple[URIRef, ...]:
@@ -208,11 +377,15 @@ def _first(members: tuple[URIRef, ...], shown: int | None, entity: URIRef | None
     return (entity, *head) if entity in members else head
 
 
+BOUNDED_KINDS = frozenset({"Unmatched", "Count", "Universal"})
+"""The reasons nodes whose children are one per entity, so an answer shows the first few."""
+
+
 def _bounded(variation: Comparison, shown: int) -> dict:
     """One variation's reasons with at most `shown` candidates explained: the closest (they come
     first), each Excluded group as its count and first entities, and one Omitted node that
     counts the hidden candidates by what fails on them."""
-    if variation.kind != "Unmatched":
+    if variation.kind not in BOUNDED_KINDS:
         return variation.to_dict()
     out = replace(variation, reasons=()).to_dict()
     candidates = [c for c in variation.reasons if c.kind != "Excluded"]
@@ -310,6 +483,8 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     engine = engine or NativeEngine()
     report = engine.evaluate(env, doc, knowledge)
     variations = doc.goal.instance_variations
+    if doc.goal.parts:
+        return _check_parts(env, doc, knowledge, report)
     candidates = {i: report.members(i) for i in range(len(variations))}
     matching = maximum_matching(candidates)
     outcomes = []
@@ -322,3 +497,28 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
                                          tuple(candidates[i]), competitors))
     status = CheckStatus.SATISFIED if len(matching) == len(variations) else CheckStatus.UNSATISFIED
     return CheckResult(status, env, doc, report, tuple(outcomes), knowledge)
+
+
+def _check_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge,
+                 report: MembershipReport) -> CheckResult:
+    """A goal with counted or universal parts: one b-matching for the one-entity parts and the
+    least counts together, SHACL's counts for the most counts, and each universal's failures."""
+    goal = doc.goal
+    variations = goal.instance_variations
+    members = [report.members(i) for i in range(len(goal.evaluated))]
+    decision = decide(len(variations), goal.parts, members)
+    outcomes = []
+    for i, variation in enumerate(variations):
+        taken = decision.matching.get(i) or []
+        competitors: tuple[str, ...] = ()
+        if not taken and members[i]:
+            group, _ = b_competing_group(decision.candidates, decision.matching, i)
+            competitors = tuple(doc.variation_id(j) for j in sorted(group - {i}))
+        outcomes.append(VariationOutcome(i, doc.variation_id(i), variation,
+                                         taken[0] if taken else None, tuple(members[i]),
+                                         competitors))
+    starts = part_indices(len(variations), goal.parts)
+    parts = tuple(PartOutcome(j, doc.part_id(j), start, verdict)
+                  for j, (start, verdict) in enumerate(zip(starts, decision.verdicts, strict=True)))
+    status = CheckStatus.SATISFIED if decision.holds else CheckStatus.UNSATISFIED
+    return CheckResult(status, env, doc, report, tuple(outcomes), knowledge, parts)

@@ -12,10 +12,30 @@ def check_text(result: CheckResult, verbose: bool = False) -> str:
              + ("SATISFIED" if result.satisfied else "NOT SATISFIED")]
     for outcome in result.outcomes:
         lines.extend(_outcome_lines(result, outcome, verbose))
+    for part in result.parts:
+        lines.extend(_part_lines(result.reasons.reasons[len(result.outcomes) + part.index], verbose))
     if result.report.shacl_conforms is not None and result.report.shacl_conforms != result.satisfied:
         lines.append("  note: plain SHACL " + ("accepts" if result.report.shacl_conforms else "rejects")
                      + " this goal because it does not require distinct entities")
     return "\n".join(lines)
+
+
+def _part_lines(reasons: Comparison, verbose: bool) -> list[str]:
+    """A counted or universal part: its verdict, then the entities concerned with the
+    comparisons that fail on them (the closest few unless `verbose`)."""
+    lines = [f"  {reasons.message}"]
+    concerned = [r for r in reasons.reasons if not r.holds and r.kind != "Excluded"]
+    shown = concerned if verbose else concerned[:SHOWN_CANDIDATES]
+    for entity in shown:
+        failing = entity.failing() or [r for c in entity.reasons for r in c.reasons]
+        lines.append(f"    - {entity.message}")
+        for reason in failing:
+            lines.extend("      " + line for line in (_reason_lines(reason) if not reason.holds
+                                                      else [reason.message]))
+    hidden = len(concerned) - len(shown)
+    if hidden > 0:
+        lines.append(f"    ... and {hidden} more (--verbose shows all)")
+    return lines
 
 
 def _goal_name(result: CheckResult) -> str:

@@ -43,6 +43,10 @@ class GoalFormatError(KGoalError):
     """A goal file is not a goal kgoal can read (no kg:Goal, unsupported SHACL, bad bounds)."""
 
 
+class UnplannableGoalError(KGoalError):
+    """A goal is well formed but uses a kind the planners do not plan for yet."""
+
+
 class VariationError(KGoalError):
     """A variation is built from values it cannot hold (NaN bounds, mixed kinds)."""
 

@@ -10,7 +10,7 @@ from collections.abc import Iterable
 from dataclasses import replace
 
 from kgoal.model.environment import Environment
-from kgoal.model.errors import KGoalError
+from kgoal.model.errors import KGoalError, UnplannableGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.planning.avoid import Avoided
 from kgoal.planning.results import MAX_EXPANSIONS, METRICS, TIMEOUT, PlanRequest, PlanResult, PlanStatus
@@ -38,8 +38,30 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
         raise KGoalError("avoid takes Avoided steps (kgoal.planning.avoid.Avoided)")
     if timeout is not None and not timeout > 0:
         raise KGoalError(f"the planning timeout must be a positive number of seconds, not {timeout}")
+    if doc.goal.parts:
+        refused = _unplanned_parts(env, doc, knowledge, metric)
+        if refused is not None:
+            return refused
     run = find_strategy(strategy)
     result = run(PlanRequest(env, doc, knowledge, metric, max_expansions, avoid, timeout))
     if not avoid:
         return result
     return replace(result, avoided=tuple(sorted(avoid, key=lambda a: (str(a.skill), a.bindings, a.reason))))
+
+
+def _unplanned_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str
+                     ) -> PlanResult | None:
+    """The planners plan for one-entity parts only: a goal with counted or universal parts is
+    planned only when it already holds (nothing to do); otherwise the part it cannot plan for
+    is named, rather than a plan for the rest passed off as a plan for the goal."""
+    from kgoal.check.verdict import check
+
+    result = check(env, doc, knowledge)
+    if result.satisfied:
+        return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=result.assignment,
+                          verified=True)
+    failing = next((p for p in result.parts if not p.holds), result.parts[0])
+    raise UnplannableGoalError(
+        f"the planner does not yet plan for \"{failing.part.quantifier.value}\" parts such as "
+        f"{failing.id} ({failing.part.describe()}); it plans goals whose parts each ask for one "
+        "entity", file=doc.source, term=failing.id)

@@ -21,6 +21,7 @@ from kgoal.model.values import exact_number
 from kgoal.rdf.shacl import META_KEYS, ShapeReader, sh_name, write_goal
 from kgoal.rdf.turtle import read_graph
 from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation
+from kgoal.variations.quantifiers import CountedPart, QuantifiedPart, Universal
 
 
 @dataclass(frozen=True)
@@ -36,11 +37,26 @@ class GoalDocument:
     node: Identifier
     source: str | None = None
     instance_nodes: tuple[Identifier, ...] = ()
+    part_nodes: tuple[tuple[Identifier, ...], ...] = ()  # per counted/universal part: its
+    # value shape, then the nodes of its evaluated shapes (a universal: the sh:and, S, R)
+
+    @property
+    def evaluated_nodes(self) -> tuple[Identifier, ...]:
+        """The shape node of each of `goal.evaluated`, in its order."""
+        return self.instance_nodes + tuple(n for nodes in self.part_nodes
+                                           for n in (nodes[1:] or nodes))
 
     def variation_id(self, index: int) -> str:
-        """The IRI (or `_:label` of a blank node) that names instance variation `index`."""
-        node = self.instance_nodes[index]
-        return str(node) if isinstance(node, URIRef) else f"_:{node}"
+        """The IRI (or `_:label` of a blank node) that names evaluated variation `index`."""
+        return node_id(self.evaluated_nodes[index])
+
+    def part_id(self, index: int) -> str:
+        """The IRI or `_:label` that names counted or universal part `index` (its value shape)."""
+        return node_id(self.part_nodes[index][0])
+
+
+def node_id(node: Identifier) -> str:
+    return str(node) if isinstance(node, URIRef) else f"_:{node}"
 
 
 def read_goal(path: str | Path, knowledge: Knowledge, goal: str | None = None) -> GoalDocument:
@@ -69,6 +85,7 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     _only_goals_have_targets(reader, goals)
     _only_keys(reader, node, GOAL_KEYS, f"goal {short(node)}")
     found: list[tuple[Identifier, InstanceVariation]] = []
+    parts: list[tuple[tuple[Identifier, ...], QuantifiedPart]] = []
     for shape in graph.objects(node, SH.property):
         reader.check_shape(shape, "a property shape")
         _only_keys(reader, shape, ENTITY_SHAPE_KEYS, f"goal {short(node)}'s kg:hasEntity shape")
@@ -82,14 +99,12 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
             raise GoalFormatError(f"goal {short(node)}: a kg:hasEntity shape needs "
                                   "sh:qualifiedValueShape naming an instance variation", file=source)
         reader.check_shape(target, "an instance variation")
-        count = reader.single(shape, SH.qualifiedMinCount)
-        if not isinstance(count, Literal) or exact_number(count) != 1:
-            raise GoalFormatError(
-                f"goal {short(node)}: instance variation {short(target)} needs "
-                f"sh:qualifiedMinCount 1 (found {count}); to ask for two entities, give two "
-                "instance variations", file=source)
-        found.append((target, reader.instance_variation(target)))
-    if not found:
+        part = read_part(reader, node, target, shape)
+        if part is None:
+            found.append((target, reader.instance_variation(target)))
+        else:
+            parts.append(part)
+    if not found and not parts:
         raise GoalFormatError(f"goal {short(node)} has no instance variation "
                               "(sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ... ])",
                               file=source)
@@ -99,14 +114,80 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     comment = graph.value(node, RDFS.comment)
     goal_variation = EnvironmentVariation(
         node if isinstance(node, URIRef) else None, collection,
-        comment=str(comment) if comment is not None else None)
-    return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes))
+        comment=str(comment) if comment is not None else None, parts=tuple(p for _, p in parts))
+    part_nodes = [next(n for n, p in parts if p is q) for q in goal_variation.parts]
+    return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes),
+                        tuple(part_nodes))
+
+
+def read_part(reader: ShapeReader, goal: Identifier, target: Identifier, shape: Identifier
+              ) -> tuple[tuple[Identifier, ...], QuantifiedPart] | None:
+    """A counted or universal part with the nodes of its shapes (part node first), or None for
+    a plain one-entity part (`sh:qualifiedMinCount 1` alone)."""
+    least = reader.count(shape, SH.qualifiedMinCount)
+    most = reader.count(shape, SH.qualifiedMaxCount)
+    what = f"goal {short(goal)}: the kg:hasEntity part on {short(target)}"
+    if least is None and most is None:
+        reader.fail(f"{what} needs sh:qualifiedMinCount (at least n entities) or "
+                    "sh:qualifiedMaxCount (at most m)", SH.qualifiedMinCount)
+    if least == 0:
+        reader.fail(f"{what} has sh:qualifiedMinCount 0, which asks for nothing; leave it out "
+                    "(with sh:qualifiedMaxCount) or give 1 or more", SH.qualifiedMinCount)
+    if least is not None and most is not None and most < least:
+        reader.fail(f"{what} asks for at least {least} and at most {most} entities, which no "
+                    "environment can meet", SH.qualifiedMaxCount)
+    pattern = universal_pattern(reader, target, what) if most is not None else None
+    if pattern is not None:
+        if least is not None or most != 0:
+            reader.fail(f"{what} is a universal ([ sh:and ( S [ sh:not R ] ) ]), which is written "
+                        "with sh:qualifiedMaxCount 0 and no sh:qualifiedMinCount", SH.qualifiedMaxCount)
+        scope_node, requirement_node = pattern
+        scope = reader.instance_variation(scope_node)
+        requirement = reader.instance_variation(requirement_node)
+        return ((target, scope_node, requirement_node),
+                Universal(scope, requirement, target if isinstance(target, URIRef) else None))
+    if least == 1 and most is None:
+        return None
+    return ((target,), CountedPart(reader.instance_variation(target), least or 0, most))
+
+
+def universal_pattern(reader: ShapeReader, target: Identifier, what: str
+                      ) -> tuple[Identifier, Identifier] | None:
+    """The scope and requirement nodes of `[ sh:and ( S [ sh:not R ] ) ]`, or None when the
+    shape is not an sh:and with an sh:not member; a near miss is refused, since it would read
+    as some other set of entities than the universal it was meant to be."""
+    lists = list(reader.graph.objects(target, SH["and"]))
+    if len(lists) != 1:
+        return None
+    members = reader.items(lists[0], SH["and"])
+    negations = [m for m in members if _only_sh(reader, m) == {SH["not"]}]
+    if not negations:
+        return None
+    form = "a universal is written [ sh:and ( S [ sh:not R ] ) ] (scope S, requirement R)"
+    if _only_sh(reader, target) != {SH["and"]}:
+        reader.fail(f"{what}: {form}, with nothing else on the sh:and node", SH["and"])
+    if len(members) != 2 or members[1] is not negations[0] or len(negations) != 1:
+        reader.fail(f"{what}: {form}; its sh:and list must hold exactly the scope, then the "
+                    f"sh:not of the requirement (found {len(members)} members)", SH["and"])
+    inner = list(reader.graph.objects(negations[0], SH["not"]))
+    if len(inner) != 1:
+        reader.fail(f"{what}: {form}, with one sh:not", SH["not"])
+    reader.check_shape(members[0], "a universal's scope")
+    reader.check_shape(inner[0], "a universal's requirement")
+    return members[0], inner[0]
+
+
+def _only_sh(reader: ShapeReader, node: Identifier) -> set[URIRef]:
+    """The SHACL parameters a node uses, besides the descriptive ones."""
+    return {p for p in reader.graph.predicates(node, None)
+            if str(p).startswith(str(SH))} - META_KEYS
 
 
 # What the goal node and its kg:hasEntity shapes may say; anything else (sh:sparql, sh:not,
 # sh:maxCount ...) would be ignored by one engine and obeyed by the other, so it is refused.
 GOAL_KEYS = frozenset({SH.targetClass, SH.property}) | META_KEYS
-ENTITY_SHAPE_KEYS = frozenset({SH.path, SH.qualifiedValueShape, SH.qualifiedMinCount}) | META_KEYS
+ENTITY_SHAPE_KEYS = frozenset({SH.path, SH.qualifiedValueShape, SH.qualifiedMinCount,
+                               SH.qualifiedMaxCount}) | META_KEYS
 
 
 TARGETS = (SH.targetClass, SH.targetNode, SH.targetSubjectsOf, SH.targetObjectsOf, SH.target)

@@ -286,17 +286,40 @@ class EnvironmentVariation(_NotAValue):
     iri: URIRef | None
     entities: CollectionTypeA
     comment: str | None = field(default=None, compare=False)
+    parts: tuple = ()  # counted and universal parts (kgoal.variations.quantifiers)
     kind = KG.Goal
+
+    def __post_init__(self):
+        from kgoal.variations.quantifiers import CountedPart, Universal, part_key
+
+        if any(not isinstance(p, CountedPart | Universal) for p in self.parts):
+            raise VariationError("a goal's parts are CountedPart or Universal")
+        object.__setattr__(self, "parts", tuple(sorted(self.parts, key=part_key)))
 
     @property
     def instance_variations(self) -> tuple[InstanceVariation, ...]:
+        """The parts met by one entity each (what the planners plan for)."""
         return self.entities.elements
 
+    @property
+    def evaluated(self) -> tuple[InstanceVariation, ...]:
+        """Every instance variation the engines evaluate: the one-entity parts first (their
+        indices are those of `instance_variations`), then the shapes of each counted or
+        universal part in order."""
+        return self.entities.elements + tuple(s for p in self.parts for s in p.shapes)
+
     def contains(self, value, knowledge=None) -> bool:
-        return self.entities.contains(value.entities.values(), knowledge)
+        if not self.parts:
+            return self.entities.contains(value.entities.values(), knowledge)
+        from kgoal.variations.quantifiers import decide
+
+        nodes = list(value.entities.values())
+        members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
+        return decide(len(self.entities.elements), self.parts, members).holds
 
     def describe(self) -> str:
-        return self.entities.describe()
+        return "; ".join([self.entities.describe()] * bool(self.entities.elements)
+                         + [p.describe() for p in self.parts])
 
     def why(self, value, holds, knowledge) -> Why:
         return Why((self.entities.explain(list(value.entities.values()), knowledge),))
@@ -308,6 +331,8 @@ class EnvironmentVariation(_NotAValue):
         if self.comment:
             sink.add(node, RDFS.comment, Literal(self.comment))
         self.entities.write_shacl(sink, node)
+        for part in self.parts:
+            part.write_shacl(sink, node)
 
 
 Goal = EnvironmentVariation

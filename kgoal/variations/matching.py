@@ -45,9 +45,15 @@ def competing_group(candidates: Mapping[Hashable, Sequence[Hashable]], matching:
     Following alternating paths from the unmatched variation reaches every variation that could
     give up its entity; together they need more entities than they have candidates (Hall).
     """
-    owner = {e: v for v, e in matching.items()}
-    variations, entities = {unmatched}, set()
-    frontier = [unmatched]
+    return _alternating(candidates, {e: v for v, e in matching.items()}, unmatched)
+
+
+def _alternating(candidates: Mapping[Hashable, Sequence[Hashable]], owner: Mapping,
+                 start: Hashable) -> tuple[set, set]:
+    """The variations and entities reached from `start` by alternating paths (candidate edge,
+    then the edge of the entity's owner)."""
+    variations, entities = {start}, set()
+    frontier = [start]
     while frontier:
         v = frontier.pop()
         for e in candidates.get(v, ()):
@@ -58,6 +64,33 @@ def competing_group(candidates: Mapping[Hashable, Sequence[Hashable]], matching:
                     variations.add(w)
                     frontier.append(w)
     return variations, entities
+
+
+def b_matching(candidates: Mapping[Hashable, Sequence[Hashable]],
+               capacities: Mapping[Hashable, int]) -> dict[Hashable, list]:
+    """A maximum b-matching {variation: [entities]}: variation v takes up to `capacities[v]`
+    distinct entities (1 when not given), and no entity serves two variations.
+
+    Each variation becomes as many slots as it has capacity (capped by its candidates: a slot
+    beyond them could never be filled), and Kuhn's matching runs on the slots; a maximum matching
+    of the slots is a maximum b-matching. Slots are tried in the given order, so the result is
+    as deterministic as `maximum_matching`'s.
+    """
+    slots = {(v, k): list(candidates[v])
+             for v in candidates for k in range(min(capacities.get(v, 1), len(candidates[v])))}
+    matched = maximum_matching(slots)
+    out: dict[Hashable, list] = {v: [] for v in candidates}
+    for (v, _), e in matched.items():
+        out[v].append(e)
+    return out
+
+
+def b_competing_group(candidates: Mapping[Hashable, Sequence[Hashable]],
+                      matching: Mapping[Hashable, Sequence], short: Hashable) -> tuple[set, set]:
+    """`competing_group` for a b-matching: the variations that could give up an entity to
+    `short` and the entities they share (together they have fewer entities than their
+    capacities add up to: Hall's condition with capacities fails)."""
+    return _alternating(candidates, {e: v for v, es in matching.items() for e in es}, short)
 
 
 def min_cost_assignment(costs: Sequence[Mapping[Hashable, Decimal | float | int]]) -> list | None:
