@@ -134,9 +134,9 @@ BAD_GOALS = [
         body='sh:property [ sh:path kg:contentLevel ; '
              'sh:minInclusive "NaN"^^<http://www.w3.org/2001/XMLSchema#double> ]'),
      GoalFormatError, "not a finite number"),
-    ("count two", WRAP.format(body="sh:class kg:Cup").replace("sh:qualifiedMinCount 1",
-                                                                "sh:qualifiedMinCount 2"),
-     GoalFormatError, "qualifiedMinCount 1"),
+    ("count zero", WRAP.format(body="sh:class kg:Cup").replace("sh:qualifiedMinCount 1",
+                                                                 "sh:qualifiedMinCount 0"),
+     GoalFormatError, "qualifiedMinCount 0"),
     ("no variations", GOAL_HEAD + "ex:Goal a sh:NodeShape, kg:Goal ; sh:targetClass kg:Environment .",
      GoalFormatError, "no instance variation"),
     ("malformed", WRAP.format(body="sh:class kg:Cup ;;; ]"), TurtleSyntaxError, "line 6"),

@@ -23,15 +23,8 @@ from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.extremes import Empty
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import b_competing_group, competing_group, maximum_matching
-from kgoal.variations.quantifiers import (
-    CountedPart,
-    CountVerdict,
-    Universal,
-    UniversalVerdict,
-    decide,
-    names,
-    part_indices,
-)
+from kgoal.variations.parts import decide, part_indices
+from kgoal.variations.quantifiers import CountedPart, CountVerdict, Universal, UniversalVerdict, names
 from kgoal.variations.spans import interval_set, is_numeric
 
 SHOWN_CANDIDATES = 3

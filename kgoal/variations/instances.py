@@ -22,6 +22,7 @@ from kgoal.variations.base import META_PARAMETERS, ShapeSink, ShapeSource, Varia
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
 from kgoal.variations.logic import Intersection
+from kgoal.variations.parts import GoalPart, decide
 from kgoal.variations.spans import IntervalSet, Span
 from kgoal.variations.values import path_text, show
 
@@ -290,11 +291,10 @@ class EnvironmentVariation(_NotAValue):
     kind = KG.Goal
 
     def __post_init__(self):
-        from kgoal.variations.quantifiers import CountedPart, Universal, part_key
-
-        if any(not isinstance(p, CountedPart | Universal) for p in self.parts):
-            raise VariationError("a goal's parts are CountedPart or Universal")
-        object.__setattr__(self, "parts", tuple(sorted(self.parts, key=part_key)))
+        if any(not isinstance(p, GoalPart) for p in self.parts):
+            raise VariationError("a goal's parts are goal parts (kgoal.variations.quantifiers: "
+                                 "CountedPart, Universal)")
+        object.__setattr__(self, "parts", tuple(sorted(self.parts, key=lambda p: p.key())))
 
     @property
     def instance_variations(self) -> tuple[InstanceVariation, ...]:
@@ -311,8 +311,6 @@ class EnvironmentVariation(_NotAValue):
     def contains(self, value, knowledge=None) -> bool:
         if not self.parts:
             return self.entities.contains(value.entities.values(), knowledge)
-        from kgoal.variations.quantifiers import decide
-
         nodes = list(value.entities.values())
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
         return decide(len(self.entities.elements), self.parts, members).holds

@@ -12,9 +12,9 @@ for more than that, each in plain SHACL on the goal's `kg:hasEntity` path:
   no entity of scope S fails requirement R, i.e. every entity in S satisfies R (an empty scope
   satisfies it).
 
-They are structure, not values: membership needs the whole environment, so the check layer
-evaluates the instance variations they hold (`shapes`) and decides them with `count_verdict` /
-`universal_verdict` below, which take the members the engine found.
+They are structure, not values: membership needs the whole environment, so the engines evaluate
+the instance variations they hold (`shapes`) and `parts.decide` judges each part on the members
+found (`CountVerdict`, `UniversalVerdict`).
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
 from kgoal.variations.base import ShapeSink
 from kgoal.variations.instances import InstanceVariation
+from kgoal.variations.parts import GoalPart
 
 
 class Quantifier(Enum):
@@ -65,7 +66,7 @@ def _entity_shape(sink: ShapeSink, goal_node) -> BNode:
 
 
 @dataclass(frozen=True)
-class CountedPart:
+class CountedPart(GoalPart):
     """A goal part with a count: at least `least` distinct entities in `variation` (matched, as
     every part's entities are, to no other part), and at most `most` entities of the environment
     in it (None: no maximum).
@@ -107,6 +108,16 @@ class CountedPart:
         return (self.variation,)
 
     @property
+    def capacity(self) -> int:
+        return self.least
+
+    def judge(self, matched, members) -> CountVerdict:
+        return CountVerdict(self, tuple(matched), tuple(members[0]))
+
+    def key(self) -> tuple:
+        return part_key(self)
+
+    @property
     def iri(self) -> URIRef | None:
         return self.variation.iri
 
@@ -131,7 +142,7 @@ class CountedPart:
 
 
 @dataclass(frozen=True)
-class Universal:
+class Universal(GoalPart):
     """Every entity in `scope` satisfies `requirement`: written as "no entity is in scope and
     fails the requirement", `[ sh:and ( S [ sh:not R ] ) ] ; sh:qualifiedMaxCount 0`."""
 
@@ -149,6 +160,14 @@ class Universal:
     @property
     def shapes(self) -> tuple[InstanceVariation, ...]:
         return (self.scope, self.requirement)
+
+    capacity = 0
+
+    def judge(self, matched, members) -> UniversalVerdict:
+        return universal_verdict(self, members[0], members[1])
+
+    def key(self) -> tuple:
+        return part_key(self)
 
     def describe(self) -> str:
         return f"every entity in [{self.scope.describe()}] satisfies [{self.requirement.describe()}]"
@@ -230,56 +249,3 @@ def names(entities: Sequence[URIRef], shown: int = 5) -> str:
     head = ", ".join(short(e) for e in entities[:shown])
     return head + (f" and {len(entities) - shown} more" if len(entities) > shown else "")
 
-
-@dataclass(frozen=True)
-class Decision:
-    """A goal with counted or universal parts decided on the members of its evaluated shapes.
-
-    `matching` maps each evaluated index that takes entities (a one-entity part, or a counted
-    part's shape with a least count) to the entities matched to it, all distinct; `verdicts`
-    has one verdict per part, in the goal's order; `candidates` are the members each matched
-    index could take (what a Hall-condition reason starts from)."""
-
-    matching: dict[int, list[URIRef]]
-    candidates: dict[int, list[URIRef]]
-    verdicts: tuple[CountVerdict | UniversalVerdict, ...]
-    elements: int
-
-    @property
-    def holds(self) -> bool:
-        return (all(self.matching.get(i) for i in range(self.elements))
-                and all(v.holds for v in self.verdicts))
-
-
-def part_indices(elements: int, parts: Sequence[QuantifiedPart]) -> list[int]:
-    """The evaluated index of each part's first shape (the goal's `evaluated` order)."""
-    out, offset = [], elements
-    for part in parts:
-        out.append(offset)
-        offset += len(part.shapes)
-    return out
-
-
-def decide(elements: int, parts: Sequence[QuantifiedPart], members: Sequence[Sequence[URIRef]]
-           ) -> Decision:
-    """Decide a goal: `members[i]` are the entities in evaluated shape i; the first `elements`
-    shapes are the one-entity parts. One b-matching serves the one-entity parts (capacity 1)
-    and the counted parts' least counts together, so no entity counts for two parts."""
-    from kgoal.variations.matching import b_matching
-
-    candidates = {i: list(members[i]) for i in range(elements)}
-    capacities: dict[int, int] = {}
-    starts = part_indices(elements, parts)
-    for part, start in zip(parts, starts, strict=True):
-        if isinstance(part, CountedPart) and part.least:
-            candidates[start] = list(members[start])
-            capacities[start] = part.least
-    matching = b_matching(candidates, capacities)
-    verdicts: list[CountVerdict | UniversalVerdict] = []
-    for part, start in zip(parts, starts, strict=True):
-        if isinstance(part, Universal):
-            verdicts.append(universal_verdict(part, members[start], members[start + 1]))
-        else:
-            verdicts.append(CountVerdict(part, tuple(matching.get(start, ())),
-                                         tuple(members[start])))
-    return Decision(matching, candidates, tuple(verdicts), elements)
