@@ -27,6 +27,8 @@ from kgoal.variations.parts import decide, part_indices
 from kgoal.variations.quantifiers import CountedPart, CountVerdict, Universal, UniversalVerdict, names
 from kgoal.variations.spans import interval_set, is_numeric
 
+BECAUSE = ", because "  # where a part's message turns from the verdict to its first reason
+
 SHOWN_CANDIDATES = 3
 """How many of an unmet variation's closest candidates an answer explains by default (the text
 and `--json` alike); the rest are counted by kind of failure."""
@@ -261,10 +263,11 @@ class CheckResult:
         elif verdict.holds:
             message = f"{head}: all {len(verdict.scope)} do ({names(verdict.scope)})"
         else:
-            because = "; ".join(r.message for r in reasons[:2])
+            first = reasons[0]
+            because = "; ".join(r.message for r in first.failing()) or first.message
             message = (f"{head}: {names(verdict.failing)} "
-                       f"{'does' if len(verdict.failing) == 1 else 'do'} not ({because}"
-                       + ("; ..." if len(reasons) > 2 else "") + ")")
+                       f"{'does' if len(verdict.failing) == 1 else 'do'} not{BECAUSE}{because}"
+                       + (" (and so on)" if len(reasons) > 1 else ""))
         return Comparison("Universal", verdict.holds, value=tuple(verdict.scope),
                           target=verdict.part.requirement, reasons=reasons,
                           variation=outcome.id, message=message)

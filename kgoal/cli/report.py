@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from kgoal.check.comparison import Comparison, describe, path_text, show
-from kgoal.check.verdict import SHOWN_CANDIDATES, CheckResult, VariationOutcome, short_id
+from kgoal.check.verdict import BECAUSE, SHOWN_CANDIDATES, CheckResult, VariationOutcome, short_id
 from kgoal.model.knowledge import short
 
 
@@ -23,7 +23,7 @@ def check_text(result: CheckResult, verbose: bool = False) -> str:
 def _part_lines(reasons: Comparison, verbose: bool) -> list[str]:
     """A counted or universal part: its verdict, then the entities concerned with the
     comparisons that fail on them (the closest few unless `verbose`)."""
-    lines = [f"  {reasons.message}"]
+    lines = [f"  {reasons.message.split(BECAUSE)[0]}"]
     concerned = [r for r in reasons.reasons if not r.holds and r.kind != "Excluded"]
     shown = concerned if verbose else concerned[:SHOWN_CANDIDATES]
     for entity in shown:

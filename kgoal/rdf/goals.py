@@ -126,7 +126,8 @@ def read_part(reader: ShapeReader, goal: Identifier, target: Identifier, shape: 
     a plain one-entity part (`sh:qualifiedMinCount 1` alone)."""
     least = reader.count(shape, SH.qualifiedMinCount)
     most = reader.count(shape, SH.qualifiedMaxCount)
-    what = f"goal {short(goal)}: the kg:hasEntity part on {short(target)}"
+    shown = short(target) if isinstance(target, URIRef) else "a [ ... ] shape"
+    what = f"goal {short(goal)}: the kg:hasEntity part on {shown}"
     if least is None and most is None:
         reader.fail(f"{what} needs sh:qualifiedMinCount (at least n entities) or "
                     "sh:qualifiedMaxCount (at most m)", SH.qualifiedMinCount)
