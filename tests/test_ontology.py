@@ -115,6 +115,9 @@ PROPERTIES = {
     "simulatedTime": ("TraceStep", XSD.decimal, "NonNegativeNumber", 'second'),
 }
 
+# annotation properties that goal files use on shapes (SHACL engines ignore them; kgoal reads them)
+GOAL_FILE_ANNOTATIONS = "center radius atLeastShareOf moreThanShareOf atMostShareOf lessThanShareOf share"
+
 KITCHEN = """
 @prefix kg: <https://w3id.org/kgoal#> .
 @prefix env: <https://example.org/env#> .
@@ -215,6 +218,11 @@ def test_every_term_has_one_type_an_english_label_and_a_comment(graph: Graph) ->
         assert len(labels) == 1 and labels[0].language == "en", f"{term}: label {labels}"
         assert len(comments) == 1 and comments[0].language == "en", f"{term}: comment {comments}"
         assert str(comments[0]).strip().endswith("."), f"{term}: comment is not a sentence"
+
+
+def test_goal_file_terms_are_annotation_properties(graph: Graph) -> None:
+    for name in GOAL_FILE_ANNOTATIONS.split():
+        assert set(graph.objects(kg(name), RDF.type)) == {OWL.AnnotationProperty}, name
 
 
 def test_every_kg_iri_used_is_declared(graph: Graph) -> None:

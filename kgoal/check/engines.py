@@ -149,7 +149,7 @@ class NativeEngine:
         for index, variation in enumerate(variations):
             concept, pinned = variation.concept, variation.entity
             component = concept_component(concept)
-            properties = variation.properties
+            properties, bounds = variation.properties, variation.bounds
             admitted: dict[frozenset, bool] = {}
             for node in nodes:
                 reasons = ()
@@ -166,6 +166,9 @@ class NativeEngine:
                     if not self.complete:
                         continue
                 found = [v for p in properties for v in property_violations(index, node, p, knowledge)]
+                if bounds:
+                    found += [Violation(index, node.id, PROPERTY, b.component, (b.path,))
+                              for b in bounds if not b.contains(node)]
                 if found:
                     violations[(index, node.id)] = found
         return report

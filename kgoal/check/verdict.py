@@ -470,7 +470,8 @@ def _same_aspect(reason: Comparison, violation: Violation) -> bool:
         return reason.kind == "Identity"
     if violation.aspect == CONCEPT:
         return reason.kind == "Concept"
-    return reason.kind == "Property" and reason.path == violation.path
+    return reason.kind in ("Property", "Share") and reason.path == violation.path and \
+        reason.component in (None, violation.component)  # a relative bound names its own
 
 
 def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,

@@ -90,6 +90,8 @@ def _reason_lines(reason: Comparison) -> list[str]:
             line += f" (distance {'+' if reason.distance > 0 else ''}{reason.distance})"
         becauses = _because(reason)
         return [line] + [f"  because {b}" for b in becauses]
+    if reason.distance is not None:
+        return [f"{reason.message} (distance {'+' if reason.distance > 0 else ''}{reason.distance})"]
     return [reason.message]
 
 

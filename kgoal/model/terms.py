@@ -235,6 +235,11 @@ class KG(DefinedNamespace):
     unit: URIRef
     center: URIRef
     radius: URIRef
+    atLeastShareOf: URIRef
+    moreThanShareOf: URIRef
+    atMostShareOf: URIRef
+    lessThanShareOf: URIRef
+    share: URIRef
 
 
 # DefinedNamespace resolves every attribute through a slow metaclass __getattr__; binding the

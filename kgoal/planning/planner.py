@@ -38,7 +38,7 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
         raise KGoalError("avoid takes Avoided steps (kgoal.planning.avoid.Avoided)")
     if timeout is not None and not timeout > 0:
         raise KGoalError(f"the planning timeout must be a positive number of seconds, not {timeout}")
-    if doc.goal.parts:
+    if doc.goal.parts or any(v.bounds for v in doc.goal.instance_variations):
         refused = _unplanned_parts(env, doc, knowledge, metric)
         if refused is not None:
             return refused
@@ -51,15 +51,22 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
 
 def _unplanned_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str
                      ) -> PlanResult | None:
-    """The planners plan for one-entity parts only: a goal with counted or universal parts is
-    planned only when it already holds (nothing to do); otherwise the part it cannot plan for
-    is named, rather than a plan for the rest passed off as a plan for the goal."""
+    """The planners plan for one-entity parts without relative bounds only: a goal with counted
+    or universal parts or relative bounds is planned only when it already holds (nothing to
+    do); otherwise the part it cannot plan for is named, rather than a plan for the rest passed
+    off as a plan for the goal."""
     from kgoal.check.verdict import check
 
     result = check(env, doc, knowledge)
     if result.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=result.assignment,
                           verified=True)
+    if not result.parts:
+        variation = next(o for o in result.outcomes if o.variation.bounds)
+        raise UnplannableGoalError(
+            f"the planner does not yet plan for bounds relative to another property, such as "
+            f"{variation.id}'s {variation.variation.bounds[0].describe()}", file=doc.source,
+            term=variation.id)
     failing = next((p for p in result.parts if not p.holds), result.parts[0])
     raise UnplannableGoalError(
         f"the planner does not yet plan for \"{failing.part.quantifier.value}\" parts such as "

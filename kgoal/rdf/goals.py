@@ -191,6 +191,8 @@ ENTITY_SHAPE_KEYS = frozenset({SH.path, SH.qualifiedValueShape, SH.qualifiedMinC
                                SH.qualifiedMaxCount}) | META_KEYS
 
 
+RELATIVE_KEYS = (KG.atLeastShareOf, KG.moreThanShareOf, KG.atMostShareOf, KG.lessThanShareOf)
+
 TARGETS = (SH.targetClass, SH.targetNode, SH.targetSubjectsOf, SH.targetObjectsOf, SH.target)
 
 
@@ -224,6 +226,11 @@ def check_goal_terms(graph: Graph, knowledge: Knowledge, source: str | None) -> 
             if prop != RDF.type and prop not in knowledge.properties:
                 raise UnknownTermError(f"constrains unknown property {short(prop)}",
                                        file=source, term=str(prop))
+    for key in (*RELATIVE_KEYS, SH.lessThan, SH.lessThanOrEquals):
+        for prop in graph.objects(None, key):
+            if prop not in knowledge.properties:
+                raise UnknownTermError(f"compares with {short(prop)} ({sh_name(key)}), which is "
+                                       "not a property of the ontology", file=source, term=str(prop))
     for concept in graph.objects(None, SH["class"]):
         if concept not in knowledge.classes:
             raise UnknownTermError(f"asks for unknown concept {short(concept)}", file=source,

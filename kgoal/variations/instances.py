@@ -23,6 +23,7 @@ from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
 from kgoal.variations.logic import Intersection
 from kgoal.variations.parts import GoalPart, decide
+from kgoal.variations.shares import RelativeBound
 from kgoal.variations.spans import IntervalSet, Span
 from kgoal.variations.values import path_text, show
 
@@ -137,19 +138,24 @@ class InstanceVariation(_NotAValue):
     properties: tuple[PropertyVariation, ...] = ()
     entity: URIRef | None = None
     comment: str | None = field(default=None, compare=False)
+    bounds: tuple[RelativeBound, ...] = ()  # properties bounded by a share of another one
     kind = KG.InstanceVariation
 
     def __post_init__(self):
         # Shapes have no order in RDF: keep properties sorted so equal goals compare equal.
         ordered = sorted(self.properties, key=lambda p: tuple(map(str, p.path)))
         object.__setattr__(self, "properties", tuple(ordered))
+        if any(not isinstance(b, RelativeBound) for b in self.bounds):
+            raise VariationError("an instance variation's bounds are RelativeBound")
+        object.__setattr__(self, "bounds", tuple(sorted(set(self.bounds), key=repr)))
 
     def contains(self, value: Node, knowledge=None) -> bool:
         if self.entity is not None and value.id != self.entity:
             return False
         if self.concept is not None and not self.concept.contains(value.types, knowledge):
             return False
-        return all(p.contains(value, knowledge) for p in self.properties)
+        return all(p.contains(value, knowledge) for p in self.properties) and \
+            all(b.contains(value) for b in self.bounds)
 
     def describe(self) -> str:
         parts = [self.concept.describe()] if self.concept else []
@@ -157,6 +163,7 @@ class InstanceVariation(_NotAValue):
             parts.append(f"the entity {short(self.entity)}")
         parts += [f"{path_text(p.path)} {p.variation.relation} {p.variation.describe()}"
                   for p in self.properties]
+        parts += [b.describe() for b in self.bounds]
         return "; ".join(parts) or "any entity"
 
     def why(self, value: Node, holds, knowledge, variation_id: str | None = None) -> Why:
@@ -173,6 +180,7 @@ class InstanceVariation(_NotAValue):
                 concept, kind="Concept", entity=value.id, variation=variation_id,
                 message=f"{short(value.id)} is a {show(value.types)[1:-1]}, "
                         f"{'' if concept.holds else 'not '}{self.concept.describe()}"))
+        reasons += [b.explain(value, knowledge, variation_id) for b in self.bounds]
         reasons += [p.explain(value, knowledge, variation_id) for p in self.properties]
         return Why(tuple(reasons))
 
@@ -202,6 +210,8 @@ class InstanceVariation(_NotAValue):
             sink.add(node, SH.node, sink.variation(self.concept))
         for prop in self.properties:
             prop.write_shacl(sink, node)
+        for bound in self.bounds:
+            bound.write_shacl(sink, node)
 
     @staticmethod
     def read_shacl(reader: ShapeSource, node) -> InstanceVariation:
@@ -219,7 +229,11 @@ class InstanceVariation(_NotAValue):
         if concept_parts:
             concept = concept_parts[0] if len(concept_parts) == 1 else Intersection(concept_parts)
         properties: list[PropertyVariation] = []
+        bounds: list[RelativeBound] = []
         for shape in reader.graph.objects(node, SH.property):
+            if RelativeBound.is_bound_shape(reader, shape):
+                bounds.append(RelativeBound.read_shacl(reader, shape))
+                continue
             prop = PropertyVariation.read_shacl(reader, shape)
             if any(p.path == prop.path for p in properties):
                 reader.fail(f"instance variation {short(node)} constrains "
@@ -230,7 +244,7 @@ class InstanceVariation(_NotAValue):
             properties.append(prop)
         return InstanceVariation(iri=node if isinstance(node, URIRef) else None, concept=concept,
                                  properties=tuple(properties), entity=entity,
-                                 comment=_comment(reader, node))
+                                 comment=_comment(reader, node), bounds=tuple(bounds))
 
 
 def _element_key(element: InstanceVariation) -> tuple[bool, str]:
