@@ -361,3 +361,23 @@ def test_b_matching_is_maximum(candidates, capacities):
 ENV_B = "https://w3id.org/kgoal/examples/kitchen#B"
 ENV_C1 = "https://w3id.org/kgoal/examples/kitchen#C1"
 ENV_C2 = "https://w3id.org/kgoal/examples/kitchen#C2"
+
+
+BREAKFAST = KITCHEN_ENV.parent / "quantified" / "breakfast.ttl"
+
+
+@pytest.mark.parametrize("engine", ["native", "pyshacl"])
+def test_the_breakfast_example(engine):
+    """examples/kitchen/quantified/breakfast.ttl, as the README shows it."""
+    code, out, _ = run_cli("check", "--json", "--engine", engine, KITCHEN_ENV, BREAKFAST)
+    data = json.loads(out)
+    assert code == 1 and not data["satisfied"]
+    assert {p["quantifier"]: p["holds"] for p in data["parts"]} == {
+        "at least": True, "at most": True, "none": True, "every": False}
+    every = next(p for p in data["parts"] if p["quantifier"] == "every")
+    assert every["failing"] == [ENV_B] and every["scope_count"] == 3
+    goals = "https://w3id.org/kgoal/examples/goals#"
+    assert data["matched"] == {goals + "Bowl": [ENV_B], goals + "Cup": [ENV_C1, ENV_C2]}
+    assert data["assignment"] == {goals + "Bowl": ENV_B}
+    code, _, err = run_cli("plan", KITCHEN_ENV, BREAKFAST)
+    assert code == 2 and '"every" parts' in err

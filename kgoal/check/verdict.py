@@ -212,7 +212,7 @@ class CheckResult:
         that put it there. The distance is signed: entities still needed (+) or too many (-)."""
         part, index = verdict.part, outcome.start
         name = short_id(self.goal.variation_id(index))
-        count = f"{part.count_text()} entities in {name}"
+        count = f"{part.count_text()} {part.noun()} in {name}"
         reasons: list[Comparison] = [
             Comparison("Matched", True, value=e, entity=e, variation=outcome.id,
                        reasons=(self.instance_comparison(index, e),),

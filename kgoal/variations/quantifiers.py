@@ -112,7 +112,8 @@ class CountedPart(GoalPart):
         return self.least
 
     def judge(self, matched, members) -> CountVerdict:
-        return CountVerdict(self, tuple(matched), tuple(members[0]))
+        chosen = set(matched)  # in the environment's order, not the matching's
+        return CountVerdict(self, tuple(e for e in members[0] if e in chosen), tuple(members[0]))
 
     def key(self) -> tuple:
         return part_key(self)
@@ -129,8 +130,12 @@ class CountedPart(GoalPart):
             return f"between {self.least} and {self.most}"
         return f"{q.value} {self.least if q is not Quantifier.AT_MOST else self.most}"
 
+    def noun(self) -> str:
+        one = self.most == 1 and self.least in (0, 1)
+        return "entity" if one else "entities"
+
     def describe(self) -> str:
-        return f"{self.count_text()} entities in [{self.variation.describe()}]"
+        return f"{self.count_text()} {self.noun()} in [{self.variation.describe()}]"
 
     def write_shacl(self, sink: ShapeSink, goal_node) -> None:
         shape = _entity_shape(sink, goal_node)
