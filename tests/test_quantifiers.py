@@ -314,8 +314,17 @@ def test_membership_equals_brute_force_and_round_trips(knowledge, world):
     assert doc.goal == goal  # read back exactly as built
     assert isomorphic(goal_to_graph(doc.goal), goal_to_graph(goal))
     expected = brute_force(env, goal, knowledge)
-    assert check(env, doc, knowledge).satisfied is expected
+    result = check(env, doc, knowledge)
+    assert result.satisfied is expected
     assert goal.contains(env, knowledge) is expected
+    # the reasons agree with the verdict, part by part, and the answer and distance are whole
+    assert result.reasons.holds is expected
+    parts = result.reasons.reasons[len(result.outcomes):]
+    assert [r.holds for r in parts] == [p.holds for p in result.parts]
+    distance = result.distance()
+    assert (distance.unmet == 0) is expected
+    data = json.loads(json.dumps(result.to_json()))
+    assert set(data["matched"]) >= set(data["assignment"]) if goal.parts else "matched" not in data
 
 
 def _distinctness_bites(goal: EnvironmentVariation) -> bool:
