@@ -347,6 +347,7 @@ def test_verdict_agrees_with_plain_pyshacl(knowledge, world):
     assert NativeEngine(complete=True).evaluate(env, doc, knowledge).keys() == report.keys()
 
 
+@settings(deadline=None)
 @given(st.dictionaries(st.integers(0, 3), st.lists(st.integers(0, 5), unique=True), min_size=1),
        st.dictionaries(st.integers(0, 3), st.integers(1, 3)))
 def test_b_matching_is_maximum(candidates, capacities):
@@ -355,15 +356,11 @@ def test_b_matching_is_maximum(candidates, capacities):
     assert len(used) == len(set(used))
     assert all(e in candidates[v] for v, es in matched.items() for e in es)
     assert all(len(es) <= capacities.get(v, 1) for v, es in matched.items())
-    slots = [v for v in candidates for _ in range(capacities.get(v, 1))]
+    # every way for each entity to serve one variation it is a candidate of, or none
     entities = sorted({e for es in candidates.values() for e in es})
-    best = 0
-    for k in range(len(slots), 0, -1):
-        if any(all(e in candidates[v] for v, e in zip(chosen, choice, strict=True))
-               for chosen in itertools.combinations(slots, k)
-               for choice in itertools.permutations(entities, k)):
-            best = k
-            break
+    choices = [[None] + [v for v in candidates if e in candidates[v]] for e in entities]
+    best = max(sum(min(list(choice).count(v), capacities.get(v, 1)) for v in candidates)
+               for choice in itertools.product(*choices))
     assert len(used) == best
 
 
@@ -390,3 +387,14 @@ def test_the_breakfast_example(engine):
     assert data["assignment"] == {goals + "Bowl": ENV_B}
     code, _, err = run_cli("plan", KITCHEN_ENV, BREAKFAST)
     assert code == 2 and '"every" parts' in err
+
+
+def test_b_matching_of_thousands_needs_no_deep_recursion():
+    """A part asking for 3 000 of 3 001 entities beside a part that can take only the first:
+    the last unit is found along a long alternating path, breadth first."""
+    entities = list(range(3001))
+    matched = b_matching({"many": entities, "first": [0]}, {"many": 3000})
+    assert matched["first"] == [0] and len(matched["many"]) == 3000 and 0 not in matched["many"]
+    shuffled = {"a": entities[::-1], "b": entities[:2], "c": entities[1:3]}
+    matched = b_matching(shuffled, {"a": 2999})
+    assert sum(map(len, matched.values())) == 3001

@@ -71,18 +71,60 @@ def b_matching(candidates: Mapping[Hashable, Sequence[Hashable]],
     """A maximum b-matching {variation: [entities]}: variation v takes up to `capacities[v]`
     distinct entities (1 when not given), and no entity serves two variations.
 
-    Each variation becomes as many slots as it has capacity (capped by its candidates: a slot
-    beyond them could never be filled), and Kuhn's matching runs on the slots; a maximum matching
-    of the slots is a maximum b-matching. Slots are tried in the given order, so the result is
-    as deterministic as `maximum_matching`'s.
+    Each unit of a variation's capacity is filled by an augmenting path found breadth first,
+    without recursion: "at least 3 000 cups" would otherwise chase a path through 3 000 of its
+    own slots. A variation takes the next free candidate directly when it has one (a path of
+    length one, found with a pointer into its candidates, so the greedy part is linear). Once a
+    variation has no augmenting path it never gets one later, so stopping there gives a
+    maximum b-matching (the slot argument of Kuhn's algorithm). Deterministic: variations and
+    candidates are tried in the given order.
     """
-    slots = {(v, k): list(candidates[v])
-             for v in candidates for k in range(min(capacities.get(v, 1), len(candidates[v])))}
-    matched = maximum_matching(slots)
-    out: dict[Hashable, list] = {v: [] for v in candidates}
-    for (v, _), e in matched.items():
-        out[v].append(e)
-    return out
+    owner: dict[Hashable, Hashable] = {}
+    taken: dict[Hashable, list] = {v: [] for v in candidates}
+    for v in candidates:
+        options, cursor = candidates[v], 0
+        for _ in range(min(capacities.get(v, 1), len(options))):
+            while cursor < len(options) and options[cursor] in owner:
+                cursor += 1
+            if cursor < len(options):
+                owner[options[cursor]] = v
+                taken[v].append(options[cursor])
+                continue
+            if not _augment(v, candidates, owner, taken):
+                break
+    return taken
+
+
+def _augment(start: Hashable, candidates: Mapping[Hashable, Sequence[Hashable]],
+             owner: dict, taken: dict) -> bool:
+    """One more entity for `start` along a shortest alternating path, if there is one: each
+    variation on the path takes the next one's entity and passes its own on, the last takes a
+    free entity."""
+    parent: dict[Hashable, tuple[Hashable, Hashable]] = {}  # variation -> (came from, its entity)
+    frontier, seen, visited = [start], {start}, set()
+    while frontier:
+        following = []
+        for u in frontier:
+            for e in candidates[u]:
+                w = owner.get(e)
+                if e in visited or w == u:
+                    continue
+                visited.add(e)
+                if w is None:
+                    while True:
+                        owner[e] = u
+                        taken[u].append(e)
+                        if u == start:
+                            return True
+                        u, given = parent[u]
+                        taken[owner[given]].remove(given)
+                        e = given
+                if w not in seen:
+                    seen.add(w)
+                    parent[w] = (u, e)
+                    following.append(w)
+        frontier = following
+    return False
 
 
 def b_competing_group(candidates: Mapping[Hashable, Sequence[Hashable]],
