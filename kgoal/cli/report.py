@@ -28,7 +28,8 @@ def _part_lines(reasons: Comparison, verbose: bool) -> list[str]:
     shown = concerned if verbose else concerned[:SHOWN_CANDIDATES]
     for entity in shown:
         failing = entity.failing() or [r for c in entity.reasons for r in c.reasons]
-        lines.append(f"    - {entity.message}")
+        head = f"{short(entity.entity)}:" if entity.kind == "Instance" else entity.message
+        lines.append(f"    - {head}")
         for reason in failing:
             lines.extend("      " + line for line in (_reason_lines(reason) if not reason.holds
                                                       else [reason.message]))
