@@ -211,7 +211,7 @@ class CheckResult:
         failing candidates; at most m: every entity in the variation, each with the comparisons
         that put it there. The distance is signed: entities still needed (+) or too many (-)."""
         part, index = verdict.part, outcome.start
-        name = short_id(self.goal.variation_id(index))
+        name = self._shape_name(index)
         count = f"{part.count_text()} {part.noun()} in {name}"
         reasons: list[Comparison] = [
             Comparison("Matched", True, value=e, entity=e, variation=outcome.id,
@@ -253,10 +253,9 @@ class CheckResult:
     def _universal_reasons(self, outcome: PartOutcome, verdict: UniversalVerdict) -> Comparison:
         """Every entity in scope satisfies the requirement: one reason per entity that does
         not, with the requirement's failing comparisons on it."""
-        scope = short_id(self.goal.variation_id(outcome.start))
-        requirement = short_id(self.goal.variation_id(outcome.start + 1))
-        head = (f"every entity in {scope} ({describe(verdict.part.scope)}) satisfies "
-                f"{requirement} ({describe(verdict.part.requirement)})")
+        scope = self._shape_name(outcome.start)
+        head = (f"every entity in {self._shape_name(outcome.start, True)} satisfies "
+                f"{self._shape_name(outcome.start + 1, True)}")
         reasons = tuple(self.instance_comparison(outcome.start + 1, e) for e in verdict.failing)
         if verdict.vacuous:
             message = f"{head}: holds, as no entity is in {scope}"
@@ -271,6 +270,15 @@ class CheckResult:
         return Comparison("Universal", verdict.holds, value=tuple(verdict.scope),
                           target=verdict.part.requirement, reasons=reasons,
                           variation=outcome.id, message=message)
+
+    def _shape_name(self, index: int, described: bool = False) -> str:
+        """An evaluated shape as a reason names it: `Cup` (`Cup (kg:Cup or a subconcept)` when
+        `described`), or its description in brackets when it is a blank node."""
+        shape_id = self.goal.variation_id(index)
+        text = describe(self.goal.goal.evaluated[index])
+        if shape_id.startswith("_:"):
+            return f"[{text}]"
+        return f"{short_id(shape_id)} ({text})" if described else short_id(shape_id)
 
     def _owners(self) -> dict[URIRef, str]:
         """Which part each matched entity serves."""
