@@ -398,3 +398,21 @@ def test_b_matching_of_thousands_needs_no_deep_recursion():
     shuffled = {"a": entities[::-1], "b": entities[:2], "c": entities[1:3]}
     matched = b_matching(shuffled, {"a": 2999})
     assert sum(map(len, matched.values())) == 3001
+
+
+def test_hand_written_goals_round_trip(knowledge):
+    """A goal file as people write it reads, writes and reads back to the same goal; the file
+    kgoal writes is read back to an isomorphic graph."""
+    from kgoal.rdf.goals import read_goal
+
+    texts = [BREAKFAST.read_text(), goal_text(
+        part("ex:Bowl", "sh:qualifiedMinCount 1"), part("ex:Cups", "sh:qualifiedMinCount 1 ; "
+                                                        "sh:qualifiedMaxCount 3"),
+        part("ex:Dirty", "sh:qualifiedMaxCount 0"), part(UNIVERSAL, "sh:qualifiedMaxCount 0"))]
+    for text in texts:
+        doc = goal_from_graph(Graph().parse(data=text, format="turtle"), knowledge)
+        written = goal_to_graph(doc.goal)
+        again = goal_from_graph(written, knowledge)
+        assert again.goal == doc.goal and again.goal.parts
+        assert isomorphic(goal_to_graph(again.goal), written)
+    assert read_goal(BREAKFAST, knowledge).goal.describe().count("every entity in") == 1
