@@ -416,3 +416,13 @@ def test_hand_written_goals_round_trip(knowledge):
         assert again.goal == doc.goal and again.goal.parts
         assert isomorphic(goal_to_graph(again.goal), written)
     assert read_goal(BREAKFAST, knowledge).goal.describe().count("every entity in") == 1
+
+
+def test_the_goal_variation_explains_itself_per_part(knowledge, kitchen):
+    doc = goal_from_graph(Graph().parse(data=BREAKFAST.read_text(), format="turtle"), knowledge)
+    comparison = doc.goal.explain(kitchen, knowledge)
+    assert not comparison.holds
+    holds = {(r.target.quantifier.value if r.kind == "Part" else "some"): r.holds
+             for r in comparison.reasons}
+    assert holds == {"some": True, "at least": True, "at most": True, "none": True, "every": False}
+    assert "every entity in" in comparison.failing()[0].message

@@ -334,7 +334,23 @@ class EnvironmentVariation(_NotAValue):
                          + [p.describe() for p in self.parts])
 
     def why(self, value, holds, knowledge) -> Why:
-        return Why((self.entities.explain(list(value.entities.values()), knowledge),))
+        """The matching of the elements, and with counted or universal parts a verdict per
+        part (the check layer's reasons go down to each entity's comparisons)."""
+        if not self.parts:
+            return Why((self.entities.explain(list(value.entities.values()), knowledge),))
+        nodes = list(value.entities.values())
+        members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
+        decision = decide(len(self.entities.elements), self.parts, members)
+        reasons = [Comparison("Assignment", bool(decision.matching.get(i)), target=element,
+                              value=(decision.matching.get(i) or [None])[0],
+                              message=f"[{element.describe()}] is "
+                                      f"{'met' if decision.matching.get(i) else 'not met'}")
+                   for i, element in enumerate(self.entities.elements)]
+        reasons += [Comparison("Part", verdict.holds, target=part,
+                               message=f"{part.describe()}: "
+                                       f"{'holds' if verdict.holds else 'does not hold'}")
+                    for part, verdict in zip(self.parts, decision.verdicts, strict=True)]
+        return Why(tuple(reasons))
 
     def write_shacl(self, sink: ShapeSink, node) -> None:
         """The contract's `kg:Goal` node shape."""
