@@ -30,9 +30,9 @@ from check_scaling import GOAL, kitchen_turtle, median_time  # noqa: E402
 
 from kgoal.check.engines import NativeEngine, PyShaclEngine  # noqa: E402
 from kgoal.check.verdict import check  # noqa: E402
+from kgoal.model.terms import KG  # noqa: E402
 from kgoal.rdf.environment_file import read_environment  # noqa: E402
 from kgoal.rdf.goals import read_goal  # noqa: E402
-from kgoal.model.terms import KG  # noqa: E402
 from kgoal.rdf.ontology import load_knowledge  # noqa: E402
 from kgoal.variations.shares import Comparator, RelativeBound  # noqa: E402
 
@@ -79,7 +79,7 @@ def main() -> None:
             (folder / "env.ttl").write_text(kitchen_turtle(n))
             env = read_environment(folder / "env.ttl", knowledge)
 
-            def run(name, engine):
+            def run(name, engine, env=env):
                 result = check(env, read_goal(folder / name, knowledge), knowledge, engine)
                 result.to_json()
                 return result

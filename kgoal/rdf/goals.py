@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from rdflib import RDF, RDFS, Graph, Literal, URIRef
+from rdflib import RDF, RDFS, Graph, URIRef
 from rdflib.namespace import SH
 from rdflib.term import Identifier
 
@@ -17,7 +17,6 @@ from kgoal.model.errors import GoalFormatError, UnknownTermError
 from kgoal.model.files import write_graph
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG, KGOAL_NS
-from kgoal.model.values import exact_number
 from kgoal.rdf.shacl import META_KEYS, ShapeReader, sh_name, write_goal
 from kgoal.rdf.turtle import read_graph
 from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation

@@ -25,7 +25,8 @@ class GoalPart(ABC):
     @property
     @abstractmethod
     def shapes(self) -> tuple:
-        """The instance variations (`instances.InstanceVariation`) whose members decide the part, in a fixed order."""
+        """The instance variations (`instances.InstanceVariation`) whose members decide the
+        part, in a fixed order."""
 
     @property
     @abstractmethod
