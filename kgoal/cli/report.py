@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from kgoal.check.comparison import Comparison, describe, path_text, show
-from kgoal.check.verdict import SHOWN_CANDIDATES, CheckResult, VariationOutcome, short_id
+from kgoal.check.verdict import BECAUSE, SHOWN_CANDIDATES, CheckResult, VariationOutcome, short_id
 from kgoal.model.knowledge import short
 
 
@@ -12,12 +12,33 @@ def check_text(result: CheckResult, verbose: bool = False) -> str:
              + ("SATISFIED" if result.satisfied else "NOT SATISFIED")]
     for outcome in result.outcomes:
         lines.extend(_outcome_lines(result, outcome, verbose))
+    for part in result.parts:
+        lines.extend(_part_lines(result.reasons.reasons[len(result.outcomes) + part.index], verbose))
     if result.report.shacl_conforms is not None and result.report.shacl_conforms != result.satisfied:
         related = any(o.relations for o in result.outcomes)
         lines.append("  note: plain SHACL " + ("accepts" if result.report.shacl_conforms else "rejects")
                      + " this goal because it does not require distinct entities"
                      + (" nor relations to the very entity matched to the other part" if related else ""))
     return "\n".join(lines)
+
+
+def _part_lines(reasons: Comparison, verbose: bool) -> list[str]:
+    """A counted or universal part: its verdict, then the entities concerned with the
+    comparisons that fail on them (the closest few unless `verbose`)."""
+    lines = [f"  {reasons.message.split(BECAUSE)[0]}"]
+    concerned = [r for r in reasons.reasons if not r.holds and r.kind != "Excluded"]
+    shown = concerned if verbose else concerned[:SHOWN_CANDIDATES]
+    for entity in shown:
+        failing = entity.failing() or [r for c in entity.reasons for r in c.reasons]
+        head = f"{short(entity.entity)}:" if entity.kind == "Instance" else entity.message
+        lines.append(f"    - {head}")
+        for reason in failing:
+            lines.extend("      " + line for line in (_reason_lines(reason) if not reason.holds
+                                                      else [reason.message]))
+    hidden = len(concerned) - len(shown)
+    if hidden > 0:
+        lines.append(f"    ... and {hidden} more (--verbose shows all)")
+    return lines
 
 
 def _goal_name(result: CheckResult) -> str:
@@ -84,6 +105,8 @@ def _reason_lines(reason: Comparison) -> list[str]:
             line += f" (distance {'+' if reason.distance > 0 else ''}{reason.distance})"
         becauses = _because(reason)
         return [line] + [f"  because {b}" for b in becauses]
+    if reason.distance is not None:
+        return [f"{reason.message} (distance {'+' if reason.distance > 0 else ''}{reason.distance})"]
     return [reason.message]
 
 

@@ -257,6 +257,11 @@ class KG(DefinedNamespace):
     radius: URIRef
     nextToPart: URIRef
     within: URIRef
+    atLeastShareOf: URIRef
+    moreThanShareOf: URIRef
+    atMostShareOf: URIRef
+    lessThanShareOf: URIRef
+    share: URIRef
 
 
 # DefinedNamespace resolves every attribute through a slow metaclass __getattr__; binding the

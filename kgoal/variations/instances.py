@@ -23,6 +23,8 @@ from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
 from kgoal.variations.logic import Intersection
 from kgoal.variations.relations import REFERENCE_PATH, NextTo, part_relations, read_next_to
+from kgoal.variations.parts import GoalPart, decide
+from kgoal.variations.shares import RelativeBound
 from kgoal.variations.spans import IntervalSet, Span
 from kgoal.variations.values import path_text, show
 
@@ -139,19 +141,24 @@ class InstanceVariation(_NotAValue):
     entity: URIRef | None = None
     comment: str | None = field(default=None, compare=False)
     relations: tuple[NextTo, ...] = ()
+    bounds: tuple[RelativeBound, ...] = ()  # properties bounded by a share of another one
     kind = KG.InstanceVariation
 
     def __post_init__(self):
         # Shapes have no order in RDF: keep properties sorted so equal goals compare equal.
         ordered = sorted(self.properties, key=lambda p: tuple(map(str, p.path)))
         object.__setattr__(self, "properties", tuple(ordered))
+        if any(not isinstance(b, RelativeBound) for b in self.bounds):
+            raise VariationError("an instance variation's bounds are RelativeBound")
+        object.__setattr__(self, "bounds", tuple(sorted(set(self.bounds), key=repr)))
 
     def contains(self, value: Node, knowledge=None) -> bool:
         if self.entity is not None and value.id != self.entity:
             return False
         if self.concept is not None and not self.concept.contains(value.types, knowledge):
             return False
-        return all(p.contains(value, knowledge) for p in self.properties)
+        return all(p.contains(value, knowledge) for p in self.properties) and \
+            all(b.contains(value) for b in self.bounds)
 
     def describe(self) -> str:
         parts = [self.concept.describe()] if self.concept else []
@@ -160,6 +167,7 @@ class InstanceVariation(_NotAValue):
         parts += [f"{path_text(p.path)} {p.variation.relation} {p.variation.describe()}"
                   for p in self.properties]
         parts += [r.describe() for r in self.relations]
+        parts += [b.describe() for b in self.bounds]
         return "; ".join(parts) or "any entity"
 
     def why(self, value: Node, holds, knowledge, variation_id: str | None = None) -> Why:
@@ -176,6 +184,7 @@ class InstanceVariation(_NotAValue):
                 concept, kind="Concept", entity=value.id, variation=variation_id,
                 message=f"{short(value.id)} is a {show(value.types)[1:-1]}, "
                         f"{'' if concept.holds else 'not '}{self.concept.describe()}"))
+        reasons += [b.explain(value, knowledge, variation_id) for b in self.bounds]
         reasons += [p.explain(value, knowledge, variation_id) for p in self.properties]
         return Why(tuple(reasons))
 
@@ -207,6 +216,8 @@ class InstanceVariation(_NotAValue):
             prop.write_shacl(sink, node)
         for relation in self.relations:
             relation.write_shacl(sink, node)
+        for bound in self.bounds:
+            bound.write_shacl(sink, node)
 
     @staticmethod
     def read_shacl(reader: ShapeSource, node) -> InstanceVariation:
@@ -224,7 +235,11 @@ class InstanceVariation(_NotAValue):
         if concept_parts:
             concept = concept_parts[0] if len(concept_parts) == 1 else Intersection(concept_parts)
         properties: list[PropertyVariation] = []
+        bounds: list[RelativeBound] = []
         for shape in reader.graph.objects(node, SH.property):
+            if RelativeBound.is_bound_shape(reader, shape):
+                bounds.append(RelativeBound.read_shacl(reader, shape))
+                continue
             prop = PropertyVariation.read_shacl(reader, shape)
             if any(p.path == prop.path for p in properties):
                 reader.fail(f"instance variation {short(node)} constrains "
@@ -237,7 +252,8 @@ class InstanceVariation(_NotAValue):
         return InstanceVariation(iri=node if isinstance(node, URIRef) else None, concept=concept,
                                  properties=tuple(properties), entity=entity,
                                  comment=_comment(reader, node),
-                                 relations=tuple(sorted(relations, key=lambda r: str(r.part))))
+                                 relations=tuple(sorted(relations, key=lambda r: str(r.part))),
+                                 bounds=tuple(bounds))
 
 
 def _element_key(element: InstanceVariation) -> tuple[bool, str]:
@@ -310,20 +326,56 @@ class EnvironmentVariation(_NotAValue):
     iri: URIRef | None
     entities: CollectionTypeA
     comment: str | None = field(default=None, compare=False)
+    parts: tuple = ()  # counted and universal parts (kgoal.variations.quantifiers)
     kind = KG.Goal
+
+    def __post_init__(self):
+        if any(not isinstance(p, GoalPart) for p in self.parts):
+            raise VariationError("a goal's parts are goal parts (kgoal.variations.quantifiers: "
+                                 "CountedPart, Universal)")
+        object.__setattr__(self, "parts", tuple(sorted(self.parts, key=lambda p: p.key())))
 
     @property
     def instance_variations(self) -> tuple[InstanceVariation, ...]:
+        """The parts met by one entity each (what the planners plan for)."""
         return self.entities.elements
 
+    @property
+    def evaluated(self) -> tuple[InstanceVariation, ...]:
+        """Every instance variation the engines evaluate: the one-entity parts first (their
+        indices are those of `instance_variations`), then the shapes of each counted or
+        universal part in order."""
+        return self.entities.elements + tuple(s for p in self.parts for s in p.shapes)
+
     def contains(self, value, knowledge=None) -> bool:
-        return self.entities.contains(value.entities.values(), knowledge)
+        if not self.parts:
+            return self.entities.contains(value.entities.values(), knowledge)
+        nodes = list(value.entities.values())
+        members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
+        return decide(len(self.entities.elements), self.parts, members).holds
 
     def describe(self) -> str:
-        return self.entities.describe()
+        return "; ".join([self.entities.describe()] * bool(self.entities.elements)
+                         + [p.describe() for p in self.parts])
 
     def why(self, value, holds, knowledge) -> Why:
-        return Why((self.entities.explain(list(value.entities.values()), knowledge),))
+        """The matching of the elements, and with counted or universal parts a verdict per
+        part (the check layer's reasons go down to each entity's comparisons)."""
+        if not self.parts:
+            return Why((self.entities.explain(list(value.entities.values()), knowledge),))
+        nodes = list(value.entities.values())
+        members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
+        decision = decide(len(self.entities.elements), self.parts, members)
+        reasons = [Comparison("Assignment", bool(decision.matching.get(i)), target=element,
+                              value=(decision.matching.get(i) or [None])[0],
+                              message=f"[{element.describe()}] is "
+                                      f"{'met' if decision.matching.get(i) else 'not met'}")
+                   for i, element in enumerate(self.entities.elements)]
+        reasons += [Comparison("Part", verdict.holds, target=part,
+                               message=f"{part.describe()}: "
+                                       f"{'holds' if verdict.holds else 'does not hold'}")
+                    for part, verdict in zip(self.parts, decision.verdicts, strict=True)]
+        return Why(tuple(reasons))
 
     def write_shacl(self, sink: ShapeSink, node) -> None:
         """The contract's `kg:Goal` node shape."""
@@ -332,6 +384,8 @@ class EnvironmentVariation(_NotAValue):
         if self.comment:
             sink.add(node, RDFS.comment, Literal(self.comment))
         self.entities.write_shacl(sink, node)
+        for part in self.parts:
+            part.write_shacl(sink, node)
 
 
 Goal = EnvironmentVariation
