@@ -342,6 +342,15 @@ def bad_next_to(within: str) -> str:
         f"kg:nextToPart ex:Saucer ; kg:within {within} ; sh:select \"SELECT $this WHERE {{ }}\" ] ;")
 
 
+BAD_GOALS["beside a counted part"] = (
+    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:Cups ; "
+    "sh:qualifiedMinCount 2 ] .\nex:Cups a sh:NodeShape, kg:InstanceVariation ; sh:class kg:Cup .\n",
+    "has counted or universal parts and relations between parts")
+BAD_GOALS["in a universal's requirement"] = (
+    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMaxCount 0 ; "
+    "sh:qualifiedValueShape [ sh:and ( [ sh:class kg:Mug ] [ sh:not [ sh:property [ sh:path "
+    "( kg:location kg:reference ) ; sh:node ex:Saucer ] ] ] ) ] ] .\n",
+    "has counted or universal parts and relations between parts")
 BAD_GOALS["negative distance"] = (bad_next_to("-0.1"), "has kg:within -0.1, a negative distance")
 BAD_GOALS["NaN distance"] = (bad_next_to('"NaN"^^xsd:decimal'), "kg:within")
 BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextToPart ex:Saucer", "kg:nextToPart ex:CupOnSaucer"),
