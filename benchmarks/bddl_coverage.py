@@ -10,10 +10,8 @@ expressed goal, two scenes are checked by three judges (kgoal.check.bddl):
 
 * BDDL     - bddl's own meaning of the goal over the scene (kgoal.rdf.bddl.semantics), the oracle
 * pyshacl  - plain pyshacl on the environment and goal graphs (no inference), the baseline
-* kgoal    - kgoal's native check, where kgoal's goal reader takes the file; a goal with a nested
-             reference shape (spec 6) counts as kgoal-checked only once kgoal passes the probe in
-             kgoal.check.bddl (the relations branch); universals and counts wait for the
-             quantifiers branch, whose reader refuses them today
+* kgoal    - kgoal's native check, where kgoal's goal reader takes the file (the table after the
+             coverage counts the forms it still refuses)
 
 and the scenes are the `:init` (it must not meet the goal unless BDDL says it does) and the goal
 scene in which every goal literal was made true (witnesses: see kgoal.rdf.bddl.semantics), which
@@ -85,10 +83,9 @@ def main() -> None:
         print(f"| {why} | {count} |")
 
     reads = [r for r in expressed if r.kgoal_reads]
-    checked = [r for r in expressed if r.kgoal_checked]
-    agree = [r for r in checked if r.init.kgoal == r.init.bddl and r.witness.kgoal == r.witness.bddl]
-    print(f"\nkgoal reads {len(reads)} of the {len(expressed)} expressed goals; it checks {len(checked)} "
-          f"(the rest use a nested reference, spec 6), agreeing with BDDL on {len(agree)}.")
+    agree = [r for r in reads if r.init.kgoal == r.init.bddl and r.witness.kgoal == r.witness.bddl]
+    print(f"\nkgoal reads and checks {len(reads)} of the {len(expressed)} expressed goals, agreeing "
+          f"with BDDL on {len(agree)}.")
     print(f"init scenes BDDL says meet their goal: {sum(r.init.bddl for r in expressed)}")
     kgoal_refusals = collections.Counter(_reason(r.kgoal_refusal) for r in expressed if r.kgoal_refusal)
     print("\n| why kgoal's reader refuses an expressed goal today | goals |\n| --- | ---: |")

@@ -67,14 +67,14 @@ def test_sample_activity(sample, name):
     assert result.init.pyshacl == result.init.bddl, "pyshacl disagrees with BDDL on :init"
     assert result.witness.bddl, "the scene with every goal literal made true misses the goal"
     assert result.witness.pyshacl, "pyshacl finds the goal scene outside the goal"
-    if result.kgoal_checked:
+    if result.kgoal_reads:
         assert result.init.kgoal == result.init.bddl and result.witness.kgoal, "kgoal disagrees"
 
 
 def test_kgoal_reads_and_checks_part_of_the_sample(sample):
-    """Today's kgoal reads the goals made only of named objects' facts; universals, counts and
-    nested references wait for the quantifiers and relations branches."""
-    checked = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED and r.kgoal_checked]
+    """kgoal's own reader takes part of the sample's goals (the coverage benchmark counts which
+    forms it still refuses), and on those its verdicts are BDDL's (test_sample_activity)."""
+    checked = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED and r.kgoal_reads]
     assert checked, "kgoal read none of the sample's goals"
 
 

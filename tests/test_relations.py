@@ -353,7 +353,8 @@ BAD_GOALS["in a universal's requirement"] = (
     "has counted or universal parts and relations between parts")
 BAD_GOALS["negative distance"] = (bad_next_to("-0.1"), "has kg:within -0.1, a negative distance")
 BAD_GOALS["NaN distance"] = (bad_next_to('"NaN"^^xsd:decimal'), "kg:within")
-BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextToPart ex:Saucer", "kg:nextToPart ex:CupOnSaucer"),
+BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextToPart ex:Saucer",
+                                                          "kg:nextToPart ex:CupOnSaucer"),
                                "CupOnSaucer relates to itself")
 
 

@@ -11,20 +11,17 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from enum import Enum
-from functools import cache
 from pathlib import Path
 
 from pyshacl import validate
 from rdflib import Graph
-from rdflib.namespace import SH
 
 from kgoal.check.engines import engine_named
 from kgoal.check.verdict import check
 from kgoal.model.errors import KGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.resources import ontology_files
-from kgoal.rdf.bddl.importer import ImportedActivity, import_parsed, import_problem
-from kgoal.rdf.bddl.problem import parse_problem
+from kgoal.rdf.bddl.importer import ImportedActivity, import_problem
 from kgoal.rdf.bddl.scene import scene_graph
 from kgoal.rdf.bddl.semantics import holds, witness
 from kgoal.rdf.bddl.sexpr import NotExpressible
@@ -62,7 +59,6 @@ class ActivityCheck:
     message: str | None = None
     kgoal_reads: bool = False  # kgoal's goal reader accepts the file
     kgoal_refusal: str | None = None
-    kgoal_pending: bool = False  # it reads a nested reference shape (spec 6) it does not yet check
     init: SceneVerdicts | None = None
     witness: SceneVerdicts | None = None
     forms: list[str] = field(default_factory=list)
@@ -72,10 +68,6 @@ class ActivityCheck:
         """Expressed, every verdict agreeing with BDDL's, and the witness satisfying the goal."""
         return (self.outcome is Outcome.EXPRESSED and self.init.agree and self.witness.agree
                 and self.witness.bddl)
-
-    @property
-    def kgoal_checked(self) -> bool:
-        return self.kgoal_reads and not self.kgoal_pending
 
 
 _BASE: Graph | None = None
@@ -106,9 +98,6 @@ def check_activity(path: str | Path, with_kgoal: bool = True) -> ActivityCheck:
             result.kgoal_reads = True
         except KGoalError as exc:
             result.kgoal_refusal = exc.detail
-        if doc is not None and uses_nested_reference(activity.goal.graph) \
-                and not kgoal_checks_nested_references():
-            result.kgoal_pending, doc = True, None
     terms = activity.terms
     start = activity.init_scene
     result.init = _verdicts(activity, activity.init, holds(terms, start, terms.problem.goal),
@@ -117,34 +106,6 @@ def check_activity(path: str | Path, with_kgoal: bool = True) -> ActivityCheck:
     result.witness = _verdicts(activity, scene_graph(terms, goal_scene),
                                holds(terms, goal_scene, terms.problem.goal), knowledge, doc)
     return result
-
-
-def uses_nested_reference(goal: Graph) -> bool:
-    """Whether a goal says what an entity's reference must be (spec 6: `sh:node` on a path)."""
-    return any(True for _ in goal.subject_objects(SH.node))
-
-
-# A state with the egg in the sack meets the goal; kgoal checks nested references once it says so.
-_PROBE = """(define (problem kgoal_probe) (:domain omnigibson)
- (:objects egg.n.02_1 - egg.n.02 sack.n.01_1 - sack.n.01 floor.n.01_1 - floor.n.01)
- (:init (ontop egg.n.02_1 floor.n.01_1) (ontop sack.n.01_1 floor.n.01_1))
- (:goal (exists (?sack.n.01 - sack.n.01) (inside ?egg.n.02_1 ?sack.n.01))))"""
-
-
-@cache
-def kgoal_checks_nested_references() -> bool:
-    """Whether this kgoal checks "the reference satisfies V" (spec 6, the relations branch):
-    a nested instance variation is read today as a variation of the reference's IRI itself.
-    Asked of kgoal on a two-object activity, so the checks use kgoal there from the day it can."""
-    activity = import_parsed(parse_problem(_PROBE, "kgoal_probe.bddl"))
-    knowledge = Knowledge(_base() + activity.module, canonical_terms=True)
-    doc = goal_from_graph(activity.goal.graph, knowledge)
-    met = witness(activity.terms, activity.init_scene)
-    verdicts = []
-    for data in (activity.init, scene_graph(activity.terms, met)):
-        environment = environment_from_graph(data, knowledge)
-        verdicts.append(check(environment, doc, knowledge, engine_named("native")).satisfied)
-    return verdicts == [False, True]
 
 
 def _verdicts(activity: ImportedActivity, data: Graph, expected: bool, knowledge, doc) -> SceneVerdicts:

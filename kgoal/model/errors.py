@@ -43,17 +43,14 @@ class GoalFormatError(KGoalError):
     """A goal file is not a goal kgoal can read (no kg:Goal, unsupported SHACL, bad bounds)."""
 
 
-class UnplannableGoalError(KGoalError):
-    """A goal is well formed but uses a kind the planners do not plan for yet."""
-
-
 class VariationError(KGoalError):
     """A variation is built from values it cannot hold (NaN bounds, mixed kinds)."""
 
 
 class UnplannableGoalError(KGoalError):
-    """A goal kgoal can check but not yet plan for (relations between parts): refused with the
-    part named, rather than planned as if the relation were not there."""
+    """A goal kgoal can check but not yet plan for (relations between parts, counted or universal
+    parts, relative bounds): refused with the part named, rather than planned as if that part
+    were not there."""
 
 
 class OwlToolError(KGoalError):

@@ -20,8 +20,8 @@ from kgoal.model.terms import KG, KGOAL_NS
 from kgoal.rdf.shacl import META_KEYS, ShapeReader, sh_name, write_goal
 from kgoal.rdf.turtle import read_graph
 from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation
-from kgoal.variations.relations import MatchedReference, part_relations
 from kgoal.variations.quantifiers import CountedPart, QuantifiedPart, Universal
+from kgoal.variations.relations import MatchedReference, part_relations
 
 
 @dataclass(frozen=True)

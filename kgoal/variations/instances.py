@@ -22,8 +22,8 @@ from kgoal.variations.base import META_PARAMETERS, ShapeSink, ShapeSource, Varia
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
 from kgoal.variations.logic import Intersection
-from kgoal.variations.relations import REFERENCE_PATH, NextTo, part_relations, read_next_to
 from kgoal.variations.parts import GoalPart, decide
+from kgoal.variations.relations import REFERENCE_PATH, NextTo, part_relations, read_next_to
 from kgoal.variations.shares import RelativeBound
 from kgoal.variations.spans import IntervalSet, Span
 from kgoal.variations.values import path_text, show
