@@ -222,3 +222,90 @@ def test_kinds_come_from_the_value_domain(knowledge):
     assert [k for k, _ in learner._number_kinds(KG.contentLevel)] == [
         "closed", "fixed", "open", "left-open", "right-open", "at-least", "at-most", "outside", "any"]
     assert [k for k, _ in learner._number_kinds(KG.isOpen)] == ["fixed", "any"]
+
+
+def demonstration(tmp_path, name: str, base: str, edits: list[tuple[str, str]]) -> tuple:
+    """A demonstration made from a bundled state: `edits` turn its text into the state after."""
+    before = (DEMOS / base / "before.ttl").read_text()
+    after = before
+    for old, new in edits:
+        assert old in after, old
+        after = after.replace(old, new, 1)
+    paths = tmp_path / f"{name}_before.ttl", tmp_path / f"{name}_after.ttl"
+    paths[0].write_text(before)
+    paths[1].write_text(after)
+    return paths
+
+
+CUPS_FILLED = [  # both cups get 0.25 L from the carton
+    ("kg:contentVolume 1.0 ; kg:contentLevel 0.60", "kg:contentVolume 1.0 ; kg:contentLevel 0.25"),
+    ("kg:isOpen false", "kg:isOpen true"),
+    ("kg:contentVolume 0.3 ; kg:contentLevel 0.10", "kg:contentVolume 0.3 ; kg:contentLevel 0.25"),
+    ("kg:contentVolume 0.3 ; kg:contentLevel 0.0", "kg:contentVolume 0.3 ; kg:contentLevel 0.25"),
+]
+
+
+@pytest.mark.parametrize("answer, every", [(None, True), ("at-least", False)],
+                         ids=["every by default", "at least"])
+def test_entities_that_changed_alike_become_one_quantified_part(tmp_path, knowledge, answer, every):
+    from kgoal.variations.quantifiers import CountedPart, Universal
+
+    before, after = demonstration(tmp_path, "cups", "pour", CUPS_FILLED)
+    answers = tmp_path / "a.yaml"
+    answers.write_text(f"quantifier.C1+C2: {answer}\n" if answer else "{}\n")
+    code, out, err = run_cli("learn", before, after, "--answers", answers, "--defaults",
+                             "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    assert "quantifier.C1+C2" in out.splitlines()[0]
+    doc = read_goal(tmp_path / "g.ttl", knowledge)
+    assert doc.goal.instance_variations == ()
+    (part,) = doc.goal.parts
+    assert isinstance(part, Universal if every else CountedPart)
+    concept = part.scope.concept if every else part.variation.concept
+    assert concept == ConceptVariation(KG.Cup)
+    requirement = part.requirement if every else part.variation
+    assert [(p.path, p.variation) for p in requirement.properties] == [
+        ((KG.contentLevel,), closed("0.23", "0.27"))]
+    assert check(read_environment(after, knowledge), doc, knowledge).satisfied
+    assert not check(read_environment(before, knowledge), doc, knowledge).satisfied
+    # a third cup left empty: "every cup" no longer holds, "at least 2" still does
+    third = after.read_text() + ('\nenv:C3 a kg:Cup ; kg:contentVolume 0.3 ; kg:contentLevel 0.0 .\n'
+                                 'env:Kitchen kg:hasEntity env:C3 .\n')
+    (tmp_path / "third.ttl").write_text(third)
+    assert check(read_environment(tmp_path / "third.ttl", knowledge), doc, knowledge).satisfied \
+        is not every
+
+
+def test_each_keeps_a_part_per_entity(tmp_path, knowledge):
+    before, after = demonstration(tmp_path, "cups", "pour", CUPS_FILLED)
+    answers = tmp_path / "a.yaml"
+    answers.write_text("quantifier.C1+C2: each\n")
+    code, _, err = run_cli("learn", before, after, "--answers", answers, "--defaults",
+                           "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    doc = read_goal(tmp_path / "g.ttl", knowledge)
+    assert len(doc.goal.instance_variations) == 2 and doc.goal.parts == ()
+
+
+def test_a_cup_set_on_another_object_is_on_the_entity_matched_to_its_part(tmp_path, knowledge):
+    from kgoal.variations.relations import MatchedReference
+
+    before, after = demonstration(tmp_path, "saucer", "move", [(
+        "kg:location [ a kg:Location ; kg:reference env:FrontTable ;\n"
+        "                  kg:pose [ a kg:Pose ; kg:x 0.30 ; kg:y -0.20",
+        "kg:location [ a kg:Location ; kg:reference env:B ; kg:relation kg:OnTop ;\n"
+        "                  kg:pose [ a kg:Pose ; kg:x 0.0 ; kg:y 0.0")])
+    answers = tmp_path / "a.yaml"
+    answers.write_text("{}\n")  # every default: on whichever entity plays B's part, B a bowl
+    code, out, err = run_cli("learn", before, after, "--answers", answers, "--defaults",
+                             "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    assert "kind.C1.location" in out and "concept.B" in out
+    doc = read_goal(tmp_path / "g.ttl", knowledge)
+    parts = {str(v.iri).rsplit("#", 1)[1]: v for v in doc.goal.instance_variations}
+    cup, bowl = parts["C1"], parts["B"]
+    (on,) = [p for p in cup.properties if isinstance(p.variation, MatchedReference)]
+    assert on.path == (KG.location, KG.reference) and on.variation.part == bowl.iri
+    assert bowl.concept == ConceptVariation(KG.Bowl)
+    assert check(read_environment(after, knowledge), doc, knowledge).satisfied
+    assert not check(read_environment(before, knowledge), doc, knowledge).satisfied

@@ -12,6 +12,11 @@ by answering that question id anyway:
 * a location that moved less than `NUDGE` on the same reference was nudged by accident;
 * a Boolean, concept or text property takes its final value;
 * when one candidate remains, it is chosen.
+
+Beyond one part per entity, a demonstration suggests the other goal kinds: entities of one
+concept that changed alike become "every C like this" or "at least n C like this" (asked), and
+an entity set on another object (not furniture) stands on whichever entity plays that object's
+part, which joins the goal.
 """
 
 from __future__ import annotations
@@ -42,6 +47,8 @@ from kgoal.variations.algebra import (
     closed,
     location_parts,
 )
+from kgoal.variations.quantifiers import CountedPart, Universal
+from kgoal.variations.relations import MatchedReference
 
 NUDGE = Decimal("0.03")  # metres: a smaller move on the same support is taken as accidental
 LEVEL_TOLERANCE = Decimal("0.02")  # litres around the final content level
@@ -62,6 +69,7 @@ KIND_TERMS = {
     "at-most": KG.UnboundedIntervalVariation, "outside": KG.NegationVariation,
     "any": KG.WholeDomainVariation,
 }
+ON_PART = "on-part"  # a location whose reference is the entity matched to another part
 EXACTLY, SEVERAL = "exactly-", "several"  # concept answers beside the ladder's concept names
 LOCATION_KINDS = (
     ("box", "a box around the final position, on the same reference"),
@@ -107,12 +115,63 @@ class Learner:
     # --- the flow -------------------------------------------------------------------------------
     def learn(self) -> LearnResult:
         entities = self._entities()
+        self.joined: list[URIRef] = []  # references that became parts (the cup's saucer)
         elements = [self._instance_variation(iri) for iri in entities]
+        for iri in self.joined:
+            if iri not in entities:
+                entities.append(iri)
+                elements.append(self._instance_variation(iri))
+        elements, parts = self._quantified(entities, elements)
         self.answers.check_all_used(self.known_ids)
         source = f"{self.diff.before.source or 'before'} → {self.diff.after.source or 'after'}"
         goal = EnvironmentVariation(URIRef(GOAL_NS + "Goal"), CollectionTypeA(elements),
-                                    comment=f"learned from the demonstration {source}")
+                                    comment=f"learned from the demonstration {source}",
+                                    parts=tuple(parts))
         return LearnResult(goal, list(self.asked), list(self.assumed))
+
+    def _quantified(self, entities: list[URIRef], elements: list[InstanceVariation]
+                    ) -> tuple[list[InstanceVariation], list]:
+        """Entities of one concept that changed alike (the same variation learnt for each) may
+        be one part: every entity of the concept like this, at least as many as changed, or
+        still one part each. No other part may relate to them (a relation names one entity)."""
+        related = {p.variation.part for e in elements for p in e.properties
+                   if isinstance(p.variation, MatchedReference)}
+        groups: dict[tuple, list[int]] = {}
+        for i, element in enumerate(elements):
+            if element.concept is not None and element.entity is None and element.properties \
+                    and element.iri not in related:
+                groups.setdefault((element.concept, element.properties), []).append(i)
+        merged: set[int] = set()
+        parts = []
+        for (concept, properties), members in groups.items():
+            if len(members) < 2:
+                continue
+            names = [short(entities[i]) for i in members]
+            alike = [n for n in self.diff.after.entities.values()
+                     if concept.contains(n.types, self.knowledge)]
+            every = len(alike) == len(members)
+            kind = self.ask(Question(
+                f"quantifier.{'+'.join(names)}",
+                f"{', '.join(names)} changed alike: how many entities of {concept.describe()} "
+                "should?", "choice",
+                (("every", f"every one ({len(alike)} in the final state)"),
+                 ("at-least", f"at least {len(members)}, as many as in the demonstration"),
+                 ("each", "these, each a part of its own")),
+                default="every" if every else "at-least"))
+            if kind == "each":
+                continue
+            merged.update(members)
+            first = elements[members[0]]
+            label = "every" if kind == "every" else f"at least {len(members)}"
+            comment = f"learned from {', '.join(names)} in the demonstration ({label})"
+            if kind == "every":
+                parts.append(Universal(InstanceVariation(concept=concept),
+                                       InstanceVariation(properties=properties, comment=comment)))
+            else:
+                parts.append(CountedPart(InstanceVariation(
+                    iri=first.iri, concept=concept, properties=properties, comment=comment),
+                    least=len(members)))
+        return [e for i, e in enumerate(elements) if i not in merged], parts
 
     def _entities(self) -> list[URIRef]:
         changed = [c for c in self.diff.entities if c.status != "disappeared"]
@@ -244,6 +303,8 @@ class Learner:
         note = f"{name}'s {pname}: {change.describe()}"
         if prop == KG.location:
             variation = self._location_variation(name, change)
+            if isinstance(variation, MatchedReference):
+                return PropertyVariation((KG.location, KG.reference), variation, comment=note)
             return PropertyVariation(prop, variation, comment=note)
         kinds = self._number_kinds(prop)
         if not isinstance(change.after, Decimal) or [k for k, _ in kinds if k != "any"] in ([], ["fixed"]):
@@ -301,9 +362,19 @@ class Learner:
 
     def _location_variation(self, name: str, change: PropertyChange) -> Variation:
         reference, position = location_parts(change.after)
+        kinds, default = LOCATION_KINDS, "box"
+        movable = reference is not None and reference in self.diff.after.entities and not (
+            self.knowledge.ancestors_of_all(self.diff.after.entities[reference].types) & {KG.Furniture})
+        if movable:  # set on another object, as a cup on a saucer: on whichever plays its part
+            kinds = ((ON_PART, f"on whichever entity plays {short(reference)}'s part "
+                      f"({short(reference)} joins the goal)"),) + LOCATION_KINDS
+            default = ON_PART
         kind = self.ask(Question(f"kind.{name}.location", f"Where may {name} be? (now on "
                                  f"{short(reference) if reference else '?'})", "choice",
-                                 LOCATION_KINDS, default="box"))
+                                 kinds, default=default))
+        if kind == ON_PART:
+            self.joined.append(reference)
+            return MatchedReference(URIRef(GOAL_NS + _local(short(reference))))
         if kind == "any":
             return WholeDomain()
         if kind == "reference":
