@@ -114,14 +114,15 @@ def plan_text(result) -> str:
 
     if result.status is PlanStatus.SATISFIED:
         return "already in the goal: nothing to do"
+    handed = [f"fallback: {result.fallback}"] if result.fallback else []
     if result.gave_up:
-        return f"no plan found: {result.explanation}"
+        return "\n".join([f"no plan found: {result.explanation}", *handed])
     if result.status is PlanStatus.UNREACHABLE:
-        return f"unreachable: {result.explanation}"
+        return "\n".join([f"unreachable: {result.explanation}", *handed])
     unit = ("step" if result.cost == 1 else "steps") if result.metric == "steps" else "s"
     count = len(result.steps)
-    lines = [f"plan ({result.strategy}): {count} step{'' if count == 1 else 's'}, "
-             f"cost {result.cost} {unit}"]
+    lines = [f"plan ({result.answered_by}): {count} step{'' if count == 1 else 's'}, "
+             f"cost {result.cost} {unit}", *handed]
     lines += [f"  {i}. {step.describe()}" for i, step in enumerate(result.steps, 1)]
     met = ", ".join(f"{short_id(v)} by {short(e)}" if e else f"{short_id(v)} by nothing"
                     for v, e in result.assignment.items())

@@ -1,7 +1,8 @@
 """The default strategy: the whole environment planned jointly, optimal for the chosen metric.
 
-Compare first (nothing to do if the goal holds), then try the quick proofs that the goal is
-unreachable, then search (`search`), and verify the plan found by applying its effects and
+Compare first (nothing to do if the goal holds); a problem outside what the search models
+(`fragment`) goes, after the quick proofs that the goal is unreachable, to Kairos (`fallback`),
+which says so; else search (`search`), and verify the plan found by applying its effects and
 checking the result against the goal before returning it.
 """
 
@@ -10,6 +11,8 @@ from __future__ import annotations
 from kgoal.check.verdict import check
 from kgoal.model.errors import PlannerBugError
 from kgoal.planning.avoid import explain_avoided
+from kgoal.planning.fallback import fall_back
+from kgoal.planning.fragment import outside_joint
 from kgoal.planning.problem import JointProblem
 from kgoal.planning.results import PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.search import JointSearch
@@ -28,16 +31,28 @@ def joint_plan(request: PlanRequest) -> PlanResult:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment,
                           verified=True)
     skills = load_skills(knowledge)
+    # the quick proofs rest on what the skills' effects allow, not on the search's moves: they
+    # hold inside the fragment and outside it
     proof = prove_unreachable(env, doc, knowledge, tuple(skills.values()))
     if proof is not None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof, proven=True)
+    outside = outside_joint(env, doc.goal.instance_variations, knowledge, skills.values())
+    if outside:
+        return fall_back(request, outside, lambda r: _searched(r, skills, complete=False))
+    return _searched(request, skills)
+
+
+def _searched(request: PlanRequest, skills, complete: bool = True) -> PlanResult:
+    """The joint search's answer; an exhausted search is a proof only when its moves are
+    `complete` (the problem is inside the fragment)."""
+    env, doc, knowledge, metric = request.env, request.doc, request.knowledge, request.metric
     problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid)
     search = JointSearch(problem, request.max_expansions, request.timeout)
     outcome = search.search(env)
     if outcome.steps is None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=_why_not(
-            request, problem, search, outcome), expanded=outcome.expanded,
-            proven=outcome.stopped is None and not search.moves.incomplete)
+            request, problem, search, outcome, complete), expanded=outcome.expanded,
+            proven=complete and outcome.stopped is None and not search.moves.incomplete)
     final = check(apply_plan(env, outcome.steps), doc, knowledge)
     if not final.satisfied:
         raise PlannerBugError("the joint planner returned a plan whose effects do not reach the goal")
@@ -52,7 +67,8 @@ BUDGETS = {  # what stopped a search, in words
 }
 
 
-def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, outcome) -> str:
+def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, outcome,
+             complete: bool = True) -> str:
     """The search's verdict with what stood in its way: side effects no skill undoes, steps that
     failed before, places out of reach, what the gripper cannot hold. A search that stopped at a
     budget says that it proved nothing."""
@@ -62,9 +78,10 @@ def _why_not(request: PlanRequest, problem: JointProblem, search: JointSearch, o
                                                   max_generated=search.max_generated)
         states = f"{outcome.expanded} state{'' if outcome.expanded == 1 else 's'}"
         parts = [f"gave up after {states} at {budget}: not proven unreachable"]
-    elif search.moves.incomplete:
+    elif search.moves.incomplete or not complete:
+        left_out = sorted(search.moves.incomplete)[:SHOWN_BLOCKERS]
         parts = [f"no plan found in the {outcome.expanded} states the moves lead to, not proven "
-                 "unreachable: " + "; ".join(sorted(search.moves.incomplete)[:SHOWN_BLOCKERS])]
+                 "unreachable" + (": " + "; ".join(left_out) if left_out else "")]
     else:
         parts = ["no sequence of skills reaches the goal"]  # every state its moves lead to was searched
     parts += lasting_side_effects(request.env, request.doc, request.knowledge, problem.skills)

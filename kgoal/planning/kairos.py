@@ -49,6 +49,10 @@ class OutsideFragment(KGoalError):
     """The goal or a skill precondition asks for what the encoding does not express."""
 
 
+class KairosMissing(KGoalError):
+    """unified-planning or up-kairos is not installed (the optional extra `kgoal[kairos]`)."""
+
+
 @dataclass(frozen=True)
 class Call:
     """One grounded action: a skill, its entity bindings, and how its amount is found."""
@@ -90,10 +94,11 @@ def kairos_plan(request: PlanRequest) -> PlanResult:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=initial.assignment,
                           strategy="kairos", verified=True)
     try:
+        import up_kairos  # noqa: F401  (the engine, asked for by name below)
         from unified_planning.engines import PlanGenerationResultStatus as Status
         from unified_planning.shortcuts import OneshotPlanner, get_environment
     except ImportError:
-        raise KGoalError(EXTRA) from None
+        raise KairosMissing(EXTRA) from None
     encoding = Encoding(env, doc.goal.instance_variations, knowledge, load_skills(knowledge), request)
     up_env = get_environment()
     up_env.credits_stream = None

@@ -220,7 +220,7 @@ class MoveGenerator:
             if node.id not in self.problem.admitted_sets[i]:
                 continue
             for prop in variation.properties:
-                target = _location_target(prop)
+                target = location_target(prop)
                 if target is None:
                     continue
                 wanted_reference, axes = target
@@ -441,13 +441,18 @@ class MoveGenerator:
                         self.incomplete.add(f"no sub-plan gives {step.skill.name}'s {parameter} "
                                             f"the {' / '.join(map(local, prop.path))} it needs")
                     return None
-                fixes = list(self.assignments(node, prop.path[0], [prop.variation.value]))
-                if not fixes:
+                # the first call that gives the value and can itself be made (one skill gives
+                # it, `fragment`: the calls differ only in which of interchangeable kinds helps)
+                fixed = None
+                for fix in self.assignments(node, prop.path[0], [prop.variation.value]):
+                    sub = self._with_preconditions(state, fix, depth - 1)
+                    after = _applied(state, sub) if sub is not None else None
+                    if after is not None:
+                        fixed = after, sub
+                        break
+                if fixed is None:
                     return None
-                sub = self._with_preconditions(state, fixes[0], depth - 1)
-                state = _applied(state, sub) if sub is not None else None
-                if state is None:
-                    return None
+                state, sub = fixed
                 prefix.extend(sub)
                 node = state.entities[iri]
             if shape.concept is not None and not shape.concept.contains(node.types, knowledge):
@@ -515,7 +520,7 @@ def hashable_arguments(arguments) -> tuple:
     return tuple(out)
 
 
-def _location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | None:
+def location_target(prop) -> tuple[URIRef | None, dict[URIRef, IntervalSet]] | None:
     """(reference, {axis: allowed coordinates}) that a location property variation asks for."""
     variation, path = prop.variation, prop.path
     if path == (KG.location,) and isinstance(variation, BoxZone):

@@ -55,6 +55,12 @@ class PlanResult:
     verified: bool | None = None
     avoided: tuple[Avoided, ...] = ()  # the failed steps the plan was made without
     proven: bool | None = None  # for `unreachable` only
+    planner: str | None = None  # the strategy that answered, when not the one asked (`fallback`)
+    fallback: str | None = None  # why the one asked handed the problem on, in words
+
+    @property
+    def answered_by(self) -> str:
+        return self.planner or self.strategy
 
     @property
     def gave_up(self) -> bool:
@@ -64,6 +70,7 @@ class PlanResult:
 
     def to_json(self) -> dict:
         out = {"status": self.status.value, "metric": self.metric, "strategy": self.strategy,
+               "planner": self.answered_by,
                "cost": str(self.cost), "steps": [s.to_json() for s in self.steps],
                "assignment": self.assignment, "expanded": self.expanded}
         if self.verified is not None:
@@ -74,4 +81,6 @@ class PlanResult:
             out["avoided"] = [a.to_json() for a in self.avoided]
         if self.explanation is not None:
             out["explanation"] = self.explanation
+        if self.fallback is not None:
+            out["fallback"] = self.fallback
         return out

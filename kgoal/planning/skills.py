@@ -129,6 +129,17 @@ def _parameter_name(by_iri: dict, skill: URIRef, effect: URIRef, term) -> str | 
     return by_iri[term]
 
 
+def _check_effect(skill: URIRef, effect: Effect) -> None:
+    """An effect says by how much (an increase or decrease) or to what (an assignment)."""
+    if effect.direction in (KG.Increase, KG.Decrease) and effect.by is None:
+        raise SkillDefinitionError(f"effect {short(effect.iri)} of skill {short(skill)} is "
+                                   f"{'an increase' if effect.direction == KG.Increase else 'a decrease'} "
+                                   "with no kg:byParameter naming the amount parameter")
+    if effect.direction == KG.Assign and effect.to is None and effect.value is None:
+        raise SkillDefinitionError(f"effect {short(effect.iri)} of skill {short(skill)} assigns "
+                                   "neither a kg:toValue nor a kg:toParameter")
+
+
 def load_skills(knowledge: Knowledge, shapes: tuple[str | Path, ...] = ()) -> dict[URIRef, SkillDefinition]:
     """Every skill of the ontology, keyed by IRI (cached per knowledge and shapes files)."""
     return _load_skills(knowledge, tuple(Path(s).resolve() for s in shapes))
@@ -157,6 +168,8 @@ def _load_skills(knowledge: Knowledge, shapes: tuple[Path, ...]) -> dict[URIRef,
                    by=_parameter_name(by_iri, iri, r["effect"], r["by"]), value=_value(r["value"]),
                    to=_parameter_name(by_iri, iri, r["effect"], r["to"]))
             for r in run_fast(knowledge.graph, "skill_effects", skill=iri))
+        for effect in effects:
+            _check_effect(iri, effect)
         preconditions = []
         # GROUP_CONCAT's order is the engine's: sorted, the preconditions are checked (and
         # fixed) in one order whatever engine answers
