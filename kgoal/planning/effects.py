@@ -9,6 +9,7 @@ derived here from the effects, once per plan, and every argument that needs one 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 from rdflib import RDF, URIRef
 
@@ -29,7 +30,7 @@ class Assumptions:
     def fixed(self, prop: URIRef) -> bool:
         return prop not in self.changed
 
-    @property
+    @cached_property  # asked for every entity of every state the search estimates
     def liquid_conserved(self) -> bool:
         """Liquid is only moved between containers, and their capacities stay as they are."""
         return KG.contentLevel in self.conserved and self.fixed(KG.contentVolume)

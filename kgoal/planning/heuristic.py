@@ -55,28 +55,42 @@ def _steps_needed(problem: JointProblem, node: Node, variation: InstanceVariatio
                   ) -> tuple[int, int, int]:
     """(incoming pours, outgoing pours, steps in all) this entity needs at least."""
     given = problem.assumptions
-    gain = loss = level_steps = unmet = 0
+    gaps = problem.per_node(("gaps", id(variation)), node, lambda n: _gaps(problem, n, variation))
+    if gaps is None:
+        return (INFINITE, 0, INFINITE)
+    unmet, moves = gaps
+    gain = loss = level_steps = 0
+    for up, down, level, room in moves:
+        ups = _count_to_cover(levels, up, level) if up is not None else INFINITE
+        downs = _count_to_cover(rooms, down, room) if down is not None else INFINITE
+        gain += ups if downs >= INFINITE else 0
+        loss += downs if ups >= INFINITE else 0
+        level_steps = max(level_steps, min(ups, downs) - 1)  # the unmet count holds one
+    # a call changes one property of an entity (else up to per_entity of them at once)
+    total = max(-(-unmet // given.per_entity), level_steps + 1) if given.per_entity > 1 \
+        else unmet + level_steps
+    return (min(gain, INFINITE), min(loss, INFINITE), min(total, INFINITE))
+
+
+def _gaps(problem: JointProblem, node: Node, variation: InstanceVariation):
+    """What of `_steps_needed` depends on the entity alone (so it is computed once per entity
+    node): the properties it misses, and for each missed level while liquid is conserved how
+    far it must rise and fall (`ways`), its level and its room; None if a missed level can
+    never be met."""
+    unmet, moves = 0, []
     for prop in variation.properties:
         if prop.contains(node, problem.knowledge):
             continue
         unmet += 1
         if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
+            if not problem.assumptions.liquid_conserved:
+                continue  # a tap fills, a drain empties, in one step: the unmet count says it
             level = node.value(KG.contentLevel)
             members = problem.level_set(prop, node)
-            if not given.liquid_conserved:
-                continue  # a tap fills, a drain empties, in one step: the unmet count says it
             if not isinstance(level, Decimal) or members.is_empty:
-                return (INFINITE, 0, INFINITE)
-            up, down = ways(members, level)
-            ups = _count_to_cover(levels, up, level) if up is not None else INFINITE
-            downs = _count_to_cover(rooms, down, free_room(node)) if down is not None else INFINITE
-            gain += ups if downs >= INFINITE else 0
-            loss += downs if ups >= INFINITE else 0
-            level_steps = max(level_steps, min(ups, downs) - 1)  # the unmet count holds one
-    # a call changes one property of an entity (else up to per_entity of them at once)
-    total = max(-(-unmet // given.per_entity), level_steps + 1) if given.per_entity > 1 \
-        else unmet + level_steps
-    return (min(gain, INFINITE), min(loss, INFINITE), min(total, INFINITE))
+                return None
+            moves.append((*ways(members, level), level, free_room(node)))
+    return unmet, tuple(moves)
 
 
 def _least_assignment(needs: list[dict], cost) -> int:

@@ -18,6 +18,7 @@ from kgoal.planning.results import PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.search import JointSearch
 from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import apply_plan
+from kgoal.planning.targets import LevelSets
 from kgoal.planning.unreachable import lasting_side_effects, prove_unreachable
 
 SHOWN_BLOCKERS = 3  # reasons out of reach an explanation names at most
@@ -33,20 +34,23 @@ def joint_plan(request: PlanRequest) -> PlanResult:
     skills = load_skills(knowledge)
     # the quick proofs rest on what the skills' effects allow, not on the search's moves: they
     # hold inside the fragment and outside it
-    proof = prove_unreachable(env, doc, knowledge, tuple(skills.values()))
+    levels = LevelSets(knowledge)
+    proof = prove_unreachable(env, doc, knowledge, tuple(skills.values()), levels)
     if proof is not None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof, proven=True)
     outside = outside_joint(env, doc.goal.instance_variations, knowledge, skills.values())
     if outside:
         return fall_back(request, outside, lambda r: _searched(r, skills, complete=False))
-    return _searched(request, skills)
+    return _searched(request, skills, levels=levels)
 
 
-def _searched(request: PlanRequest, skills, complete: bool = True) -> PlanResult:
+def _searched(request: PlanRequest, skills, complete: bool = True,
+              levels: LevelSets | None = None) -> PlanResult:
     """The joint search's answer; an exhausted search is a proof only when its moves are
     `complete` (the problem is inside the fragment)."""
     env, doc, knowledge, metric = request.env, request.doc, request.knowledge, request.metric
-    problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid)
+    problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid,
+                           levels)
     search = JointSearch(problem, request.max_expansions, request.timeout)
     outcome = search.search(env)
     if outcome.steps is None:

@@ -117,6 +117,8 @@ class MoveGenerator:
                         macro = self._with_preconditions(env, step, PRECONDITION_DEPTH)
                         if macro is not None:
                             yield macro
+                            # the search interleaves the moves of several states
+                            self._representatives = groups
 
     def _steps_for(self, env: Environment, node: Node, prop):
         if prop.path[0] == KG.location:

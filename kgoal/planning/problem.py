@@ -18,7 +18,7 @@ from kgoal.planning.effects import assumptions
 from kgoal.planning.grasp import robot_gripper, width_across
 from kgoal.planning.skills import SkillDefinition, transfer_effects
 from kgoal.planning.steps import Step, failed_preconditions, robot_base
-from kgoal.planning.targets import admitted, aim_points, level_set
+from kgoal.planning.targets import LevelSets, admitted, aim_points
 from kgoal.variations.algebra import InstanceVariation
 from kgoal.variations.intervals import IntervalSet, is_numeric
 from kgoal.variations.matching import maximum_matching
@@ -29,7 +29,7 @@ class JointProblem:
 
     def __init__(self, env: Environment, variations: tuple[InstanceVariation, ...],
                  knowledge: Knowledge, skills: dict[URIRef, SkillDefinition], metric: str = "steps",
-                 avoid: frozenset[Avoided] = frozenset()):
+                 avoid: frozenset[Avoided] = frozenset(), levels: LevelSets | None = None):
         self.knowledge = knowledge
         self.variations = variations
         # a skill with an entity parameter that nothing in the environment fits is never called
@@ -62,32 +62,31 @@ class JointProblem:
         self.width = max((len({e.parameter for e in s.effects if e.parameter}) for s in self.skills),
                          default=1) or 1
         self.min_cost = min((self.unit_cost(s) for s in self.skills), default=Decimal(1))
-        self._level_sets: dict[tuple[int, URIRef], IntervalSet] = {}
+        self._level_sets = levels or LevelSets(knowledge)
         self._aims: dict[tuple[int, URIRef], list[Decimal]] = {}
         # membership by node identity: entity nodes are immutable and shared between states
         # until a step replaces them, so most children ask about nodes already asked about
-        self._memberships: dict[tuple[int, int], tuple[Node, bool]] = {}
+        self._per_node: dict[tuple, tuple[Node, object]] = {}
+
+    def per_node(self, key, node: Node, compute):
+        """`compute(node)` cached per `key` and node (the cache keeps the node alive, so its id
+        stays its own): for what depends on one entity's values alone."""
+        cache_key = (key, id(node))
+        found = self._per_node.get(cache_key)
+        if found is None or found[0] is not node:
+            found = self._per_node[cache_key] = (node, compute(node))
+        return found[1]
 
     def conforms(self, shape: InstanceVariation, node: Node) -> bool:
-        """`shape.contains(node)` cached per shape and node (the cache keeps the node alive, so
-        its id stays its own)."""
-        key = (id(shape), id(node))
-        found = self._memberships.get(key)
-        if found is None or found[0] is not node:
-            found = self._memberships[key] = (node, shape.contains(node, self.knowledge))
-        return found[1]
+        """`shape.contains(node)` cached per shape and node."""
+        return self.per_node(id(shape), node, lambda n: shape.contains(n, self.knowledge))
 
     def failed_preconditions(self, env: Environment, step: Step) -> list[tuple[str, URIRef]]:
         """`steps.failed_preconditions`, with each shape's verdict on a node cached."""
         return failed_preconditions(env, step, self.knowledge, self.conforms)
 
     def level_set(self, prop, node: Node) -> IntervalSet:
-        """`level_set` cached: it depends only on the variation and the entity's volume."""
-        key = (id(prop), node.id)
-        found = self._level_sets.get(key)
-        if found is None:
-            found = self._level_sets[key] = level_set(prop, node, self.knowledge)
-        return found
+        return self._level_sets.of(prop, node)
 
     def aim_points(self, prop, node: Node) -> list[Decimal]:
         """`targets.aim_points` of the entity's level set, cached with it."""

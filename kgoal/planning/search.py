@@ -24,7 +24,7 @@ from kgoal.planning.problem import JointProblem
 from kgoal.planning.results import MAX_EXPANSIONS, MAX_GENERATED
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step
 
-CLOCK_EVERY = 64  # children generated between two looks at the clock
+CLOCK_EVERY = 64  # queue entries taken between two looks at the clock and the memory
 
 
 @dataclass(frozen=True)
@@ -89,64 +89,87 @@ class JointSearch:
         return delta
 
     def search(self, env: Environment) -> SearchOutcome:
-        """A* with lazy heuristic evaluation: a child is queued under a bound inherited from its
-        parent and gets its own (costlier) heuristic only when it reaches the front; if that is
-        larger it goes back in line. Most children are never evaluated."""
+        """A* with lazy heuristic evaluation and lazy expansion. A child is queued under a
+        bound inherited from its parent and gets its own (costlier) heuristic only when it
+        reaches the front; if that is larger it goes back in line. A state's children are
+        generated one at a time: the state being expanded waits in the queue under its own
+        bound, which no child's is below, so it resumes only when nothing cheaper is left.
+        With a good estimate the search dives along children that keep the bound and never
+        generates the rest (most moves of a state with many containers are never made)."""
         problem = self.problem
         counter = itertools.count()
         self._start_parts = {iri: self._part(node) for iri, node in env.entities.items()}
-        frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False, {})]
+        # (bound, -cost, tie, state, steps, evaluated, delta, the state's children once expanded)
+        frontier = [(Decimal(0), Decimal(0), next(counter), env, (), False, {}, None)]
         best_cost: dict[frozenset, Decimal] = {frozenset(): Decimal(0)}
         # no plan costs less than the start's admissible estimate: a child that reaches the goal
         # at that cost is optimal, and the search can stop as soon as it is generated; a child
         # that costs less cannot be in the goal, so only children at the floor are tested here
         floor = heuristic(problem, env)
-        expanded = generated = 0
+        expanded = popped = 0
         deadline = None if self.timeout is None else time.monotonic() + self.timeout
         while frontier:
-            bound, negative_g, _, state, steps, evaluated, delta = heapq.heappop(frontier)
+            entry = heapq.heappop(frontier)
+            bound, negative_g, _, state, steps, evaluated, delta, children = entry
             cost = -negative_g
+            popped += 1
+            if popped % CLOCK_EVERY == 0:
+                if deadline is not None and time.monotonic() > deadline:
+                    return SearchOutcome(None, Decimal(0), expanded, False, "time")
+                if len(best_cost) > self.max_generated:
+                    return SearchOutcome(None, Decimal(0), expanded, False, "memory")
             if best_cost.get(frozenset(delta.items()), cost) < cost:
-                continue
-            if not evaluated:
-                estimate = cost + heuristic(problem, state)
-                if estimate > bound:
-                    heapq.heappush(frontier, (estimate, negative_g, next(counter), state, steps, True, delta))
-                    continue
-                bound = estimate
-            if problem.satisfied(state):
-                return SearchOutcome(tuple(steps), cost, expanded, False)
-            expanded += 1
-            if expanded > self.max_expansions:
-                return SearchOutcome(None, Decimal(0), expanded, False, "states")
-            if deadline is not None and time.monotonic() > deadline:
-                return SearchOutcome(None, Decimal(0), expanded, False, "time")
-            remaining = bound - cost
-            members = None  # the state's, computed once some child could be a cheapest plan
-            for macro in self.moves.moves(state):
-                generated += 1
-                if generated % CLOCK_EVERY == 0:
-                    if deadline is not None and time.monotonic() > deadline:
-                        return SearchOutcome(None, Decimal(0), expanded, False, "time")
-                    if len(best_cost) > self.max_generated:
-                        return SearchOutcome(None, Decimal(0), expanded, False, "memory")
-                applied = _apply_macro(problem, state, macro)
-                if applied is None:
-                    continue
-                nxt, added = applied
-                g = cost + added
-                if g == floor:
-                    members = problem.members(state) if members is None else members
-                    if problem.matched(problem.members_after(members, nxt, macro)):
-                        return SearchOutcome((*steps, *macro), g, expanded, False)
-                child = self._delta(delta, nxt, macro)
-                key = frozenset(child.items())
-                if key in best_cost and best_cost[key] <= g:
-                    continue
-                best_cost[key] = g
-                inherited = g + max(remaining - added, Decimal(0))
-                heapq.heappush(frontier, (inherited, -g, next(counter), nxt, (*steps, *macro), False, child))
+                continue  # reached more cheaply since: that copy has (or will have) its children
+            if children is None:
+                if not evaluated:
+                    estimate = cost + heuristic(problem, state)
+                    if estimate > bound:
+                        heapq.heappush(frontier, (estimate, negative_g, next(counter), state, steps,
+                                                  True, delta, None))
+                        continue
+                    bound = estimate
+                if problem.satisfied(state):
+                    return SearchOutcome(tuple(steps), cost, expanded, False)
+                expanded += 1
+                if expanded > self.max_expansions:
+                    return SearchOutcome(None, Decimal(0), expanded, False, "states")
+                if deadline is not None and time.monotonic() > deadline:
+                    return SearchOutcome(None, Decimal(0), expanded, False, "time")
+                children = self._children(state, cost, bound, steps, delta, floor, best_cost)
+            child = next(children, None)
+            if child is None:
+                continue  # every child generated
+            if child[0] is None:  # a child in the goal at the floor: optimal
+                return SearchOutcome(child[1], child[2], expanded, False)
+            inherited, g, nxt, path, child_delta = child
+            heapq.heappush(frontier, (inherited, -g, next(counter), nxt, path, False, child_delta, None))
+            heapq.heappush(frontier, (bound, negative_g, next(counter), state, steps, True, delta, children))
         return SearchOutcome(None, Decimal(0), expanded, True)
+
+    def _children(self, state: Environment, cost: Decimal, bound: Decimal, steps, delta: dict,
+                  floor: Decimal, best_cost: dict):
+        """The state's children not reached as cheaply before, one at a time: (inherited bound,
+        cost, state, steps, delta), or (None, steps, cost) for one in the goal at the floor."""
+        problem = self.problem
+        remaining = bound - cost
+        members = None  # the state's, computed once some child could be a cheapest plan
+        for macro in self.moves.moves(state):
+            applied = _apply_macro(problem, state, macro)
+            if applied is None:
+                continue
+            nxt, added = applied
+            g = cost + added
+            if g == floor:
+                members = problem.members(state) if members is None else members
+                if problem.matched(problem.members_after(members, nxt, macro)):
+                    yield None, (*steps, *macro), g
+                    return
+            child = self._delta(delta, nxt, macro)
+            key = frozenset(child.items())
+            if key in best_cost and best_cost[key] <= g:
+                continue
+            best_cost[key] = g
+            yield g + max(remaining - added, Decimal(0)), g, nxt, (*steps, *macro), child
 
 
 def _apply_macro(problem: JointProblem, env: Environment, macro) -> tuple[Environment, Decimal] | None:

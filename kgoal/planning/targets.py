@@ -53,6 +53,23 @@ def level_set(prop: PropertyVariation, node, knowledge: Knowledge):
     return members
 
 
+class LevelSets:
+    """`level_set` per property variation and entity, each computed once: it depends only on
+    the variation and the entity's volume, which no skill inside the joint fragment changes.
+    Keyed by the variation's identity, so one instance serves the goal it was made for."""
+
+    def __init__(self, knowledge: Knowledge):
+        self.knowledge = knowledge
+        self._found: dict[tuple[int, URIRef], tuple[PropertyVariation, IntervalSet]] = {}
+
+    def of(self, prop: PropertyVariation, node) -> IntervalSet:
+        key = (id(prop), node.id)
+        found = self._found.get(key)
+        if found is None or found[0] is not prop:
+            found = self._found[key] = (prop, level_set(prop, node, self.knowledge))
+        return found[1]
+
+
 def level_gap(members: IntervalSet, level: Decimal) -> Decimal:
     """How far `level` must move to reach the members (positive: up), 0 if it is inside."""
     distance = members.nearest(level)

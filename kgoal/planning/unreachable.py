@@ -26,7 +26,7 @@ from kgoal.model.terms import KG
 from kgoal.planning.effects import LIQUID_CONSERVED, Assumptions, assumptions
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import free_room, litres_held
-from kgoal.planning.targets import admitted, level_set
+from kgoal.planning.targets import LevelSets, admitted
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.algebra import Fixed, InstanceVariation, PropertyVariation, same_value
 from kgoal.variations.intervals import interval_set, is_numeric
@@ -34,10 +34,12 @@ from kgoal.variations.matching import min_cost_assignment
 
 
 def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
-                      skills: tuple[SkillDefinition, ...]) -> str | None:
+                      skills: tuple[SkillDefinition, ...], levels: LevelSets | None = None) -> str | None:
     """A sentence saying why the goal cannot be reached with these skills (all of them: what
-    their effects change, and to which values), or None if no quick proof applies."""
+    their effects change, and to which values), or None if no quick proof applies. `levels`
+    are the goal's level sets, shared with a search that follows."""
     given = assumptions(skills)
+    levels = levels or LevelSets(knowledge)
     variations = doc.goal.instance_variations
     needs: list[list[tuple]] = []
     totals = _totals(env)
@@ -55,16 +57,16 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
         reasons = []
         fitting = []
         for node in candidates:
-            why = _cannot_fix(node, variation, knowledge, given) or \
+            why = _cannot_fix(node, variation, levels, given) or \
                 _never_assigned(node, variation, knowledge, skills) or \
-                (_transfer_limit(node, variation, totals, knowledge) if given.liquid_conserved else None)
+                (_transfer_limit(node, variation, totals, levels) if given.liquid_conserved else None)
             if why is None:
                 fitting.append(node)
             else:
                 reasons.append(why)
         if not fitting:
             return f"{name} cannot be met: " + "; ".join(reasons)
-        needs.append([(node, _minimum_level(node, variation, knowledge)) for node in fitting])
+        needs.append([(node, _minimum_level(node, variation, levels)) for node in fitting])
     return _not_enough_liquid(env, doc, needs, given)
 
 
@@ -74,15 +76,15 @@ def _totals(env: Environment) -> tuple[Decimal, Decimal]:
 
 
 def _transfer_limit(node, variation: InstanceVariation, totals: tuple[Decimal, Decimal],
-                    knowledge) -> str | None:
+                    levels: LevelSets) -> str | None:
     """A level that must rise by more than all other containers hold, or fall by more than all
     other containers have room for (the totals less the node's own)."""
     for prop in variation.properties:
         if prop.path != (KG.contentLevel,) or not is_numeric(prop.variation) \
-                or prop.contains(node, knowledge):
+                or prop.contains(node, levels.knowledge):
             continue
         level = node.value(KG.contentLevel)
-        gap = level_set(prop, node, knowledge).nearest(level) if isinstance(level, Decimal) else None
+        gap = levels.of(prop, node).nearest(level) if isinstance(level, Decimal) else None
         if gap is None:
             continue
         if gap > 0:
@@ -98,8 +100,9 @@ def _transfer_limit(node, variation: InstanceVariation, totals: tuple[Decimal, D
     return None
 
 
-def _cannot_fix(node, variation: InstanceVariation, knowledge: Knowledge,
+def _cannot_fix(node, variation: InstanceVariation, levels: LevelSets,
                 given: Assumptions) -> str | None:
+    knowledge = levels.knowledge
     for prop in variation.properties:
         if prop.contains(node, knowledge):
             continue
@@ -107,7 +110,7 @@ def _cannot_fix(node, variation: InstanceVariation, knowledge: Knowledge,
         if given.fixed(prop.path[-1]) and given.fixed(prop.path[0]):
             return f"no skill changes {name} ({short(node.id)} has {_value(node, prop)})"
         if is_numeric(prop.variation):
-            members = level_set(prop, node, knowledge)
+            members = levels.of(prop, node)
             if members.is_empty:
                 volume = node.value(KG.contentVolume)
                 if prop.path == (KG.contentLevel,) and isinstance(volume, Decimal):
@@ -186,11 +189,11 @@ def _value(node, prop: PropertyVariation) -> str:
     return ", ".join(str(v) for v in values) if values else "no value"
 
 
-def _minimum_level(node, variation: InstanceVariation, knowledge: Knowledge) -> Decimal:
+def _minimum_level(node, variation: InstanceVariation, levels: LevelSets) -> Decimal:
     """The least contentLevel the entity can end with and satisfy the variation."""
     for prop in variation.properties:
         if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
-            spans = level_set(prop, node, knowledge).spans
+            spans = levels.of(prop, node).spans
             if spans and spans[0].lower is not None:
                 return spans[0].lower
     return Decimal(0)
