@@ -13,7 +13,7 @@ Baselines through unified-planning, in integer millilitres (real-valued amounts 
 repeated states never match): Kairos (C++) and ENHSP (Java). Their encoding is given the
 easier problem: the goal names the entities (no type-A matching), and pour amounts come from
 the goal's bounds (pour-all, and pour-to-lower-bound), as the issue suggests. Printed: the
-median planning time of each, the plan lengths, and kgoal's speed-up.
+median planning time of each (the same number of runs), the plan lengths, and kgoal's speed-up.
 """
 
 from __future__ import annotations
@@ -172,8 +172,8 @@ def main() -> None:
     args = parser.parse_args()
     knowledge = load_knowledge()
     plan(*kgoal_problem(*kitchen(4, "interacting"), knowledge), knowledge)  # warm up lazy imports
-    print(f"plan scaling: median of {args.repeat} (kgoal), 1 run per baseline, timeout "
-          f"{args.timeout:.0f} s\n")
+    print(f"plan scaling: wall-clock medians of {args.repeat} runs each (kgoal and every "
+          f"baseline), timeout {args.timeout:.0f} s\n")
     header = "| problem | containers | kgoal | kgoal steps | " + " | ".join(
         f"{b} | {b} steps" for b in args.baselines) + " | speed-up |"
     print(header)
@@ -191,7 +191,9 @@ def main() -> None:
             steps = len(result.steps) if result.status is PlanStatus.PLANNED else result.status.value
             cells, ratios = [], []
             for baseline in args.baselines:
-                seconds, found = run_up(baseline, up_problem(containers, goal), args.timeout)
+                runs = [run_up(baseline, up_problem(containers, goal), args.timeout)
+                        for _ in range(args.repeat)]
+                seconds, found = statistics.median(r[0] for r in runs), runs[-1][1]
                 cells.append(f"{seconds:.3f} | {found}")
                 ratios.append(f"{baseline} {seconds / t_kgoal:.2g}x")
             print(f"| {problem} | {n} | {t_kgoal:.4f} | {steps} | " + " | ".join(cells) +
