@@ -56,15 +56,18 @@ GRID = Decimal("0.05")  # litres
 CAPACITY = 6  # grid units: 0.3 L cups
 DEPTH = 3  # steps the oracle searches
 
-USER = {"tap": "increase only", "drain": "decrease only", "empty": "assignment to a constant",
-        "fill to": "assignment to a parameter"}
+# the user skills, one of each effect form (test_planning_effects declares them)
+FORMS = {"tap": "increase only", "drain": "decrease only", "ladle": "transfer",
+         "empty": "assignment to a constant", "fill to": "assignment to a parameter",
+         "slide": "relocation", "wipe": "side effect"}
+USER = ("tap", "drain", "empty", "fill to")  # those the first oracle models
 
 
 @pytest.fixture(scope="module")
 def modules(tmp_path_factory):
     folder = tmp_path_factory.mktemp("cross")
     out = {}
-    for name, form in USER.items():
+    for name, form in FORMS.items():
         path = folder / f"{name.replace(' ', '_')}.ttl"
         path.write_text(PREFIXES + SKILLS[form])
         out[name] = path
@@ -193,24 +196,10 @@ def test_kairos_agrees_and_is_never_cheaper(modules, problem):
 # in the zone, whether the spoon is dirty.
 
 KINDS_OF_CONTAINER = (KG.Cup, KG.Mug, KG.Bowl)
-FORMS = {"tap": "increase only", "drain": "decrease only", "ladle": "transfer",
-         "empty": "assignment to a constant", "fill to": "assignment to a parameter",
-         "slide": "relocation", "wipe": "side effect"}
 ZONE_X = (Decimal("0.6"), Decimal("0.8"))  # the zone: a box on the table, away from where things stand
 SPOON = URIRef("urn:x:S")
 JOINT_STATES, JOINT_SECONDS = 400, 5.0  # the joint search's budget here
 COVERED: set = set()  # (joint's status, Kairos's, the user forms) of every example, for the last test
-
-
-@pytest.fixture(scope="module")
-def form_modules(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("forms")
-    out = {}
-    for name, form in FORMS.items():
-        path = folder / f"{name.replace(' ', '_')}.ttl"
-        path.write_text(PREFIXES + SKILLS[form])
-        out[name] = path
-    return out
 
 
 def _grid_friendly(variation) -> bool:
@@ -401,7 +390,7 @@ class Oracle:
 @settings(max_examples=9, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(problem=every_kind(), other=st.sampled_from([None, *FORMS]))
-def test_every_variation_kind_and_effect_form_joint_kairos_and_breadth_first_agree(form_modules, form,
+def test_every_variation_kind_and_effect_form_joint_kairos_and_breadth_first_agree(modules, form,
                                                                                   problem, other):
     """Each user form (with another one, or alone), and none: the same answers."""
     from kgoal.planning.fragment import outside_joint
@@ -409,7 +398,7 @@ def test_every_variation_kind_and_effect_form_joint_kairos_and_breadth_first_agr
 
     levels, opened, dirty, variations, spoon_clean = problem
     skills = frozenset(f for f in (form, other) if f is not None)
-    knowledge = load_knowledge([form_modules[s] for s in sorted(skills)])
+    knowledge = load_knowledge([modules[s] for s in sorted(skills)])
     env = _every_kind_kitchen(knowledge, levels, opened, dirty)
     doc = _every_kind_goal(knowledge, variations, spoon_clean)
     # the joint search itself is what is checked here, not the fallback
