@@ -288,7 +288,8 @@ def _every_kind_kitchen(knowledge, levels, opened, dirty):
     nodes = [entity("urn:x:T", KG.Table, width="2.0", depth="1.0", height="0.75")]
     nodes += [entity(f"urn:x:C{i}", concept, contentVolume=str(GRID * CAPACITY), contentLevel=str(GRID * lv),
                      isOpen=is_open, location=location("urn:x:T", x=Decimal(i) / 10))
-              for i, (concept, lv, is_open) in enumerate(zip(KINDS_OF_CONTAINER, levels, opened, strict=True))]
+              for i, (concept, lv, is_open)
+              in enumerate(zip(KINDS_OF_CONTAINER, levels, opened, strict=True))]
     nodes += [entity(str(SPOON), KG.Spoon, isDirty=dirty, location=location("urn:x:T", x="0.4")),
               entity("urn:x:R", KG.Utensil, isDirty=False, location=location("urn:x:T", x="0.5"))]
     return build_environment("urn:x:env", nodes, knowledge)

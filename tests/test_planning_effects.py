@@ -216,8 +216,8 @@ def test_skills_read_by_pyoxigraph_are_those_rdflib_reads(tmp_path, monkeypatch)
 ])
 def test_an_effect_without_its_amount_or_value_is_refused(tmp_path, effect, words):
     module = tmp_path / "spooning.ttl"
-    module.write_text(PREFIXES + _skill("Spooning", [("spooned", "cup", "kg:Cup")],
-                                        [f"kg:onParameter my:spooned ; kg:onProperty kg:contentLevel ; {effect}"]))
+    body = f"kg:onParameter my:spooned ; kg:onProperty kg:contentLevel ; {effect}"
+    module.write_text(PREFIXES + _skill("Spooning", [("spooned", "cup", "kg:Cup")], [body]))
     _, env, goal = _files(tmp_path, "increase only", ("0.1", "0.1"), CASES[0][2], False)
     code, out, err = run_cli("plan", "--ontology", module, env, goal)
     assert code == 2 and out == "" and f"effect SpooningEffect0 of skill Spooning {words}" in err

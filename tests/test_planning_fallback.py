@@ -31,7 +31,8 @@ from kgoal.variations.algebra import Fixed, InstanceVariation, Negation, Propert
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 # a tap that only tops up a cup already a third full: a precondition on a level skills change
-TOPPING_UP = _skill("ToppingUp", [("topCup", "cup", "kg:Cup"), ("topAmount", "amount", "kg:NonNegativeNumber")],
+TOPPING_UP = _skill("ToppingUp", [("topCup", "cup", "kg:Cup"),
+                                  ("topAmount", "amount", "kg:NonNegativeNumber")],
                     ["kg:onParameter my:topCup ; kg:onProperty kg:contentLevel ; "
                      "kg:direction kg:Increase ; kg:byParameter my:topAmount"]).replace(
     "kg:durationBase 3 .", "kg:durationBase 3 ; kg:precondition my:TopCupStarted .") + """
