@@ -2,8 +2,9 @@
 
 Solving one variation can therefore never silently break another (the paper's stated
 limitation). The heuristic is admissible, so the first plan found is optimal; it is evaluated
-lazily, only for states that reach the front of the queue. A state is keyed by its difference
-from the start in the properties skills change.
+lazily, only for states that reach the front of the queue, and a state's children are made
+one at a time, only while its bound is the least in the queue. A state is keyed by its
+difference from the start in the properties skills change.
 """
 
 from __future__ import annotations
