@@ -190,3 +190,42 @@ def test_the_boundary_names_each_kind_outside(knowledge, kitchen):
     # the same goal with only the built-in skills: the colour is never changed, so it is inside
     # but for the place kind
     assert outside_joint(kitchen, goal, knowledge, builtin) == reasons[2:]
+
+
+def test_a_cheaper_joint_plan_beats_kairos_and_says_so(tmp_path):
+    """Kairos satisfices: asked only for a plan cheaper than Kairos's, the joint search finds one
+    (four goals over a bowl and three cups, with the tap that tops up)."""
+    pytest.importorskip("up_kairos")
+    from kgoal.model.environment import build_environment, entity, location
+    from kgoal.planning.planner import PlanStatus, plan
+    from kgoal.rdf.goals import goal_from_graph, goal_to_graph
+    from kgoal.variations.algebra import (
+        CollectionTypeA,
+        ConceptVariation,
+        EnvironmentVariation,
+        closed,
+    )
+
+    module = tmp_path / "topping_up.ttl"
+    module.write_text(PREFIXES + RDF_PREFIX + TOPPING_UP)
+    knowledge = load_knowledge([module])
+    nodes = [entity("urn:x:T", KG.Table)]
+    for i, (name, concept, volume, level) in enumerate(
+            [("B", KG.Bowl, "1.0", "0"), ("C0", KG.Cup, "0.3", "0.09"), ("C1", KG.Cup, "0.3", "0.07"),
+             ("C2", KG.Cup, "0.3", "0.13")]):
+        nodes.append(entity(f"urn:x:{name}", concept, contentVolume=volume, contentLevel=level, isOpen=True,
+                            location=location("urn:x:T", x=f"0.{i}")))
+    env = build_environment("urn:x:env", nodes, knowledge)
+    wanted = [(KG.Bowl, "urn:x:B", "0.28", "0.32"), (KG.Cup, None, "0.25", "0.30"),
+              (KG.Cup, None, "0.25", "0.30"), (KG.Cup, None, "0", "0")]
+    elements = [InstanceVariation(iri=URIRef(f"urn:x:V{i}"), concept=ConceptVariation(concept),
+                                  entity=URIRef(pinned) if pinned else None,
+                                  properties=(PropertyVariation(KG.contentLevel, closed(lo, hi)),))
+                for i, (concept, pinned, lo, hi) in enumerate(wanted)]
+    doc = goal_from_graph(goal_to_graph(EnvironmentVariation(URIRef("urn:x:G"), CollectionTypeA(elements))),
+                          knowledge)
+    kairos = plan(env, doc, knowledge, strategy="kairos")
+    result = plan(env, doc, knowledge)
+    assert kairos.status is PlanStatus.PLANNED and result.status is PlanStatus.PLANNED
+    assert result.answered_by == "joint" and result.verified is True and result.cost < kairos.cost
+    assert f"Kairos's plan costs {kairos.cost}, the joint search found this cheaper one" in result.fallback

@@ -2,8 +2,9 @@
 
 `fragment.outside_joint` names what the joint search does not model; for such a problem its
 answer would miss plans or prove too much. Kairos (the `kairos` strategy) plans it instead, and
-its answer is returned when it decides: a verified plan, or unsolvability proven with every
-skill encoded. When it cannot decide (it leaves a skill out, refuses a precondition, or is not
+its answer is returned when it decides: unsolvability proven with every skill encoded, or a
+verified plan (unless the joint search, asked for a cheaper one only, finds one: Kairos
+satisfices). When it cannot decide (it leaves a skill out, refuses a precondition, or is not
 installed), the joint search still looks, and its plan is returned verified but not claimed
 cheapest; its failure is never a proof. With neither a plan nor Kairos, the planner says it
 cannot decide in one sentence rather than answer "unreachable".
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
+from decimal import Decimal
 
 from kgoal.model.errors import KGoalError
 from kgoal.planning.kairos import EXTRA, KairosMissing, OutsideFragment, kairos_plan
@@ -22,9 +24,9 @@ SHOWN_REASONS = 3  # reasons a fallback sentence names at most
 
 
 def fall_back(request: PlanRequest, reasons: tuple[str, ...],
-              search: Callable[[PlanRequest], PlanResult]) -> PlanResult:
-    """The answer to a problem outside the joint fragment (`reasons`), `search` being the
-    joint search itself."""
+              search: Callable[[PlanRequest, Decimal | None], PlanResult]) -> PlanResult:
+    """The answer to a problem outside the joint fragment (`reasons`); `search(request,
+    ceiling)` is the joint search itself, looking only for plans cheaper than `ceiling`."""
     outside = ("outside the joint planner's fragment (" + "; ".join(reasons[:SHOWN_REASONS])
                + (f"; and {len(reasons) - SHOWN_REASONS} more" if len(reasons) > SHOWN_REASONS else "")
                + ")")
@@ -39,10 +41,20 @@ def fall_back(request: PlanRequest, reasons: tuple[str, ...],
         why_not = f"Kairos did not decide: {kairos.explanation}"
         decided = (kairos.status is PlanStatus.PLANNED and kairos.verified) \
             or (kairos.status is PlanStatus.UNREACHABLE and kairos.proven)
+        if kairos.status is PlanStatus.UNREACHABLE and decided:
+            return replace(kairos, strategy="joint", planner="kairos",
+                           fallback=f"{outside}: decided by Kairos instead")
         if decided:
+            # Kairos satisfices: the joint search may know a cheaper plan, and looks only below
+            # the cost of Kairos's
+            cheaper = search(request, kairos.cost)
+            if cheaper.status is PlanStatus.PLANNED and cheaper.cost < kairos.cost:
+                return replace(cheaper, planner="joint", fallback=(
+                    f"{outside}: Kairos's plan costs {kairos.cost}, the joint search found this "
+                    "cheaper one, verified, not proven the cheapest"))
             return replace(kairos, strategy="joint", planner="kairos",
                            fallback=f"{outside}: planned by Kairos instead")
-    joint = search(request)
+    joint = search(request, None)
     if joint.status is PlanStatus.PLANNED:
         return replace(joint, planner="joint", fallback=(
             f"{outside}; {why_not}: the joint planner's plan, verified, not proven the cheapest"))

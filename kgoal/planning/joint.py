@@ -40,18 +40,20 @@ def joint_plan(request: PlanRequest) -> PlanResult:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof, proven=True)
     outside = outside_joint(env, doc.goal.instance_variations, knowledge, skills.values())
     if outside:
-        return fall_back(request, outside, lambda r: _searched(r, skills, complete=False))
+        return fall_back(request, outside,
+                         lambda r, ceiling: _searched(r, skills, complete=False, ceiling=ceiling))
     return _searched(request, skills, levels=levels)
 
 
 def _searched(request: PlanRequest, skills, complete: bool = True,
-              levels: LevelSets | None = None) -> PlanResult:
+              levels: LevelSets | None = None, ceiling=None) -> PlanResult:
     """The joint search's answer; an exhausted search is a proof only when its moves are
-    `complete` (the problem is inside the fragment)."""
+    `complete` (the problem is inside the fragment). With a `ceiling`, only plans cheaper than
+    it are looked for."""
     env, doc, knowledge, metric = request.env, request.doc, request.knowledge, request.metric
     problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid,
                            levels)
-    search = JointSearch(problem, request.max_expansions, request.timeout)
+    search = JointSearch(problem, request.max_expansions, request.timeout, ceiling=ceiling)
     outcome = search.search(env)
     if outcome.steps is None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=_why_not(

@@ -44,8 +44,10 @@ class JointSearch:
     """One A* search over the states of one problem."""
 
     def __init__(self, problem: JointProblem, max_expansions: int = MAX_EXPANSIONS,
-                 timeout: float | None = None, max_generated: int = MAX_GENERATED):
+                 timeout: float | None = None, max_generated: int = MAX_GENERATED,
+                 ceiling: Decimal | None = None):
         self.problem = problem
+        self.ceiling = ceiling  # only plans cheaper than this are looked for
         self.moves = MoveGenerator(problem)
         self.max_expansions = max_expansions
         self.timeout = timeout
@@ -113,6 +115,8 @@ class JointSearch:
             entry = heapq.heappop(frontier)
             bound, negative_g, _, state, steps, evaluated, delta, children = entry
             cost = -negative_g
+            if self.ceiling is not None and bound >= self.ceiling:
+                break  # every plan left costs at least the ceiling
             popped += 1
             if popped % CLOCK_EVERY == 0:
                 if deadline is not None and time.monotonic() > deadline:
