@@ -93,7 +93,8 @@ def test_check_plan_and_query_take_the_timeout_too(command):
 def test_the_default_deadline_grows_with_the_size_moved():
     deadline = http_exchange.Deadline(None, started=0.0)
     assert deadline.allowance(0) == http_exchange.BASE_SECONDS
-    assert deadline.allowance(50_000_000) == http_exchange.BASE_SECONDS + 50
+    moved = 50_000_000
+    assert deadline.allowance(moved) == http_exchange.BASE_SECONDS + moved / http_exchange.BYTES_PER_SECOND
     assert http_exchange.Deadline(3.0, started=0.0).allowance(50_000_000) == 3.0
 
 

@@ -28,12 +28,12 @@ def _list(store, args) -> None:
 
 def _put(store, args) -> None:
     from kgoal.model.errors import KGoalError
-    from kgoal.model.files import read_bytes
+    from kgoal.model.files import checked_input
 
     graph = _graph(args)
     if args.file is None:
         raise KGoalError("kgoal store put needs the FILE to store")
-    store.put(graph, read_bytes(args.file))
+    store.put(graph, checked_input(args.file))  # streamed to the store's bulk loader
     print(f"stored {args.file} as {graph}")
 
 

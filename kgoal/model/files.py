@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
+from typing import BinaryIO
 
 from rdflib import Graph
 
@@ -16,13 +18,26 @@ from kgoal.model.limits import MAX_FILE_BYTES
 def read_bytes(path: str | Path, kind: str = "a Turtle file") -> bytes:
     """The file's content, or an InputFileError naming it; a file past MAX_FILE_BYTES is refused
     before it is read. `kind` says what the file should have been ("is a directory, not ...")."""
+    with _opened(path, kind) as handle:
+        return handle.read(MAX_FILE_BYTES + 1)
+
+
+def checked_input(path: str | Path, kind: str = "a Turtle file") -> Path:
+    """The path of a file read_bytes would read, or the same InputFileError: for a file that is
+    streamed to its reader (a store's bulk loader) rather than read into memory here."""
+    with _opened(path, kind):
+        return Path(path)
+
+
+@contextmanager
+def _opened(path: str | Path, kind: str) -> Iterator[BinaryIO]:
     try:
         with open(path, "rb") as handle:
             size = os.fstat(handle.fileno()).st_size
             if size > MAX_FILE_BYTES:
                 raise InputFileError(f"is {size / 2**20:.0f} MB; kgoal reads files of at most "
                                      f"{MAX_FILE_BYTES // 2**20} MB", file=path)
-            return handle.read(MAX_FILE_BYTES + 1)
+            yield handle
     except FileNotFoundError:
         raise InputFileError("no such file", file=path) from None
     except IsADirectoryError:

@@ -4,14 +4,20 @@ The environments, goals and traces of many robots and homes can live in one trip
 in its own named graph. `EmbeddedStore` keeps them in memory or, given a folder, on disk;
 `RemoteStore` speaks the SPARQL 1.1 Protocol (query, update) and the Graph Store HTTP Protocol.
 
-Writes are as fast as bulk loads and still atomic: `put` bulk-loads the Turtle into a fresh
-*version* graph no reader looks at, then one small update switches the graph's pointer (in the
-bookkeeping graph `POINTERS`) to it, and the old version is dropped. Readers resolve the pointer,
-so they see the old graph or the new one, never half of each; a reader whose version was
-collected under it resolves again. (Copying every quad in one transaction instead took 15x the
-bulk load at 1.36 M triples and gigabytes of memory.) A graph written by another tool, without
-a pointer, is read as it is. SPARQL queries run over the current versions only: a graph being
-loaded is invisible, and `GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
+Writes are bulk loads, and still atomic: `put` bulk-loads the Turtle (streamed from its file)
+into a fresh *version* graph no reader looks at, then one small update switches the graph's
+pointer (in the bookkeeping graph `POINTERS`) to it, and the old version is collected. Readers
+resolve the pointer and keep what they read only if the versions they read were still current
+afterwards, so they see the old graph or the new one, never half of each, even while the old
+version is being emptied. A graph written by another tool, without a pointer, is read as it is.
+SPARQL queries run over the current versions only: a graph being loaded is invisible, and
+`GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
+
+Collecting a version removes its quads `clear_chunk` at a time, each step one bounded update:
+one DROP GRAPH of 1.36 M quads took twice as long as these steps in Oxigraph (its transaction
+reads through its own growing set of removals) and held all of them in memory; Virtuoso, the
+other way round, drops a whole graph faster. A version stays recorded until it is empty, so a
+collection cut off half-way is finished by the next write.
 
 Every wait on a remote store is a total deadline (`http_exchange`). Values for a remote query's
 variables are appended as a VALUES block whose terms are written by the RDF library (escaped),
@@ -38,10 +44,14 @@ POINTERS = "urn:kgoal:store:versions"
 CURRENT = "urn:kgoal:store:current"
 VERSION_OF = "urn:kgoal:store:versionOf"
 VERSION_PREFIX = "urn:kgoal:store:version:"
-READ_ATTEMPTS = 3  # a reader resolves again when the version it read was collected meanwhile
+READ_ATTEMPTS = 5  # a reader reads again when a version it read stopped being current meanwhile
+CLEAR_CHUNK = 100_000  # quads one collection step removes: a bounded transaction
+QUAD_BYTES = 100  # about what a quad weighs in Turtle, for the deadline of a step that removes some
 # seconds a version graph no pointer records may still be loading before it counts as left by
 # a write that was killed (a load of 1.36 M triples takes minutes; a day is far beyond any)
 ORPHAN_SECONDS = 24 * 3600.0
+
+Turtle = bytes | Path  # a document in memory, or a file the store reads as a stream
 
 _CURRENT_QUERY = (f"SELECT ?graph ?version WHERE {{ GRAPH <{POINTERS}> {{ ?graph <{CURRENT}> ?version }} }}")
 
@@ -55,11 +65,14 @@ class GraphStore(ABC):
     over the current versions. A backend gives the five primitives below."""
 
     orphan_seconds = ORPHAN_SECONDS
+    clear_chunk = CLEAR_CHUNK
+    removes_in_chunks = True
 
     # --- what a backend gives ------------------------------------------------------------------
     @abstractmethod
-    def _load(self, version: str, turtle: bytes) -> None:
-        """Bulk-load Turtle into a fresh graph nobody reads yet (may be non-transactional)."""
+    def _load(self, version: str, turtle: Turtle) -> None:
+        """Bulk-load Turtle into a fresh graph nobody reads yet (may be non-transactional),
+        reading a file as a stream rather than into memory."""
 
     @abstractmethod
     def _update(self, update: str, weight: int = 0) -> None:
@@ -76,15 +89,15 @@ class GraphStore(ABC):
         whose named graphs are those), or of the whole store when `graphs` is None."""
 
     # --- the interface -------------------------------------------------------------------------
-    def put(self, graph: str, turtle: bytes) -> None:
-        """Replace the named graph with the Turtle document, atomically."""
+    def put(self, graph: str, turtle: Turtle) -> None:
+        """Replace the named graph with the Turtle document (bytes, or a file's path), atomically."""
         name = _iri(graph)
         version = f"{VERSION_PREFIX}{time.time_ns() // 1_000_000}-{uuid.uuid4()}"  # born then
         try:
             self._load(version, turtle)
         except BaseException:
             try:
-                self._update(f"DROP SILENT GRAPH <{version}>")
+                self._remove(version)
             except StoreError:
                 pass  # the error that matters is the load's; the version is unreachable anyway
             raise
@@ -92,24 +105,25 @@ class GraphStore(ABC):
             f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
             f"INSERT DATA {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> <{version}> . "
             f"<{version}> <{VERSION_OF}> <{name}> }} }}")
-        self._collect(name, weight=len(turtle))  # the old version is likely about as large
+        self._collect(name)
 
     def get(self, graph: str) -> bytes:
-        """The named graph as Turtle (empty if it does not exist)."""
+        """The named graph as Turtle (empty if it does not exist), all of one version."""
         name = _iri(graph)
-        data = b""
         for _ in range(READ_ATTEMPTS):
             version = self._pointers().get(name)
             data = self._dump(version or name)
-            if version is None or data.strip() or self._pointers().get(name) == version:
+            if _still_current([version or name], self._pointers()):
                 return data
-        return data
+        raise StoreError(f"graph {name} was replaced {READ_ATTEMPTS} times while it was read; "
+                         "read it again")
 
     def graphs(self) -> list[str]:
         """The names of the graphs that hold something."""
         return sorted(self._unversioned() | set(self._pointers()))
 
     def drop(self, graph: str) -> None:
+        """Remove the named graph: its pointer at once, its versions a step at a time."""
         name = _iri(graph)
         self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }}")
         self._collect(name)
@@ -117,30 +131,49 @@ class GraphStore(ABC):
     def select(self, query: str, bindings: dict[str, ox.NamedNode | ox.Literal] | None = None) -> dict:
         """A SELECT or ASK query over the union of the graphs' current versions, as SPARQL 1.1
         JSON results; run again if a graph was replaced while it ran."""
-        result: dict = {}
         for _ in range(READ_ATTEMPTS):
-            before = self._pointers()
-            result = self._query(query, self._dataset(before), bindings)
-            if self._pointers() == before:
+            dataset = self._dataset(self._pointers())
+            result = self._query(query, dataset, bindings)
+            if _still_current(dataset, self._pointers()):
                 return result
-        return result
+        raise StoreError(f"the graphs of the query were replaced {READ_ATTEMPTS} times while it "
+                         "ran; run it again")
 
     # --- bookkeeping ---------------------------------------------------------------------------
     def _pointers(self) -> dict[str, str]:
         rows = self._query(_CURRENT_QUERY, None, None)["results"]["bindings"]
         return {r["graph"]["value"]: r["version"]["value"] for r in rows}
 
-    def _collect(self, name: str, weight: int = 0) -> None:
-        """Drop the graph's versions no pointer names (read in one query, so a version that a
+    def _collect(self, name: str) -> None:
+        """Remove the graph's versions no pointer names (read in one query, so a version that a
         concurrent writer has just made current is never among them: a version that stopped
-        being current never becomes current again), and its own unversioned copy."""
+        being current never becomes current again), versions left by killed writes, and the
+        graph's own unversioned copy. A version's record goes last, once it is empty."""
         rows = self._query(f"SELECT ?v WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> <{name}> "
                            f"FILTER NOT EXISTS {{ <{name}> <{CURRENT}> ?v }} }} }}", None, None)
-        stale = [r["v"]["value"] for r in rows["results"]["bindings"]]
-        drops = [f"DROP SILENT GRAPH <{v}> ;\n"
-                 f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{v}> <{VERSION_OF}> <{name}> }} }}" for v in stale]
-        drops += [f"DROP SILENT GRAPH <{v}>" for v in self._orphans()]
-        self._update(" ;\n".join([*drops, f"DROP SILENT GRAPH <{name}>"]), weight=weight)
+        for stale in [r["v"]["value"] for r in rows["results"]["bindings"]]:
+            record = f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{stale}> <{VERSION_OF}> <{name}> }} }}"
+            self._remove(stale, and_then=record)
+        for orphan in self._orphans():
+            self._remove(orphan)
+        self._remove(name)
+
+    def _remove(self, graph: str, and_then: str | None = None) -> None:
+        """Empty a graph whose readers do not keep what they read of it, `clear_chunk` quads an
+        update where `removes_in_chunks`, then drop it (and run `and_then` in that update)."""
+        size = self._query(f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }}",
+                           None, None)["results"]["bindings"]
+        quads = int(size[0]["n"]["value"]) if size and "n" in size[0] else 0
+        chunked = self.removes_in_chunks and quads > self.clear_chunk
+        if chunked:
+            step = (f"DELETE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }} WHERE {{ {{ SELECT ?s ?p ?o WHERE "
+                    f"{{ GRAPH <{graph}> {{ ?s ?p ?o }} }} LIMIT {self.clear_chunk} }} }}")
+            for _ in range(-(-quads // self.clear_chunk)):
+                self._update(step, weight=self.clear_chunk * QUAD_BYTES)
+            if self._query(f"ASK {{ GRAPH <{graph}> {{ ?s ?p ?o }} }}", None, None).get("boolean"):
+                raise StoreError(f"graph {graph} still holds quads after {quads} were removed from it")
+        self._update(" ;\n".join([f"DROP SILENT GRAPH <{graph}>", *([and_then] if and_then else [])]),
+                     weight=0 if chunked else quads * QUAD_BYTES)
 
     def _orphans(self) -> list[str]:
         """Version graphs that no pointer records and that were born more than ORPHAN_SECONDS
@@ -156,7 +189,8 @@ class GraphStore(ABC):
         """The IRIs of the store's non-empty named graphs, bookkeeping and versions included."""
         bindings = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }", None, None)["results"]["bindings"]
         if any("g" not in b for b in bindings):  # a store that does not bind ?g to empty patterns
-            bindings = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { ?s ?p ?o } }",
+            # grouped, not DISTINCT: Virtuoso's DISTINCT here slowed with every graph ever dropped
+            bindings = self._query("SELECT ?g WHERE { GRAPH ?g { ?s ?p ?o } } GROUP BY ?g",
                                    None, None)["results"]["bindings"]
         return {b["g"]["value"] for b in bindings if b.get("g", {}).get("type") == "uri"}
 
@@ -184,11 +218,14 @@ class EmbeddedStore(GraphStore):
         except OSError as exc:
             raise StoreError(f"the store in {folder} cannot be opened: {exc}") from None
 
-    def _load(self, version: str, turtle: bytes) -> None:
+    def _load(self, version: str, turtle: Turtle) -> None:
+        source = {"path": str(turtle)} if isinstance(turtle, Path) else {"input": turtle}
         try:  # the version graph is private until the switch: a bulk load is safe there
-            self._store.bulk_load(turtle, format=ox.RdfFormat.TURTLE, to_graph=ox.NamedNode(version))
+            self._store.bulk_load(**source, format=ox.RdfFormat.TURTLE, to_graph=ox.NamedNode(version))
         except SyntaxError as exc:
             raise StoreError(f"malformed Turtle: {exc}") from None
+        except OSError as exc:
+            raise StoreError(f"the Turtle could not be loaded ({exc})") from None
 
     def _update(self, update: str, weight: int = 0) -> None:
         self._store.update(update)
@@ -206,7 +243,7 @@ class EmbeddedStore(GraphStore):
                                        substitutions=substitutions or None)
         return as_json(result)
 
-    def put(self, graph: str, turtle: bytes) -> None:
+    def put(self, graph: str, turtle: Turtle) -> None:
         try:
             super().put(graph, turtle)
         except StoreError as exc:
@@ -233,17 +270,21 @@ class RemoteStore(GraphStore):
         self.update_url = update or f"{base}/update"
         self.store_url = graph_store or f"{base}/store"
         self.bulk_parameter = bulk_parameter if graph_store else (bulk_parameter or "no_transaction")
+        # Virtuoso drops a whole graph faster than it deletes one chunk of it at a time
+        self.removes_in_chunks = not base.endswith("/sparql")
         self.timeout = timeout
 
-    def _request(self, url: str, method: str = "GET", body: bytes | None = None,
+    def _request(self, url: str, method: str = "GET", body: Turtle | None = None,
                  headers: dict | None = None, weight: int = 0) -> bytes:
-        from kgoal.rdf.http_exchange import BASE_SECONDS, ExchangeTimeout, exchange
+        from kgoal.rdf import http_exchange as http
 
         within = (f"{self.timeout:g} s" if self.timeout is not None
-                  else f"{BASE_SECONDS:g} s and 1 s a megabyte")
+                  else f"{http.BASE_SECONDS:g} s and 1 s per {http.BYTES_PER_SECOND // 1000} kB")
         try:
-            answer = exchange(url, method, body, headers, seconds=self.timeout, weight=weight)
-        except ExchangeTimeout:
+            answer = http.exchange(url, method, body, headers, seconds=self.timeout, weight=weight)
+        except http.UnreadableBody as exc:
+            raise StoreError(str(exc)) from None
+        except http.ExchangeTimeout:
             raise StoreError(f"the SPARQL store at {self.base} did not answer within {within} "
                              f"({method} {url})") from None
         except OSError as exc:
@@ -267,7 +308,7 @@ class RemoteStore(GraphStore):
             query += "&" + self.bulk_parameter
         return f"{self.store_url}?{query}"
 
-    def _load(self, version: str, turtle: bytes) -> None:
+    def _load(self, version: str, turtle: Turtle) -> None:
         self._request(self._graph_url(version, bulk=True), "PUT", turtle, {"Content-Type": TURTLE})
 
     def _update(self, update: str, weight: int = 0) -> None:
@@ -294,6 +335,13 @@ class RemoteStore(GraphStore):
         except json.JSONDecodeError:
             raise StoreError(f"the SPARQL store at {self.base} answered with something that is not "
                              "SPARQL JSON results") from None
+
+
+def _still_current(dataset: list[str], pointers: dict[str, str]) -> bool:
+    """Whether every graph read is still what readers resolve: each version still current, each
+    graph read by its own name still without a pointer (else its copy is being collected)."""
+    current = set(pointers.values())
+    return all(g in current if g.startswith(VERSION_PREFIX) else g not in pointers for g in dataset)
 
 
 def _born(version: str) -> int | None:
