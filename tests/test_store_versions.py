@@ -132,3 +132,80 @@ def test_a_write_killed_between_load_and_switch_leaves_nothing_that_grows_the_st
     assert killed not in left and loading in left
     assert sum(g.startswith(VERSION_PREFIX) for g in left) == 2  # the current version and the young one
     assert ENV_NS + "B" in subjects(again.get(graph))
+
+
+
+@pytest.fixture(params=["embedded", "oxigraph"])
+def chunked_store(request, tmp_path):
+    """A store that empties an old version a step at a time (Virtuoso drops it whole)."""
+    store = (EmbeddedStore(tmp_path / "db") if request.param == "embedded"
+             else RemoteStore(request.getfixturevalue("oxigraph_server")))
+    store.clear_chunk = 40  # a document of 600 quads takes 15 steps
+    return store
+
+
+def _levels(turtle: bytes) -> tuple[int, set[str]]:
+    quads = list(ox.parse(turtle, format=ox.RdfFormat.TURTLE))
+    return len(quads), {q.object.value for q in quads if q.predicate.value.endswith("contentLevel")}
+
+
+def _replace_cut_off_after_one_step(store, graph: str, mark: str) -> None:
+    """A put whose collection of the old version stops after its first step (a killed writer)."""
+    real = store._update
+
+    def one_step(update: str, weight: int = 0) -> None:
+        real(update, weight)
+        if update.startswith("DELETE {"):
+            raise StoreError("killed")
+
+    store._update = one_step
+    try:
+        with pytest.raises(StoreError, match="killed"):
+            store.put(graph, _document(mark))
+    finally:
+        del store._update
+
+
+def test_a_reader_of_a_version_emptied_half_way_reads_again(chunked_store):
+    """get and select resolve the old version, the old version is switched away from and half
+    emptied, then they read it: they must notice and read the new one whole."""
+    store, graph = chunked_store, HOMES + "lia/kitchen"
+    store.put(graph, _document("0.61"))
+    old = store._pointers()[graph]
+    real_dump, real_query = store._dump, store._query
+
+    def dump_after_a_replace(name: str) -> bytes:
+        if name == old:
+            _replace_cut_off_after_one_step(store, graph, "0.62")
+        return real_dump(name)
+
+    store._dump = dump_after_a_replace
+    assert _levels(store.get(graph)) == (2 * ITEMS, {"0.62"})
+    del store._dump
+    half, _ = _levels(real_dump(old))
+    assert 0 < half < 2 * ITEMS  # the old version really was read half-emptied
+    current = store._pointers()[graph]
+
+    def query_after_a_replace(query: str, graphs, bindings) -> dict:
+        if graphs is not None and current in graphs:
+            _replace_cut_off_after_one_step(store, graph, "0.63")
+        return real_query(query, graphs, bindings)
+
+    store._query = query_after_a_replace
+    levels = ("SELECT ?level (COUNT(*) AS ?n) WHERE { ?e <https://w3id.org/kgoal#contentLevel> ?level "
+              "FILTER(?level IN (0.61, 0.62, 0.63)) } GROUP BY ?level")
+    rows = store.select(levels)["results"]["bindings"]
+    del store._query
+    assert [(r["level"]["value"], r["n"]["value"]) for r in rows] == [("0.63", str(ITEMS))]
+
+
+def test_a_collection_cut_off_half_way_is_finished_by_the_next_write(chunked_store):
+    store, graph = chunked_store, HOMES + "mai/kitchen"
+    store.put(graph, _document("0.64"))
+    old = store._pointers()[graph]
+    _replace_cut_off_after_one_step(store, graph, "0.65")
+    assert old in _raw_graphs(store)  # half-emptied, still recorded
+    store.put(graph, _document("0.66"))
+    versions = {g for g in _raw_graphs(store) if g.startswith(VERSION_PREFIX)}
+    assert old not in versions and store._pointers()[graph] in versions
+    assert _levels(store.get(graph)) == (2 * ITEMS, {"0.66"})
