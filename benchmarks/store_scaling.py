@@ -3,20 +3,27 @@
 Run by hand (not a test; these machines are shared and noisy):
 
     .venv/bin/python benchmarks/store_scaling.py [--sizes 1000 10000 100000] [--repeat 3]
+        [--virtuoso] [--no-read]
 
 Generates the kitchens of `check_scaling.py` (one table per 50 entities, containers and spoons)
 and measures, each in a fresh process so that its peak memory is its own (max resident set
 size), the median of `--repeat` runs of:
 
 * bulk      - the baseline: the store's own bulk load of the file into a fresh named graph
-              (embedded: `pyoxigraph.Store.bulk_load`; remote: Oxigraph server's Graph Store PUT
-              with `no_transaction`), not atomic for a reader of that graph
-* replace   - `kgoal store put` of the same file over a graph that already holds it: atomic
-              (a fresh version bulk-loaded, the pointer switched, the old version collected)
+              (embedded: `pyoxigraph.Store.bulk_load` of the file; Oxigraph server: its Graph
+              Store PUT with `no_transaction`; Virtuoso: its Graph Store PUT), not atomic for a
+              reader of that graph
+* replace   - `kgoal store put` of the same file over a graph that already holds it (written by
+              an earlier process): atomic (a fresh version bulk-loaded, the pointer switched, the
+              old version emptied and dropped)
+* later     - the same with `--collect-later`: the write ends once the switch is done, and
+* collect   - `kgoal store collect` afterwards, in a process of its own, empties the old version
 * get+check - read the graph back from the store and check the 5-variation goal
 * file      - read the Turtle file and check the goal (no store at all)
 
-embedded = a store folder on disk; remote = `oxigraph serve` on loopback.
+embedded = a store folder on disk; oxigraph = `oxigraph serve` on loopback; virtuoso (with
+`--virtuoso`) = Virtuoso Open Source on loopback, started as the store tests start it.
+`--no-read` leaves out get+check and file+check (at 100 000 entities they take minutes).
 
 Prints one markdown table.
 """
@@ -44,26 +51,31 @@ GRAPH = "https://example.org/homes/bench/kitchen"
 
 WORKER = r"""
 import json, resource, sys, time, uuid
+from pathlib import Path
 sys.path.insert(0, sys.argv[1])
 mode, env_file, goal_file, location, graph = sys.argv[2:7]
-data = open(env_file, "rb").read()
-started = time.perf_counter()
+outcome = mode  # what is timed is the store's work, not imports or opening the store
 if mode == "bulk-embedded":
     import pyoxigraph as ox
-    ox.Store(location).bulk_load(data, format=ox.RdfFormat.TURTLE, to_graph=ox.NamedNode(f"{graph}/bulk/{uuid.uuid4()}"))
-    outcome = "loaded"
+    embedded = ox.Store(location)
+    started = time.perf_counter()
+    embedded.bulk_load(path=env_file, format=ox.RdfFormat.TURTLE,
+                       to_graph=ox.NamedNode(f"{graph}/bulk/{uuid.uuid4()}"))
 elif mode == "bulk-remote":
     from kgoal.rdf.http_exchange import exchange
-    answer = exchange(f"{location}/store?graph={graph}/bulk/{uuid.uuid4()}&no_transaction", "PUT", data,
-                      {"Content-Type": "text/turtle"}, seconds=1800)
+    from kgoal.rdf.store import RemoteStore
+    url = RemoteStore(location)._graph_url(f"{graph}/bulk/{uuid.uuid4()}", bulk=True)
+    started = time.perf_counter()
+    answer = exchange(url, "PUT", Path(env_file), {"Content-Type": "text/turtle"}, seconds=1800)
     outcome = f"HTTP {answer.status}"
-elif mode in ("replace-embedded", "replace-remote"):
+elif mode in ("setup", "replace", "later", "collect"):
     from kgoal.rdf.store import open_store
     store = open_store(location, timeout=1800)
-    store.put(graph, data)  # the graph now holds the data; what is timed is replacing it
     started = time.perf_counter()
-    store.put(graph, data)
-    outcome = "replaced"
+    if mode == "collect":
+        outcome = f"removed {store.collect(graph)}"
+    else:
+        store.put(graph, Path(env_file), collect=mode != "later")
 else:
     from kgoal.check.verdict import check
     from kgoal.rdf.environment_file import read_environment
@@ -83,18 +95,23 @@ print(json.dumps({"seconds": seconds, "outcome": str(outcome),
                   "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
-def measure(mode: str, env: Path, goal: Path, location: str, repeat: int,
-            timeout: float = 1800) -> dict:
-    runs = []
-    for _ in range(repeat):
-        try:
-            out = subprocess.run([sys.executable, "-c", WORKER, str(ROOT), mode, str(env), str(goal), location,
-                                  GRAPH], check=True, capture_output=True, text=True, timeout=timeout).stdout
-        except subprocess.TimeoutExpired:
-            return {"seconds": float("inf"), "peak_mb": float("nan"), "outcome": f"over {timeout:g} s"}
-        runs.append(json.loads(out.strip().splitlines()[-1]))
-    return {"seconds": statistics.median(r["seconds"] for r in runs),
-            "peak_mb": max(r["peak_mb"] for r in runs), "outcome": runs[0]["outcome"]}
+def run_worker(mode: str, env: Path, goal: Path, location: str, timeout: float = 1800) -> dict:
+    """One worker process: its time and its own peak memory (max resident set size)."""
+    try:
+        out = subprocess.run([sys.executable, "-c", WORKER, str(ROOT), mode, str(env), str(goal), location,
+                              GRAPH], check=True, capture_output=True, text=True, timeout=timeout).stdout
+    except subprocess.TimeoutExpired:
+        return {"seconds": float("inf"), "peak_mb": float("nan"), "outcome": f"over {timeout:g} s"}
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def measure(modes: list[str], env: Path, goal: Path, location: str, repeat: int) -> list[dict]:
+    """`repeat` rounds of the modes in turn, each a process of its own: per mode the median time
+    and the highest peak memory (a round's first modes prepare the store for its later ones)."""
+    runs = [[run_worker(mode, env, goal, location) for mode in modes] for _ in range(repeat)]
+    return [{"seconds": statistics.median(r[i]["seconds"] for r in runs),
+             "peak_mb": max(r[i]["peak_mb"] for r in runs), "outcome": runs[0][i]["outcome"]}
+            for i in range(len(modes))]
 
 
 def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
@@ -108,36 +125,54 @@ def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
     return process, f"http://127.0.0.1:{port}"
 
 
+def start_virtuoso(folder: Path) -> tuple[subprocess.Popen, str]:
+    sys.path.insert(0, str(ROOT / "tests"))
+    from store_servers import _virtuoso  # the store tests' own start (loopback, grants, row limit)
+
+    folder.mkdir()
+    return _virtuoso(folder)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--virtuoso", action="store_true", help="measure Virtuoso Open Source too")
+    parser.add_argument("--no-read", action="store_true", help="leave out get+check and file+check")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
         goal = work / "goal.ttl"
         goal.write_text(GOAL)
-        server, url = start_server(work / "oxigraph")
+        servers = [start_server(work / "oxigraph")]
+        if args.virtuoso:
+            servers.append(start_virtuoso(work / "virtuoso"))
         try:
             print("| entities | triples | where | bulk s (baseline) | MB | replace s | MB | replace / bulk "
-                  "| get+check s | MB | file+check s |")
-            print("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+                  "| later s | MB | later / bulk | collect s | MB | get+check s | MB | file+check s |")
+            print("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
             for n in args.sizes:
                 env = work / f"kitchen{n}.ttl"
                 env.write_text(kitchen_turtle(n))
                 triples = sum(line.count(" ; ") + 1 for line in env.read_text().splitlines()[2:])
-                file = measure("file", env, goal, "", args.repeat)
-                for where, location in (("embedded", str(work / f"embedded{n}")), ("remote", url)):
-                    bulk = measure(f"bulk-{where}", env, goal, location, args.repeat)
-                    replace = measure(f"replace-{where}", env, goal, location, args.repeat)
-                    read = measure("get", env, goal, location, args.repeat)
+                stores = [("embedded", str(work / f"embedded{n}"), "bulk-embedded"),
+                          ("oxigraph", servers[0][1], "bulk-remote")]
+                stores += [("virtuoso", url, "bulk-remote") for _, url in servers[1:]]
+                file = None if args.no_read else measure(["file"], env, goal, "", args.repeat)[0]
+                for where, location, bulk_mode in stores:
+                    modes = [bulk_mode, "setup", "replace", "later", "collect"] + ([] if args.no_read else ["get"])
+                    bulk, _, replace, later, collect, *read = measure(modes, env, goal, location, args.repeat)
+                    reading = (f"{read[0]['seconds']:.2f} | {read[0]['peak_mb']:.0f} | {file['seconds']:.2f}"
+                               if read else "- | - | -")
                     print(f"| {n} | ~{triples} | {where} | {bulk['seconds']:.2f} | {bulk['peak_mb']:.0f} | "
                           f"{replace['seconds']:.2f} | {replace['peak_mb']:.0f} | "
-                          f"{replace['seconds'] / bulk['seconds']:.2f} | {read['seconds']:.2f} | "
-                          f"{read['peak_mb']:.0f} | {file['seconds']:.2f} |", flush=True)
+                          f"{replace['seconds'] / bulk['seconds']:.2f} | {later['seconds']:.2f} | "
+                          f"{later['peak_mb']:.0f} | {later['seconds'] / bulk['seconds']:.2f} | "
+                          f"{collect['seconds']:.2f} | {collect['peak_mb']:.0f} | {reading} |", flush=True)
         finally:
-            server.terminate()
-            server.wait(timeout=10)
+            for server, _ in servers:
+                server.terminate()
+                server.wait(timeout=30)
 
 
 if __name__ == "__main__":

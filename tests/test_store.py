@@ -126,3 +126,22 @@ def test_clients_in_threads_share_one_embedded_store_on_disk(tmp_path):
     with pytest.raises(StoreError, match="malformed Turtle"):
         store.put(HOMES + "home0", b"not turtle at all")
     assert ENV_NS + "B" in subjects(store.get(HOMES + "home0"))  # unchanged
+
+
+def test_store_put_streams_the_file_and_collect_later_leaves_the_old_version_to_store_collect(tmp_path):
+    folder, graph = str(tmp_path / "db"), HOMES + "gus/kitchen"
+    assert run_cli("store", "put", folder, graph, KITCHEN_ENV)[0] == 0
+    code, out, _ = run_cli("store", "put", folder, graph, KITCHEN_ENV, "--collect-later")
+    assert code == 0 and out.startswith("stored")
+    assert run_cli("store", "collect", folder)[1].strip() == "removed 1 graph no reader resolves any more"
+    assert run_cli("store", "collect", folder, graph)[1].startswith("removed 0 graphs")
+    assert ENV_NS + "B" in subjects(EmbeddedStore(folder).get(graph))
+
+
+def test_a_file_that_cannot_be_read_is_named_and_nothing_is_sent(server, tmp_path):
+    store = RemoteStore(server)
+    with pytest.raises(StoreError, match=r"missing\.ttl cannot be read"):
+        store.put(HOMES + "hal/kitchen", tmp_path / "missing.ttl")
+    assert HOMES + "hal/kitchen" not in store.graphs()
+    code, _, err = run_cli("store", "put", server, HOMES + "hal/kitchen", tmp_path / "missing.ttl")
+    assert code == 2 and "missing.ttl: no such file" in err

@@ -209,3 +209,18 @@ def test_a_collection_cut_off_half_way_is_finished_by_the_next_write(chunked_sto
     versions = {g for g in _raw_graphs(store) if g.startswith(VERSION_PREFIX)}
     assert old not in versions and store._pointers()[graph] in versions
     assert _levels(store.get(graph)) == (2 * ITEMS, {"0.66"})
+
+
+def test_a_put_that_collects_later_hides_the_old_version_until_collect_removes_it(store):
+    graph = HOMES + "noa/kitchen"
+    store.put(graph, _document("0.67"))
+    old = store._pointers()[graph]
+    store.put(graph, _document("0.68"), collect=False)
+    assert old in _raw_graphs(store)  # still there, but no reader resolves it
+    assert values_of(store.get(graph), "contentLevel") == {"0.68"}
+    ask = "ASK {{ ?e <https://w3id.org/kgoal#contentLevel> {} }}"
+    assert store.select(ask.format("0.67"))["boolean"] is False  # Virtuoso's own form, normalised
+    assert store.select(ask.format("0.68"))["boolean"] is True
+    assert store.collect(graph) == 1 and old not in _raw_graphs(store)
+    assert store.collect(graph) == 0
+    assert _levels(store.get(graph)) == (2 * ITEMS, {"0.68"})

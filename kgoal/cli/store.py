@@ -1,4 +1,4 @@
-"""`kgoal store put|get|list|drop STORE [GRAPH] [FILE]`: named graphs in a shared store."""
+"""`kgoal store put|get|list|drop|collect STORE [GRAPH] [FILE]`: named graphs in a shared store."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from kgoal.cli import options
 from kgoal.cli.options import EXIT_YES
 
 NAME = "store"
-HELP = "named graphs in a shared store: put, get, list, drop"
+HELP = "named graphs in a shared store: put, get, list, drop, collect"
 DESCRIPTION = ("Keep environments, goals and traces as named graphs of an embedded (a folder) or "
                "remote SPARQL 1.1 store.")
 
@@ -33,7 +33,7 @@ def _put(store, args) -> None:
     graph = _graph(args)
     if args.file is None:
         raise KGoalError("kgoal store put needs the FILE to store")
-    store.put(graph, checked_input(args.file))  # streamed to the store's bulk loader
+    store.put(graph, checked_input(args.file), collect=not args.collect_later)  # streamed
     print(f"stored {args.file} as {graph}")
 
 
@@ -53,7 +53,12 @@ def _drop(store, args) -> None:
     store.drop(_graph(args))
 
 
-ACTIONS = {"put": _put, "get": _get, "list": _list, "drop": _drop}
+def _collect(store, args) -> None:
+    removed = store.collect(args.graph)
+    print(f"removed {removed} graph{'s' * (removed != 1)} no reader resolves any more")
+
+
+ACTIONS = {"put": _put, "get": _get, "list": _list, "drop": _drop, "collect": _collect}
 
 
 def add_arguments(parser) -> None:
@@ -61,6 +66,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("store", metavar="STORE", help="a SPARQL store's URL, or a folder")
     parser.add_argument("graph", metavar="GRAPH", nargs="?", help="the named graph's IRI")
     parser.add_argument("file", metavar="FILE", nargs="?", help="put: the Turtle file; get: where to write")
+    parser.add_argument("--collect-later", action="store_true",
+                        help="put: leave the old version (already invisible) for `kgoal store collect`, "
+                             "so the write costs its bulk load alone")
     options.add_timeout_option(parser)
 
 

@@ -89,8 +89,11 @@ class GraphStore(ABC):
         whose named graphs are those), or of the whole store when `graphs` is None."""
 
     # --- the interface -------------------------------------------------------------------------
-    def put(self, graph: str, turtle: Turtle) -> None:
-        """Replace the named graph with the Turtle document (bytes, or a file's path), atomically."""
+    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
+        """Replace the named graph with the Turtle document (bytes, or a file's path), atomically.
+        Without `collect` the old version, invisible already, is left for `collect()`: a write
+        then costs its bulk load alone, and emptying the old version (longer than loading it, in
+        Oxigraph) can wait for a quiet moment."""
         name = _iri(graph)
         version = f"{VERSION_PREFIX}{time.time_ns() // 1_000_000}-{uuid.uuid4()}"  # born then
         try:
@@ -105,7 +108,8 @@ class GraphStore(ABC):
             f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
             f"INSERT DATA {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> <{version}> . "
             f"<{version}> <{VERSION_OF}> <{name}> }} }}")
-        self._collect(name)
+        if collect:
+            self.collect(name)
 
     def get(self, graph: str) -> bytes:
         """The named graph as Turtle (empty if it does not exist), all of one version."""
@@ -126,7 +130,7 @@ class GraphStore(ABC):
         """Remove the named graph: its pointer at once, its versions a step at a time."""
         name = _iri(graph)
         self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }}")
-        self._collect(name)
+        self.collect(name)
 
     def select(self, query: str, bindings: dict[str, ox.NamedNode | ox.Literal] | None = None) -> dict:
         """A SELECT or ASK query over the union of the graphs' current versions, as SPARQL 1.1
@@ -144,23 +148,30 @@ class GraphStore(ABC):
         rows = self._query(_CURRENT_QUERY, None, None)["results"]["bindings"]
         return {r["graph"]["value"]: r["version"]["value"] for r in rows}
 
-    def _collect(self, name: str) -> None:
-        """Remove the graph's versions no pointer names (read in one query, so a version that a
-        concurrent writer has just made current is never among them: a version that stopped
-        being current never becomes current again), versions left by killed writes, and the
-        graph's own unversioned copy. A version's record goes last, once it is empty."""
-        rows = self._query(f"SELECT ?v WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> <{name}> "
-                           f"FILTER NOT EXISTS {{ <{name}> <{CURRENT}> ?v }} }} }}", None, None)
-        for stale in [r["v"]["value"] for r in rows["results"]["bindings"]]:
-            record = f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{stale}> <{VERSION_OF}> <{name}> }} }}"
-            self._remove(stale, and_then=record)
-        for orphan in self._orphans():
+    def collect(self, graph: str | None = None) -> int:
+        """Remove what no reader resolves any more, of the graph or (None) of every graph: old
+        versions (read in one query, so a version that a concurrent writer has just made current
+        is never among them: a version that stopped being current never becomes current again),
+        versions left by killed writes, and unversioned copies that a pointer hides. A version's
+        record goes last, once it is empty. Returns how many graphs were removed."""
+        name = _iri(graph) if graph is not None else None
+        about = f"<{name}>" if name else "?g"
+        rows = self._query(f"SELECT ?v ?g WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> {about} "
+                           f"FILTER NOT EXISTS {{ {about} <{CURRENT}> ?v }} }} }}", None, None)
+        stale = [(r["v"]["value"], r.get("g", {}).get("value", name)) for r in rows["results"]["bindings"]]
+        for version, of in stale:
+            record = f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{version}> <{VERSION_OF}> <{of}> }} }}"
+            self._remove(version, and_then=record)
+        hidden = [name] if name else sorted(self._unversioned() & set(self._pointers()))
+        orphans = self._orphans()
+        for orphan in orphans:
             self._remove(orphan)
-        self._remove(name)
+        return len(stale) + len(orphans) + sum(self._remove(copy) > 0 for copy in hidden)
 
-    def _remove(self, graph: str, and_then: str | None = None) -> None:
+    def _remove(self, graph: str, and_then: str | None = None) -> int:
         """Empty a graph whose readers do not keep what they read of it, `clear_chunk` quads an
-        update where `removes_in_chunks`, then drop it (and run `and_then` in that update)."""
+        update where `removes_in_chunks`, then drop it (and run `and_then` in that update).
+        Returns how many quads it held."""
         size = self._query(f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }}",
                            None, None)["results"]["bindings"]
         quads = int(size[0]["n"]["value"]) if size and "n" in size[0] else 0
@@ -174,6 +185,7 @@ class GraphStore(ABC):
                 raise StoreError(f"graph {graph} still holds quads after {quads} were removed from it")
         self._update(" ;\n".join([f"DROP SILENT GRAPH <{graph}>", *([and_then] if and_then else [])]),
                      weight=0 if chunked else quads * QUAD_BYTES)
+        return quads
 
     def _orphans(self) -> list[str]:
         """Version graphs that no pointer records and that were born more than ORPHAN_SECONDS
@@ -243,9 +255,9 @@ class EmbeddedStore(GraphStore):
                                        substitutions=substitutions or None)
         return as_json(result)
 
-    def put(self, graph: str, turtle: Turtle) -> None:
+    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
         try:
-            super().put(graph, turtle)
+            super().put(graph, turtle, collect)
         except StoreError as exc:
             raise StoreError(f"graph {graph}: {exc}") from None
 
@@ -331,10 +343,20 @@ class RemoteStore(GraphStore):
         raw = self._request(self.query_url, "POST", urllib.parse.urlencode(fields).encode(),
                             {"Content-Type": "application/x-www-form-urlencoded", "Accept": RESULTS_JSON})
         try:
-            return json.loads(raw)
-        except json.JSONDecodeError:
+            return _ask_as_boolean(json.loads(raw))
+        except (json.JSONDecodeError, AttributeError, KeyError, TypeError):
             raise StoreError(f"the SPARQL store at {self.base} answered with something that is not "
                              "SPARQL JSON results") from None
+
+
+def _ask_as_boolean(results: dict) -> dict:
+    """ASK results as the standard's boolean. Virtuoso answers an ASK over a given dataset as a
+    SELECT of one variable, `__ASK_RETVAL`, with a row of 1 when true and no row when false."""
+    if results.get("head", {}).get("vars") != ["__ASK_RETVAL"]:
+        return results
+    rows = results["results"]["bindings"]
+    true = any(r.get("__ASK_RETVAL", {}).get("value") not in (None, "0") for r in rows)
+    return {"head": {}, "boolean": true}
 
 
 def _still_current(dataset: list[str], pointers: dict[str, str]) -> bool:
