@@ -14,10 +14,11 @@ SPARQL queries run over the current versions only: a graph being loaded is invis
 `GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
 
 Collecting a version removes its quads `clear_chunk` at a time, each step one bounded update:
-one DROP GRAPH of 1.36 M quads took twice as long as these steps in Oxigraph (its transaction
-reads through its own growing set of removals) and held all of them in memory; Virtuoso, the
-other way round, drops a whole graph faster. A version stays recorded until it is empty, so a
-collection cut off half-way is finished by the next write.
+in Oxigraph one DROP GRAPH of 1.36 M quads took twice as long as these steps (53 s against 26 s)
+and held every removal in memory at once; Virtuoso, the other way round, drops a whole graph
+faster. A version stays recorded until it is empty, so a collection cut off half-way is
+finished by the next write. Emptying costs more than the bulk load did, so `put` can leave it
+for a later `collect` (the old version is invisible from the switch on).
 
 Every wait on a remote store is a total deadline (`http_exchange`). Values for a remote query's
 variables are appended as a VALUES block whose terms are written by the RDF library (escaped),
