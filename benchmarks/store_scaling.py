@@ -3,7 +3,7 @@
 Run by hand (not a test; these machines are shared and noisy):
 
     .venv/bin/python benchmarks/store_scaling.py [--sizes 1000 10000 100000] [--repeat 3]
-        [--virtuoso] [--no-read]
+        [--virtuoso] [--only embedded oxigraph virtuoso] [--no-read]
 
 Generates the kitchens of `check_scaling.py` (one table per 50 entities, containers and spoons)
 and measures, each in a fresh process so that its peak memory is its own (max resident set
@@ -139,13 +139,15 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--virtuoso", action="store_true", help="measure Virtuoso Open Source too")
     parser.add_argument("--no-read", action="store_true", help="leave out get+check and file+check")
+    parser.add_argument("--only", nargs="+", choices=["embedded", "oxigraph", "virtuoso"],
+                        help="measure these stores only")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
         goal = work / "goal.ttl"
         goal.write_text(GOAL)
         servers = [start_server(work / "oxigraph")]
-        if args.virtuoso:
+        if args.virtuoso or "virtuoso" in (args.only or []):
             servers.append(start_virtuoso(work / "virtuoso"))
         try:
             print("| entities | triples | where | bulk s (baseline) | MB | replace s | MB | replace / bulk "
@@ -158,6 +160,7 @@ def main() -> None:
                 stores = [("embedded", str(work / f"embedded{n}"), "bulk-embedded"),
                           ("oxigraph", servers[0][1], "bulk-remote")]
                 stores += [("virtuoso", url, "bulk-remote") for _, url in servers[1:]]
+                stores = [store for store in stores if not args.only or store[0] in args.only]
                 file = None if args.no_read else measure(["file"], env, goal, "", args.repeat)[0]
                 for where, location, bulk_mode in stores:
                     modes = [bulk_mode, "setup", "replace", "later", "collect"] + ([] if args.no_read else ["get"])
