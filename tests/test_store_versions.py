@@ -108,6 +108,8 @@ def test_a_graph_written_without_a_pointer_is_read_then_replaced(server):
                                      method="PUT", headers={"Content-Type": "text/turtle"})
     urllib.request.urlopen(request, timeout=10).close()
     assert graph in store.graphs() and values_of(store.get(graph), "contentLevel") == {"0.4"}
+    assert store.collect(graph) == 0  # no pointer hides it: it is what readers read
+    assert values_of(store.get(graph), "contentLevel") == {"0.4"}
     store.put(graph, _document("0.5"))
     assert graph not in _raw_graphs(store)  # the unversioned copy is collected
     assert values_of(store.get(graph), "contentLevel") == {"0.5"} and store.graphs().count(graph) == 1

@@ -130,7 +130,9 @@ class GraphStore(ABC):
     def drop(self, graph: str) -> None:
         """Remove the named graph: its pointer at once, its versions a step at a time."""
         name = _iri(graph)
-        self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }}")
+        self.collect(name)  # an unversioned copy goes while a pointer still hides it from readers
+        self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
+                     f"DROP SILENT GRAPH <{name}>")  # with any copy written since, at once
         self.collect(name)
 
     def select(self, query: str, bindings: dict[str, ox.NamedNode | ox.Literal] | None = None) -> dict:
@@ -163,7 +165,9 @@ class GraphStore(ABC):
         for version, of in stale:
             record = f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{version}> <{VERSION_OF}> <{of}> }} }}"
             self._remove(version, and_then=record)
-        hidden = [name] if name else sorted(self._unversioned() & set(self._pointers()))
+        # a copy under the graph's own name is collected only while a pointer hides it: without
+        # one, it is what readers read (a graph another tool wrote)
+        hidden = sorted(({name} if name else self._unversioned()) & set(self._pointers()))
         orphans = self._orphans()
         for orphan in orphans:
             self._remove(orphan)
