@@ -4,14 +4,21 @@ The environments, goals and traces of many robots and homes can live in one trip
 in its own named graph. `EmbeddedStore` keeps them in memory or, given a folder, on disk;
 `RemoteStore` speaks the SPARQL 1.1 Protocol (query, update) and the Graph Store HTTP Protocol.
 
-Writes are as fast as bulk loads and still atomic: `put` bulk-loads the Turtle into a fresh
-*version* graph no reader looks at, then one small update switches the graph's pointer (in the
-bookkeeping graph `POINTERS`) to it, and the old version is dropped. Readers resolve the pointer,
-so they see the old graph or the new one, never half of each; a reader whose version was
-collected under it resolves again. (Copying every quad in one transaction instead took 15x the
-bulk load at 1.36 M triples and gigabytes of memory.) A graph written by another tool, without
-a pointer, is read as it is. SPARQL queries run over the current versions only: a graph being
-loaded is invisible, and `GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
+Writes are bulk loads, and still atomic: `put` bulk-loads the Turtle (streamed from its file)
+into a fresh *version* graph no reader looks at, then one small update switches the graph's
+pointer (in the bookkeeping graph `POINTERS`) to it, and the old version is collected. Readers
+resolve the pointer and keep what they read only if the versions they read were still current
+afterwards, so they see the old graph or the new one, never half of each, even while the old
+version is being emptied. A graph written by another tool, without a pointer, is read as it is.
+SPARQL queries run over the current versions only: a graph being loaded is invisible, and
+`GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
+
+Collecting a version removes its quads `clear_chunk` at a time, each step one bounded update:
+in Oxigraph one DROP GRAPH of 1.36 M quads took twice as long as these steps (53 s against 26 s)
+and held every removal in memory at once; Virtuoso, the other way round, drops a whole graph
+faster. A version stays recorded until it is empty, so a collection cut off half-way is
+finished by the next write. Emptying costs more than the bulk load did, so `put` can leave it
+for a later `collect` (the old version is invisible from the switch on).
 
 Every wait on a remote store is a total deadline (`http_exchange`). Values for a remote query's
 variables are appended as a VALUES block whose terms are written by the RDF library (escaped),
@@ -38,10 +45,14 @@ POINTERS = "urn:kgoal:store:versions"
 CURRENT = "urn:kgoal:store:current"
 VERSION_OF = "urn:kgoal:store:versionOf"
 VERSION_PREFIX = "urn:kgoal:store:version:"
-READ_ATTEMPTS = 3  # a reader resolves again when the version it read was collected meanwhile
+READ_ATTEMPTS = 5  # a reader reads again when a version it read stopped being current meanwhile
+CLEAR_CHUNK = 100_000  # quads one collection step removes: a bounded transaction
+QUAD_BYTES = 100  # about what a quad weighs in Turtle, for the deadline of a step that removes some
 # seconds a version graph no pointer records may still be loading before it counts as left by
 # a write that was killed (a load of 1.36 M triples takes minutes; a day is far beyond any)
 ORPHAN_SECONDS = 24 * 3600.0
+
+Turtle = bytes | Path  # a document in memory, or a file the store reads as a stream
 
 _CURRENT_QUERY = (f"SELECT ?graph ?version WHERE {{ GRAPH <{POINTERS}> {{ ?graph <{CURRENT}> ?version }} }}")
 
@@ -55,11 +66,14 @@ class GraphStore(ABC):
     over the current versions. A backend gives the five primitives below."""
 
     orphan_seconds = ORPHAN_SECONDS
+    clear_chunk = CLEAR_CHUNK
+    removes_in_chunks = True
 
     # --- what a backend gives ------------------------------------------------------------------
     @abstractmethod
-    def _load(self, version: str, turtle: bytes) -> None:
-        """Bulk-load Turtle into a fresh graph nobody reads yet (may be non-transactional)."""
+    def _load(self, version: str, turtle: Turtle) -> None:
+        """Bulk-load Turtle into a fresh graph nobody reads yet (may be non-transactional),
+        reading a file as a stream rather than into memory."""
 
     @abstractmethod
     def _update(self, update: str, weight: int = 0) -> None:
@@ -76,15 +90,18 @@ class GraphStore(ABC):
         whose named graphs are those), or of the whole store when `graphs` is None."""
 
     # --- the interface -------------------------------------------------------------------------
-    def put(self, graph: str, turtle: bytes) -> None:
-        """Replace the named graph with the Turtle document, atomically."""
+    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
+        """Replace the named graph with the Turtle document (bytes, or a file's path), atomically.
+        Without `collect` the old version, invisible already, is left for `collect()`: a write
+        then costs its bulk load alone, and emptying the old version (longer than loading it, in
+        Oxigraph) can wait for a quiet moment."""
         name = _iri(graph)
         version = f"{VERSION_PREFIX}{time.time_ns() // 1_000_000}-{uuid.uuid4()}"  # born then
         try:
             self._load(version, turtle)
         except BaseException:
             try:
-                self._update(f"DROP SILENT GRAPH <{version}>")
+                self._remove(version)
             except StoreError:
                 pass  # the error that matters is the load's; the version is unreachable anyway
             raise
@@ -92,55 +109,88 @@ class GraphStore(ABC):
             f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
             f"INSERT DATA {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> <{version}> . "
             f"<{version}> <{VERSION_OF}> <{name}> }} }}")
-        self._collect(name, weight=len(turtle))  # the old version is likely about as large
+        if collect:
+            self.collect(name)
 
     def get(self, graph: str) -> bytes:
-        """The named graph as Turtle (empty if it does not exist)."""
+        """The named graph as Turtle (empty if it does not exist), all of one version."""
         name = _iri(graph)
-        data = b""
         for _ in range(READ_ATTEMPTS):
             version = self._pointers().get(name)
             data = self._dump(version or name)
-            if version is None or data.strip() or self._pointers().get(name) == version:
+            if _still_current([version or name], self._pointers()):
                 return data
-        return data
+        raise StoreError(f"graph {name} was replaced {READ_ATTEMPTS} times while it was read; "
+                         "read it again")
 
     def graphs(self) -> list[str]:
         """The names of the graphs that hold something."""
         return sorted(self._unversioned() | set(self._pointers()))
 
     def drop(self, graph: str) -> None:
+        """Remove the named graph: its pointer at once, its versions a step at a time."""
         name = _iri(graph)
-        self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }}")
-        self._collect(name)
+        self.collect(name)  # an unversioned copy goes while a pointer still hides it from readers
+        self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
+                     f"DROP SILENT GRAPH <{name}>")  # with any copy written since, at once
+        self.collect(name)
 
     def select(self, query: str, bindings: dict[str, ox.NamedNode | ox.Literal] | None = None) -> dict:
         """A SELECT or ASK query over the union of the graphs' current versions, as SPARQL 1.1
         JSON results; run again if a graph was replaced while it ran."""
-        result: dict = {}
         for _ in range(READ_ATTEMPTS):
-            before = self._pointers()
-            result = self._query(query, self._dataset(before), bindings)
-            if self._pointers() == before:
+            dataset = self._dataset(self._pointers())
+            result = self._query(query, dataset, bindings)
+            if _still_current(dataset, self._pointers()):
                 return result
-        return result
+        raise StoreError(f"the graphs of the query were replaced {READ_ATTEMPTS} times while it "
+                         "ran; run it again")
 
     # --- bookkeeping ---------------------------------------------------------------------------
     def _pointers(self) -> dict[str, str]:
         rows = self._query(_CURRENT_QUERY, None, None)["results"]["bindings"]
         return {r["graph"]["value"]: r["version"]["value"] for r in rows}
 
-    def _collect(self, name: str, weight: int = 0) -> None:
-        """Drop the graph's versions no pointer names (read in one query, so a version that a
-        concurrent writer has just made current is never among them: a version that stopped
-        being current never becomes current again), and its own unversioned copy."""
-        rows = self._query(f"SELECT ?v WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> <{name}> "
-                           f"FILTER NOT EXISTS {{ <{name}> <{CURRENT}> ?v }} }} }}", None, None)
-        stale = [r["v"]["value"] for r in rows["results"]["bindings"]]
-        drops = [f"DROP SILENT GRAPH <{v}> ;\n"
-                 f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{v}> <{VERSION_OF}> <{name}> }} }}" for v in stale]
-        drops += [f"DROP SILENT GRAPH <{v}>" for v in self._orphans()]
-        self._update(" ;\n".join([*drops, f"DROP SILENT GRAPH <{name}>"]), weight=weight)
+    def collect(self, graph: str | None = None) -> int:
+        """Remove what no reader resolves any more, of the graph or (None) of every graph: old
+        versions (read in one query, so a version that a concurrent writer has just made current
+        is never among them: a version that stopped being current never becomes current again),
+        versions left by killed writes, and unversioned copies that a pointer hides. A version's
+        record goes last, once it is empty. Returns how many graphs were removed."""
+        name = _iri(graph) if graph is not None else None
+        about = f"<{name}>" if name else "?g"
+        rows = self._query(f"SELECT ?v ?g WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> {about} "
+                           f"FILTER NOT EXISTS {{ {about} <{CURRENT}> ?v }} }} }}", None, None)
+        stale = [(r["v"]["value"], r.get("g", {}).get("value", name)) for r in rows["results"]["bindings"]]
+        for version, of in stale:
+            record = f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{version}> <{VERSION_OF}> <{of}> }} }}"
+            self._remove(version, and_then=record)
+        # a copy under the graph's own name is collected only while a pointer hides it: without
+        # one, it is what readers read (a graph another tool wrote)
+        hidden = sorted(({name} if name else self._unversioned()) & set(self._pointers()))
+        orphans = self._orphans()
+        for orphan in orphans:
+            self._remove(orphan)
+        return len(stale) + len(orphans) + sum(self._remove(copy) > 0 for copy in hidden)
+
+    def _remove(self, graph: str, and_then: str | None = None) -> int:
+        """Empty a graph whose readers do not keep what they read of it, `clear_chunk` quads an
+        update where `removes_in_chunks`, then drop it (and run `and_then` in that update).
+        Returns how many quads it held."""
+        size = self._query(f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }}",
+                           None, None)["results"]["bindings"]
+        quads = int(size[0]["n"]["value"]) if size and "n" in size[0] else 0
+        chunked = self.removes_in_chunks and quads > self.clear_chunk
+        if chunked:
+            step = (f"DELETE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }} WHERE {{ {{ SELECT ?s ?p ?o WHERE "
+                    f"{{ GRAPH <{graph}> {{ ?s ?p ?o }} }} LIMIT {self.clear_chunk} }} }}")
+            for _ in range(-(-quads // self.clear_chunk)):
+                self._update(step, weight=self.clear_chunk * QUAD_BYTES)
+            if self._query(f"ASK {{ GRAPH <{graph}> {{ ?s ?p ?o }} }}", None, None).get("boolean"):
+                raise StoreError(f"graph {graph} still holds quads after {quads} were removed from it")
+        self._update(" ;\n".join([f"DROP SILENT GRAPH <{graph}>", *([and_then] if and_then else [])]),
+                     weight=0 if chunked else quads * QUAD_BYTES)
+        return quads
 
     def _orphans(self) -> list[str]:
         """Version graphs that no pointer records and that were born more than ORPHAN_SECONDS
@@ -156,7 +206,8 @@ class GraphStore(ABC):
         """The IRIs of the store's non-empty named graphs, bookkeeping and versions included."""
         bindings = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }", None, None)["results"]["bindings"]
         if any("g" not in b for b in bindings):  # a store that does not bind ?g to empty patterns
-            bindings = self._query("SELECT DISTINCT ?g WHERE { GRAPH ?g { ?s ?p ?o } }",
+            # grouped, not DISTINCT: Virtuoso's DISTINCT here slowed with every graph ever dropped
+            bindings = self._query("SELECT ?g WHERE { GRAPH ?g { ?s ?p ?o } } GROUP BY ?g",
                                    None, None)["results"]["bindings"]
         return {b["g"]["value"] for b in bindings if b.get("g", {}).get("type") == "uri"}
 
@@ -184,11 +235,14 @@ class EmbeddedStore(GraphStore):
         except OSError as exc:
             raise StoreError(f"the store in {folder} cannot be opened: {exc}") from None
 
-    def _load(self, version: str, turtle: bytes) -> None:
+    def _load(self, version: str, turtle: Turtle) -> None:
+        source = {"path": str(turtle)} if isinstance(turtle, Path) else {"input": turtle}
         try:  # the version graph is private until the switch: a bulk load is safe there
-            self._store.bulk_load(turtle, format=ox.RdfFormat.TURTLE, to_graph=ox.NamedNode(version))
+            self._store.bulk_load(**source, format=ox.RdfFormat.TURTLE, to_graph=ox.NamedNode(version))
         except SyntaxError as exc:
             raise StoreError(f"malformed Turtle: {exc}") from None
+        except OSError as exc:
+            raise StoreError(f"the Turtle could not be loaded ({exc})") from None
 
     def _update(self, update: str, weight: int = 0) -> None:
         self._store.update(update)
@@ -206,9 +260,9 @@ class EmbeddedStore(GraphStore):
                                        substitutions=substitutions or None)
         return as_json(result)
 
-    def put(self, graph: str, turtle: bytes) -> None:
+    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
         try:
-            super().put(graph, turtle)
+            super().put(graph, turtle, collect)
         except StoreError as exc:
             raise StoreError(f"graph {graph}: {exc}") from None
 
@@ -233,17 +287,21 @@ class RemoteStore(GraphStore):
         self.update_url = update or f"{base}/update"
         self.store_url = graph_store or f"{base}/store"
         self.bulk_parameter = bulk_parameter if graph_store else (bulk_parameter or "no_transaction")
+        # Virtuoso drops a whole graph faster than it deletes one chunk of it at a time
+        self.removes_in_chunks = not base.endswith("/sparql")
         self.timeout = timeout
 
-    def _request(self, url: str, method: str = "GET", body: bytes | None = None,
+    def _request(self, url: str, method: str = "GET", body: Turtle | None = None,
                  headers: dict | None = None, weight: int = 0) -> bytes:
-        from kgoal.rdf.http_exchange import BASE_SECONDS, ExchangeTimeout, exchange
+        from kgoal.rdf import http_exchange as http
 
         within = (f"{self.timeout:g} s" if self.timeout is not None
-                  else f"{BASE_SECONDS:g} s and 1 s a megabyte")
+                  else f"{http.BASE_SECONDS:g} s and 1 s per {http.BYTES_PER_SECOND // 1000} kB")
         try:
-            answer = exchange(url, method, body, headers, seconds=self.timeout, weight=weight)
-        except ExchangeTimeout:
+            answer = http.exchange(url, method, body, headers, seconds=self.timeout, weight=weight)
+        except http.UnreadableBody as exc:
+            raise StoreError(str(exc)) from None
+        except http.ExchangeTimeout:
             raise StoreError(f"the SPARQL store at {self.base} did not answer within {within} "
                              f"({method} {url})") from None
         except OSError as exc:
@@ -267,7 +325,7 @@ class RemoteStore(GraphStore):
             query += "&" + self.bulk_parameter
         return f"{self.store_url}?{query}"
 
-    def _load(self, version: str, turtle: bytes) -> None:
+    def _load(self, version: str, turtle: Turtle) -> None:
         self._request(self._graph_url(version, bulk=True), "PUT", turtle, {"Content-Type": TURTLE})
 
     def _update(self, update: str, weight: int = 0) -> None:
@@ -290,10 +348,27 @@ class RemoteStore(GraphStore):
         raw = self._request(self.query_url, "POST", urllib.parse.urlencode(fields).encode(),
                             {"Content-Type": "application/x-www-form-urlencoded", "Accept": RESULTS_JSON})
         try:
-            return json.loads(raw)
-        except json.JSONDecodeError:
+            return _ask_as_boolean(json.loads(raw))
+        except (json.JSONDecodeError, AttributeError, KeyError, TypeError):
             raise StoreError(f"the SPARQL store at {self.base} answered with something that is not "
                              "SPARQL JSON results") from None
+
+
+def _ask_as_boolean(results: dict) -> dict:
+    """ASK results as the standard's boolean. Virtuoso answers an ASK over a given dataset as a
+    SELECT of one variable, `__ASK_RETVAL`, with a row of 1 when true and no row when false."""
+    if results.get("head", {}).get("vars") != ["__ASK_RETVAL"]:
+        return results
+    rows = results["results"]["bindings"]
+    true = any(r.get("__ASK_RETVAL", {}).get("value") not in (None, "0") for r in rows)
+    return {"head": {}, "boolean": true}
+
+
+def _still_current(dataset: list[str], pointers: dict[str, str]) -> bool:
+    """Whether every graph read is still what readers resolve: each version still current, each
+    graph read by its own name still without a pointer (else its copy is being collected)."""
+    current = set(pointers.values())
+    return all(g in current if g.startswith(VERSION_PREFIX) else g not in pointers for g in dataset)
 
 
 def _born(version: str) -> int | None:
