@@ -129,6 +129,36 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
     return out
 
 
+class _PropertyOutcomes:
+    """`property_violations` remembered per property variation and values reached.
+
+    The values of a large environment are a few shared objects (the reader makes one object per
+    distinct literal), so the same question is asked thousands of times. The key is the values'
+    identities, and an answer keeps which value each violation is about, so a violation names
+    the entity's own value exactly as computing it afresh would."""
+
+    def __init__(self, knowledge: Knowledge):
+        self.knowledge = knowledge
+        self.answers: dict[tuple, tuple] = {}
+
+    def violations(self, index: int, node: Node, position: int, prop: PropertyVariation
+                   ) -> list[Violation]:
+        values = node.values_at(prop.path)
+        key = (position, *map(id, values))
+        answer = self.answers.get(key)
+        if answer is None:
+            found = property_violations(index, node, prop, self.knowledge)
+            answer = self.answers[key] = tuple(
+                (v.component, next((i for i, x in enumerate(values) if x is v.value), None))
+                for v in found)
+            if any(i is None and v.value is not None for (_, i), v in zip(answer, found, strict=True)):
+                del self.answers[key]  # a value not among those reached: never reuse it
+                return found
+        entity, path = node.id, prop.path
+        return [Violation(index, entity, PROPERTY, component, path, None if i is None else values[i])
+                for component, i in answer]
+
+
 class NativeEngine:
     """kgoal's own evaluator of the variation algebra: same answers as pyshacl, much faster.
 
@@ -150,7 +180,8 @@ class NativeEngine:
         for index, variation in enumerate(variations):
             concept, pinned = variation.concept, variation.entity
             component = concept_component(concept)
-            properties = variation.properties
+            properties = tuple(enumerate(variation.properties))
+            outcomes = _PropertyOutcomes(knowledge)
             admitted: dict[frozenset, bool] = {}
             for node in nodes:
                 reasons = ()
@@ -166,7 +197,8 @@ class NativeEngine:
                     excluded[(index, node.id)] = reasons
                     if not self.complete:
                         continue
-                found = [v for p in properties for v in property_violations(index, node, p, knowledge)]
+                found = [v for position, p in properties
+                         for v in outcomes.violations(index, node, position, p)]
                 if found:
                     violations[(index, node.id)] = found
         return report

@@ -17,6 +17,7 @@ from rdflib import URIRef
 
 from kgoal.check.comparison import Comparison, describe, domain_set, explain_instance, path_text
 from kgoal.check.engines import CONCEPT, IDENTITY, MembershipReport, NativeEngine, ValidationEngine, Violation
+from kgoal.model.collection import paused_collection
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.rdf.goals import GoalDocument
@@ -323,7 +324,8 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
           engine: ValidationEngine | None = None) -> CheckResult:
     """Compare an environment with a goal (type-A: distinct entities per variation)."""
     engine = engine or NativeEngine()
-    report = engine.evaluate(env, doc, knowledge)
+    with paused_collection():  # the report's many small records hold no cycles
+        report = engine.evaluate(env, doc, knowledge)
     variations = doc.goal.instance_variations
     candidates = {i: report.members(i) for i in range(len(variations))}
     relations = part_relations(variations, doc.source)

@@ -23,9 +23,11 @@ def run(args) -> int:
     from kgoal.check.engines import engine_named
     from kgoal.check.verdict import SHOWN_CANDIDATES, check
     from kgoal.cli.report import check_text
+    from kgoal.model.collection import paused_collection
 
-    problem = options.read_problem(args)
-    result = check(problem.environment, problem.goal, problem.knowledge, engine_named(args.engine))
+    with paused_collection():  # one read and one check, whose objects all live to the end
+        problem = options.read_problem(args)
+        result = check(problem.environment, problem.goal, problem.knowledge, engine_named(args.engine))
     if args.json:
         options.print_json(result.to_json(shown=None if args.verbose else SHOWN_CANDIDATES))
     else:

@@ -28,6 +28,7 @@ from kgoal.model.values import INTEGER_DATATYPES, show_literal, value_problem
 Value = Any  # Decimal | bool | str | URIRef | Literal | Node
 
 QUATERNION_TOLERANCE = Decimal("0.001")
+_QUATERNION = (KG.qx, KG.qy, KG.qz, KG.qw)
 _RDF_TYPE = RDF.type
 
 
@@ -48,11 +49,14 @@ class Node:
         frontier: list[Value] = [self]
         for prop in path:
             nxt: list[Value] = []
-            for item in frontier:
-                if str.__eq__(prop, _RDF_TYPE) and isinstance(item, Node):
-                    nxt.extend(sorted(item.types))
-                elif isinstance(item, Node):
-                    nxt.extend(item.values.get(prop, ()))
+            if str.__eq__(prop, _RDF_TYPE):
+                for item in frontier:
+                    if isinstance(item, Node):
+                        nxt.extend(sorted(item.types))
+            else:
+                for item in frontier:
+                    if isinstance(item, Node):
+                        nxt.extend(item.values.get(prop, ()))
             frontier = nxt
         return frontier
 
@@ -201,15 +205,25 @@ def validate_environment(env: Environment, knowledge: Knowledge) -> None:
 _NUMERIC_DOMAINS = frozenset({KG.Number, KG.NonNegativeNumber, KG.Integer})
 
 
+_MEMO_TYPES = frozenset({Decimal, bool, str, URIRef})
+"""Value types whose check against a property is decided by type and equality alone, so a
+passed check is remembered (an rdflib Literal's equality is not plain, so it is checked every
+time; a Node is checked value by value)."""
+
+
 class _Validator:
-    """Checks entities against the ontology; caches per term and per concept set, since a
-    large kitchen repeats the same few concepts and properties thousands of times."""
+    """Checks entities against the ontology; caches per term and per concept set, and remembers
+    the (property, type, value) checks and the orientation quaternions that passed, since a
+    large kitchen repeats the same few concepts, properties and values thousands of times. Only
+    passes are remembered: a failure always runs the whole check and says what is wrong."""
 
     def __init__(self, knowledge: Knowledge, source: str | None):
         self.knowledge = knowledge
         self.source = source
         self.known: set[URIRef] = set()
         self.applies: dict[tuple[URIRef, frozenset], bool] = {}
+        self.passed: set[tuple] = set()
+        self.unit_quaternions: set[tuple] = set()
 
     def fail(self, error, message: str, term) -> None:
         raise error(message, file=self.source, term=str(term))
@@ -284,7 +298,9 @@ class _Validator:
         if not isinstance(pose, Node):
             self.fail(bad, f"{short(iri)}'s location has no kg:pose (nor a kg:relation saying how "
                       "it stands to its reference)", KG.pose)
-        quaternion = [pose.value(axis) for axis in (KG.qx, KG.qy, KG.qz, KG.qw)]
+        quaternion = tuple(pose.value(axis) for axis in _QUATERNION)
+        if quaternion in self.unit_quaternions:
+            return
         if all(q is None for q in quaternion):
             return
         if any(q is None for q in quaternion):
@@ -295,6 +311,7 @@ class _Validator:
             shown = ", ".join(str(q) for q in quaternion)
             self.fail(bad, f"{short(iri)}'s orientation quaternion ({shown}) has norm {norm:.4f}, "
                       "not 1", KG.pose)
+        self.unit_quaternions.add(quaternion)
 
     def values(self, node: Node, owner: URIRef) -> None:
         knowledge = self.knowledge
@@ -317,8 +334,16 @@ class _Validator:
             if info.functional and len(values) > 1:
                 self.fail(EnvironmentDataError, f"{short(owner)} has {len(values)} values for "
                           f"{short(prop)}, which takes one", prop)
+            passed = self.passed
             for value in values:
-                self.value(owner, prop, info, value)
+                kind = value.__class__
+                if kind in _MEMO_TYPES:
+                    key = (prop, kind, value)
+                    if key not in passed:
+                        self.value(owner, prop, info, value)
+                        passed.add(key)
+                else:
+                    self.value(owner, prop, info, value)
 
     def value(self, owner, prop, info, value) -> None:
         domain = info.value_domain

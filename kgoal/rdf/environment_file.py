@@ -11,14 +11,16 @@ it is returned, exactly as strictly as triples from elsewhere.
 
 from __future__ import annotations
 
+import io
 from collections import defaultdict
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 import pyoxigraph as ox
 from rdflib import RDF, BNode, Graph, URIRef
 from rdflib.term import Identifier
 
+from kgoal.model.collection import paused_collection
 from kgoal.model.environment import Environment, Node, Value, validate_environment
 from kgoal.model.errors import EnvironmentDataError
 from kgoal.model.files import read_bytes
@@ -38,14 +40,14 @@ def read_environment(path: str | Path, knowledge: Knowledge, environment: str | 
     The file must hold exactly one kg:Environment, or `environment` names the one to use.
     """
     data = read_bytes(path) if data is None else data  # read once: the triples and the prefixes
-    try:
-        by_subject, envs = _grouped(path, data)
-    except SyntaxError:
-        parse_turtle_values(path, data)  # raises the error that names the line, as for any file
-        raise
-    lines = data.decode("utf-8", "replace").splitlines()
-    return _environment(by_subject, envs, knowledge, source=str(path), environment=environment,
-                        prefixes=_declared_prefixes(lines))
+    with paused_collection():
+        try:
+            by_subject, envs = _grouped(path, data)
+        except SyntaxError:
+            parse_turtle_values(path, data)  # raises the error that names the line, as for any file
+            raise
+        return _environment(by_subject, envs, knowledge, source=str(path), environment=environment,
+                            prefixes=_declared_prefixes(data))
 
 
 def _grouped(path: str | Path, data: bytes) -> tuple[dict, list]:
@@ -166,6 +168,7 @@ class _NodeReader:
         self.entity_iris = entity_iris
         self.knowledge = knowledge
         self.source = source
+        self.roles: dict[type, str] = {}
 
     def node(self, subject: Identifier, trail: tuple) -> Node:
         """The subject's node; an object that is a blank node, or an IRI with statements of
@@ -175,12 +178,16 @@ class _NodeReader:
         inner = (*trail, subject)
         types: list[URIRef] = []
         values: dict[URIRef, list[Value]] = {}
-        rdf_type, by_subject, entities = _RDF_TYPE, self.by_subject, self.entity_iris
+        rdf_type, by_subject, entities, roles = _RDF_TYPE, self.by_subject, self.entity_iris, self.roles
         for p, o in by_subject.get(subject, ()):
             if p is rdf_type:
                 types.append(o)
                 continue
-            if isinstance(o, BNode) or (isinstance(o, URIRef) and o in by_subject and o not in entities):
+            kind = o.__class__
+            role = roles.get(kind)
+            if role is None:
+                role = roles[kind] = _role(kind)
+            if role is _BLANK or (role is _IRI and o in by_subject and o not in entities):
                 o = self.node(o, inner)
             found = values.get(p)
             if found is None:
@@ -190,10 +197,22 @@ class _NodeReader:
         return Node(subject, frozenset(types), {p: tuple(v) for p, v in values.items()})
 
 
-def _declared_prefixes(lines: list[str]) -> dict[str, str]:
+_BLANK, _IRI, _VALUE = "blank", "iri", "value"
+
+
+def _role(kind: type) -> str:
+    """What an object of this class is to the reader, decided once per class: rdflib's terms
+    are abstract-base-class instances, whose isinstance checks cost more than the rest of the
+    reading of a value."""
+    if issubclass(kind, BNode):
+        return _BLANK
+    return _IRI if issubclass(kind, URIRef) else _VALUE
+
+
+def _declared_prefixes(data: bytes) -> dict[str, str]:
     """The prefixes a Turtle document declares before its first statement."""
     prefixes = {}
-    for line in lines:
+    for line in _lines(data):
         stripped = line.strip()
         if stripped.lower().startswith(("@prefix", "prefix")):
             parts = stripped.split()
@@ -202,3 +221,9 @@ def _declared_prefixes(lines: list[str]) -> dict[str, str]:
         elif stripped and not stripped.startswith("#"):
             break
     return prefixes
+
+
+def _lines(data: bytes) -> Iterator[str]:
+    """The document's lines (universal newlines) decoded as they are read: the prefixes are
+    declared in the first few, and a 28 MB file need not be decoded and split whole for them."""
+    yield from io.TextIOWrapper(io.BytesIO(data), encoding="utf-8", errors="replace", newline=None)
