@@ -39,50 +39,81 @@ class PropertyInfo:
 
 
 class Knowledge:
-    """Read-only view of the ontology graph with the lookups the rest of kgoal needs."""
+    """Read-only view of the ontology with the lookups the rest of kgoal needs.
+
+    The lookups are computed from the triples themselves; the rdflib Graph of them is built
+    only when something asks for it (SPARQL, pyshacl, Turtle out), since building it costs
+    more than a `kgoal check` on a small kitchen spends on everything else but imports."""
 
     def __init__(self, graph: Graph, sources: tuple[Path, ...] = (), canonical_terms: bool = False):
         """`canonical_terms`: the graph's vocabulary IRIs are already the shared objects of
         `terms.VOCABULARY` (as `rdf.turtle` parses them), so the copy that makes them so is
         skipped (it was half the cost of loading the ontology); its IRIs are still registered."""
-        if canonical_terms:
-            for triple in graph:
+        if not canonical_terms:
+            graph = _canonical_graph(graph)
+        self.__dict__["graph"] = graph
+        self._index(list(graph), sources, register=canonical_terms)
+
+    @classmethod
+    def from_triples(cls, triples: Iterable[tuple], sources: tuple[Path, ...] = ()) -> Knowledge:
+        """The knowledge of (subject, predicate, object) rdflib terms, as `rdf.turtle` parses
+        them (vocabulary IRIs shared); the Graph is made from them when first asked for."""
+        knowledge = cls.__new__(cls)
+        knowledge._index(list(dict.fromkeys(triples)), sources, register=True)
+        return knowledge
+
+    def _index(self, triples: list[tuple], sources: tuple[Path, ...], register: bool) -> None:
+        if register:
+            for triple in triples:
                 for term in triple:
                     canonical(term)  # registered, as the copy would
-        else:
-            graph = _canonical_graph(graph)
-        self.graph = graph
+        self._triples = triples
         self.sources = sources
-        self.classes = frozenset(
-            c for c in graph.subjects(RDF.type, OWL.Class) if isinstance(c, URIRef)
-        )
+        statements: dict = {}
+        for s, p, o in triples:
+            statements.setdefault(s, {}).setdefault(p, []).append(o)
+        self._statements = statements
+
+        def typed(kind: URIRef) -> list[URIRef]:
+            return [s for s, facts in statements.items()
+                    if isinstance(s, URIRef) and kind in facts.get(RDF.type, ())]
+
+        self.classes = frozenset(typed(OWL.Class))
         self._parents: dict[URIRef, frozenset[URIRef]] = {
-            c: frozenset(
-                p for p in graph.objects(c, RDFS.subClassOf) if isinstance(p, URIRef)
-            )
+            c: frozenset(p for p in self._objects(c, RDFS.subClassOf) if isinstance(p, URIRef))
             for c in self.classes
         }
         self.properties = {
             p: self._property_info(p, is_datatype)
             for kind, is_datatype in ((OWL.DatatypeProperty, True), (OWL.ObjectProperty, False))
-            for p in graph.subjects(RDF.type, kind)
-            if isinstance(p, URIRef)
+            for p in typed(kind)
         }
-        self.annotation_properties = frozenset(
-            p for p in graph.subjects(RDF.type, OWL.AnnotationProperty) if isinstance(p, URIRef)
-        )
+        self.annotation_properties = frozenset(typed(OWL.AnnotationProperty))
         self._ancestors: dict[URIRef, frozenset[URIRef]] = {}
 
+    def _objects(self, subject, predicate) -> list:
+        return self._statements.get(subject, {}).get(predicate, [])
+
+    def _value(self, subject, predicate):
+        found = self._objects(subject, predicate)
+        return found[0] if found else None
+
+    @cached_property
+    def graph(self) -> Graph:
+        """The ontology as an rdflib Graph (built on first use)."""
+        graph = Graph()
+        graph.addN((s, p, o, graph) for s, p, o in self._triples)
+        return graph
+
     def _property_info(self, p: URIRef, is_datatype: bool) -> PropertyInfo:
-        g = self.graph
-        unit = g.value(p, KG.unit)
+        unit = self._value(p, KG.unit)
         return PropertyInfo(
             iri=p,
             is_datatype=is_datatype,
-            domains=frozenset(d for d in g.objects(p, RDFS.domain) if isinstance(d, URIRef)),
-            range=g.value(p, RDFS.range),
-            value_domain=g.value(p, KG.valueDomain),
-            functional=(p, RDF.type, OWL.FunctionalProperty) in g,
+            domains=frozenset(d for d in self._objects(p, RDFS.domain) if isinstance(d, URIRef)),
+            range=self._value(p, RDFS.range),
+            value_domain=self._value(p, KG.valueDomain),
+            functional=OWL.FunctionalProperty in self._objects(p, RDF.type),
             unit=str(unit) if unit is not None else None,
         )
 
@@ -106,7 +137,7 @@ class Knowledge:
             term in self.classes
             or term in self.properties
             or term in self.annotation_properties
-            or (term, None, None) in self.graph
+            or term in self._statements
         )
 
     def is_known_term(self, term: URIRef) -> bool:
@@ -114,7 +145,7 @@ class Knowledge:
         return self.is_declared(term) or str(term).startswith(STANDARD_NAMESPACES)
 
     def label(self, term: URIRef) -> str:
-        label = self.graph.value(term, RDFS.label)
+        label = self._value(term, RDFS.label)
         return str(label) if label is not None else short(term)
 
     # --- concepts ---------------------------------------------------------------------------

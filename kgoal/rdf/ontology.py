@@ -12,7 +12,7 @@ from pathlib import Path
 
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.resources import ontology_files
-from kgoal.rdf.turtle import read_graph
+from kgoal.rdf.turtle import parse_turtle, rdf_format
 
 
 def load_knowledge(extra: Iterable[str | Path] = ()) -> Knowledge:
@@ -33,4 +33,5 @@ def _stamp(path: Path) -> tuple[int, int] | None:
 @cache
 def _load(extra: tuple[Path, ...], stamps: tuple) -> Knowledge:
     files = (*ontology_files(), *extra)
-    return Knowledge(read_graph(*files), sources=tuple(files), canonical_terms=True)
+    return Knowledge.from_triples((t for f in files for t in parse_turtle(f, format=rdf_format(f))),
+                                  sources=tuple(files))
