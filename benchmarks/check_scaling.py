@@ -9,7 +9,10 @@ Prints one markdown table. Baseline: plain pyshacl on the same files in the same
 with rdflib and does not demand distinct entities). Each process column is the median of
 `--repeat` fresh processes, with the largest peak resident memory among them:
 
-* kgoal     - `kgoal check --json ENV GOAL` as a whole process (read, validate, explain, print)
+* kgoal     - `kgoal check --json ENV GOAL` as a whole process (read, validate, explain, print),
+              its wall seconds and its CPU seconds (user + sys)
+* before    - the same process of `--baseline` (a git revision, main by default, unpacked with
+              `git archive` into a temporary folder), on the same files in the same run
 * pyshacl   - plain pyshacl on the files as a whole process (parse + validate), the baseline
 * JSON      - the bytes `--json` prints (bounded: closest candidates and counts) and with
               `--all-reasons` (every candidate explained, as before answers were bounded), on
@@ -118,20 +121,31 @@ def median_time(fn, repeat: int) -> tuple[float, object]:
     return statistics.median(times), value
 
 
-def process(argv: list[str], repeat: int) -> tuple[float, float, int]:
-    """Median wall seconds and largest peak RSS (MB) of `repeat` runs, and the last run's
-    stdout size in bytes."""
-    times, peaks, size = [], [], 0
+def process(argv: list[str], repeat: int, root: Path = ROOT) -> tuple[float, float, int, float]:
+    """Median wall seconds and largest peak RSS (MB) of `repeat` runs with `root` as the
+    package's folder, the last run's stdout size in bytes, and the median CPU seconds."""
+    times, peaks, size, cpu = [], [], 0, []
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     for _ in range(repeat):
         start = time.perf_counter()
-        child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd=ROOT,
-                                 env={**os.environ, "PYTHONPATH": str(ROOT)})
+        child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd=root,
+                                 env={**env, "PYTHONPATH": str(root)})
         size = sum(len(chunk) for chunk in iter(lambda c=child: c.stdout.read(1 << 16), b""))
         _, _, usage = os.wait4(child.pid, 0)
         child.returncode = 0
         times.append(time.perf_counter() - start)
         peaks.append(usage.ru_maxrss / 1024)
-    return statistics.median(times), max(peaks), size
+        cpu.append(usage.ru_utime + usage.ru_stime)
+    return statistics.median(times), max(peaks), size, statistics.median(cpu)
+
+
+def unpacked(revision: str, folder: Path) -> Path:
+    """The package as it is at a git revision, unpacked into `folder` (no worktree is made)."""
+    folder.mkdir()
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision], check=True,
+                             capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(folder)], input=archive, check=True)
+    return folder
 
 
 PYSHACL = """import sys, pyshacl
@@ -151,6 +165,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--skip-pyshacl-above", type=int, default=10000,
                         help="skip plain pyshacl above this many entities")
+    parser.add_argument("--baseline", default="main", help="git revision timed as 'before'")
     args = parser.parse_args()
     import pyoxigraph as ox
 
@@ -162,6 +177,7 @@ def main() -> None:
         unmet_path = Path(tmp) / "unmet.ttl"
         unmet_path.write_text(UNMET)
         doc = read_goal(goal_path, knowledge)
+        before_root = unpacked(args.baseline, Path(tmp) / "baseline")
         for n in args.sizes:
             env_path = Path(tmp) / f"kitchen{n}.ttl"
             env_path.write_text(kitchen_turtle(n))
@@ -172,27 +188,33 @@ def main() -> None:
             t_native, native = median_time(lambda env=env: check(env, doc, knowledge, NativeEngine()).to_json(),
                                            args.repeat)
             kgoal = [sys.executable, "-m", "kgoal.cli", "check", "--json", str(env_path), str(goal_path)]
-            t_kgoal, mb_kgoal, json_bounded = process(kgoal, args.repeat)
-            _, _, json_all = process([*kgoal, "--all-reasons"], 1)
+            process(kgoal, 1, before_root)  # its bytecode written, as this checkout's is
+            t_kgoal, mb_kgoal, json_bounded, cpu_kgoal = process(kgoal, args.repeat)
+            t_before, mb_before, _, cpu_before = process(kgoal, args.repeat, before_root)
+            _, _, json_all, _ = process([*kgoal, "--all-reasons"], 1)
             unmet = [*kgoal[:-1], str(unmet_path)]
-            _, _, unmet_bounded = process(unmet, 1)
-            _, _, unmet_all = process([*unmet, "--all-reasons"], 1)
+            _, _, unmet_bounded, _ = process(unmet, 1)
+            _, _, unmet_all, _ = process([*unmet, "--all-reasons"], 1)
             if n <= args.skip_pyshacl_above:
-                t_plain, mb_plain, _ = process([sys.executable, "-c", PYSHACL, str(env_path), str(goal_path)],
-                                               args.repeat)
+                t_plain, mb_plain, _, _ = process([sys.executable, "-c", PYSHACL, str(env_path), str(goal_path)],
+                                                  args.repeat)
             else:
                 t_plain = mb_plain = float("nan")
-            rows.append((n, triples, t_parse, t_read, t_native, t_kgoal, mb_kgoal, t_plain, mb_plain,
+            rows.append((n, triples, t_parse, t_read, t_native, t_kgoal, cpu_kgoal, mb_kgoal,
+                         t_before, cpu_before, mb_before, t_plain, mb_plain,
                          json_bounded, json_all, unmet_bounded, unmet_all))
             print(f"measured {n} entities", file=sys.stderr, flush=True)
-    print(f"check scaling, 5-variation goal, median of {args.repeat} (seconds; MB = peak RSS)\n")
-    print("| entities | triples | parse | read | native | kgoal process | MB | pyshacl process (baseline) "
-          "| MB | pyshacl / kgoal | JSON bytes | --all-reasons | UNMET JSON | --all-reasons |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for n, triples, t_parse, t_read, t_native, t_kgoal, mb_k, t_plain, mb_p, j_b, j_a, u_b, u_a in rows:
-        print(f"| {n} | {triples} | {t_parse:.3f} | {t_read:.3f} | {t_native:.3f} | {t_kgoal:.2f} | {mb_k:.0f} "
-              f"| {t_plain:.2f} | {mb_p:.0f} | {t_plain / t_kgoal:.0f}x | {j_b} | {j_a} | {u_b} | {u_a} |")
-
+    print(f"check scaling, 5-variation goal, median of {args.repeat} (seconds; CPU = user + sys; "
+          f"MB = peak RSS; before = {args.baseline})\n")
+    print("| entities | triples | parse | read | native | kgoal process | CPU | MB | before | CPU | MB "
+          "| pyshacl process (baseline) | MB | pyshacl / kgoal | before / kgoal | JSON bytes | --all-reasons "
+          "| UNMET JSON | --all-reasons |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for (n, triples, t_parse, t_read, t_native, t_kgoal, cpu_k, mb_k, t_before, cpu_b, mb_b, t_plain, mb_p,
+         j_b, j_a, u_b, u_a) in rows:
+        print(f"| {n} | {triples} | {t_parse:.3f} | {t_read:.3f} | {t_native:.3f} | {t_kgoal:.2f} | {cpu_k:.2f} "
+              f"| {mb_k:.0f} | {t_before:.2f} | {cpu_b:.2f} | {mb_b:.0f} | {t_plain:.2f} | {mb_p:.0f} "
+              f"| {t_plain / t_kgoal:.0f}x | {t_before / t_kgoal:.1f}x | {j_b} | {j_a} | {u_b} | {u_a} |")
 
 if __name__ == "__main__":
     main()

@@ -57,9 +57,10 @@ def _grouped(path: str | Path, data: bytes) -> tuple[dict, list]:
     base = str(path) if "://" in str(path) else Path(path).resolve().as_uri()
     iris: dict[str, URIRef] = dict(VOCABULARY)
     blanks: dict[str, BNode] = {}
-    literals: dict[tuple, object] = {}
+    literals: dict[str, object] = {}
     by_subject: dict[Identifier, list] = {}
     envs = []
+    last = pairs = None
     named, blank = ox.NamedNode, ox.BlankNode
     rdf_type, environment_class = _RDF_TYPE, KG.Environment
     for quad in ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base):
@@ -89,13 +90,15 @@ def _grouped(path: str | Path, data: bytes) -> tuple[dict, list]:
             if value is None:
                 value = blanks[text] = BNode(text)
         else:
-            key = (o.value, o.datatype.value, o.language)
+            key = str(o)  # its N-Triples form: lexical form, datatype and language in one call
             value = literals.get(key)
             if value is None:
-                value = literals[key] = literal_value(*key)
-        pairs = by_subject.get(subject)
-        if pairs is None:
-            pairs = by_subject[subject] = []
+                value = literals[key] = literal_value(o.value, o.datatype.value, o.language)
+        if subject is not last:  # Turtle's `;` gives a subject's statements one after another
+            last = subject
+            pairs = by_subject.get(subject)
+            if pairs is None:
+                pairs = by_subject[subject] = []
         pairs.append((predicate, value))
         if predicate is rdf_type and value is environment_class:
             envs.append(subject)
