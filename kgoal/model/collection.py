@@ -17,11 +17,18 @@ from collections.abc import Iterator
 @contextlib.contextmanager
 def paused_collection() -> Iterator[None]:
     """The cyclic collector off inside the block (nested blocks and a collector already off
-    are left as they were)."""
+    are left as they were).
+
+    When the block ends, what it made is moved to the collector's oldest generation before the
+    collector is turned on again (`gc.freeze` then `gc.unfreeze`, two list splices): otherwise
+    its very next pass would walk the million young objects once more (0.12 s at 10 000
+    entities). Nothing is lost by it: garbage among them is collected by the next full pass."""
     was_enabled = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
         if was_enabled:
+            gc.freeze()
+            gc.unfreeze()
             gc.enable()

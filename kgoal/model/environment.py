@@ -213,9 +213,10 @@ time; a Node is checked value by value)."""
 
 class _Validator:
     """Checks entities against the ontology; caches per term and per concept set, and remembers
-    the (property, type, value) checks and the orientation quaternions that passed, since a
-    large kitchen repeats the same few concepts, properties and values thousands of times. Only
-    passes are remembered: a failure always runs the whole check and says what is wrong."""
+    the checks that passed per (property, concepts, count of values), per (property, type,
+    value) and per orientation quaternion, since a large kitchen repeats the same few concepts,
+    properties and values thousands of times. Only passes are remembered: a failure always runs
+    the whole check and says what is wrong."""
 
     def __init__(self, knowledge: Knowledge, source: str | None):
         self.knowledge = knowledge
@@ -223,6 +224,7 @@ class _Validator:
         self.known: set[URIRef] = set()
         self.applies: dict[tuple[URIRef, frozenset], bool] = {}
         self.passed: set[tuple] = set()
+        self.placed: set[tuple] = set()
         self.unit_quaternions: set[tuple] = set()
 
     def fail(self, error, message: str, term) -> None:
@@ -314,36 +316,50 @@ class _Validator:
         self.unit_quaternions.add(quaternion)
 
     def values(self, node: Node, owner: URIRef) -> None:
-        knowledge = self.knowledge
+        properties, passed, placed = self.knowledge.properties, self.passed, self.placed
+        types = node.types
         for prop, values in node.values.items():
-            if not self.is_known(prop):
-                self.fail(UnknownTermError, f"{short(owner)} uses unknown property {short(prop)}", prop)
-            info = knowledge.properties.get(prop)
-            if info is None:
-                continue
-            if node.types:
-                key = (prop, node.types)
-                ok = self.applies.get(key)
-                if ok is None:
-                    ok = self.applies[key] = knowledge.property_applies(info, node.types)
-                if not ok:
-                    domain = " or ".join(sorted(short(d) for d in info.domains))
-                    concepts = ", ".join(sorted(short(t) for t in node.types))
-                    self.fail(EnvironmentDataError, f"{short(owner)} is a {concepts}, but "
-                              f"{short(prop)} is defined for {domain}", prop)
-            if info.functional and len(values) > 1:
-                self.fail(EnvironmentDataError, f"{short(owner)} has {len(values)} values for "
-                          f"{short(prop)}, which takes one", prop)
-            passed = self.passed
+            placing = (prop, types, len(values))
+            if placing not in placed:
+                self.placing(node, owner, prop, len(values))
+                placed.add(placing)
             for value in values:
                 kind = value.__class__
                 if kind in _MEMO_TYPES:
                     key = (prop, kind, value)
-                    if key not in passed:
+                    if key in passed:
+                        continue
+                    info = properties.get(prop)
+                    if info is not None:
                         self.value(owner, prop, info, value)
-                        passed.add(key)
+                    passed.add(key)
                 else:
-                    self.value(owner, prop, info, value)
+                    info = properties.get(prop)
+                    if info is not None:
+                        self.value(owner, prop, info, value)
+
+    def placing(self, node: Node, owner: URIRef, prop: URIRef, count: int) -> None:
+        """The property is a term of the ontology, defined for the node's concepts, and given
+        no more values than it takes; decided by the concepts, the property and the count."""
+        knowledge = self.knowledge
+        if not self.is_known(prop):
+            self.fail(UnknownTermError, f"{short(owner)} uses unknown property {short(prop)}", prop)
+        info = knowledge.properties.get(prop)
+        if info is None:
+            return
+        if node.types:
+            key = (prop, node.types)
+            ok = self.applies.get(key)
+            if ok is None:
+                ok = self.applies[key] = knowledge.property_applies(info, node.types)
+            if not ok:
+                domain = " or ".join(sorted(short(d) for d in info.domains))
+                concepts = ", ".join(sorted(short(t) for t in node.types))
+                self.fail(EnvironmentDataError, f"{short(owner)} is a {concepts}, but "
+                          f"{short(prop)} is defined for {domain}", prop)
+        if info.functional and count > 1:
+            self.fail(EnvironmentDataError, f"{short(owner)} has {count} values for "
+                      f"{short(prop)}, which takes one", prop)
 
     def value(self, owner, prop, info, value) -> None:
         domain = info.value_domain
