@@ -28,7 +28,11 @@ from kgoal.model.values import INTEGER_DATATYPES, show_literal, value_problem
 Value = Any  # Decimal | bool | str | URIRef | Literal | Node
 
 QUATERNION_TOLERANCE = Decimal("0.001")
-_QUATERNION = (KG.qx, KG.qy, KG.qz, KG.qw)
+_QX, _QY, _QZ, _QW = KG.qx, KG.qy, KG.qz, KG.qw
+# Read once: a DefinedNamespace attribute costs a third of a microsecond each time it is looked up,
+# which the checks of 10 000 entities would pay a hundred thousand times.
+_LEVEL, _VOLUME, _LOCATION, _REFERENCE, _POSE, _RELATION = (
+    KG.contentLevel, KG.contentVolume, KG.location, KG.reference, KG.pose, KG.relation)
 _RDF_TYPE = RDF.type
 
 
@@ -46,6 +50,9 @@ class Node:
 
     def values_at(self, path: Iterable[URIRef]) -> list[Value]:
         """All values reached along a property sequence (SHACL sequence-path semantics)."""
+        if len(path) == 1:  # most paths: answered without walking a frontier
+            prop = path[0]
+            return sorted(self.types) if str.__eq__(prop, _RDF_TYPE) else list(self.values.get(prop, ()))
         frontier: list[Value] = [self]
         for prop in path:
             nxt: list[Value] = []
@@ -203,6 +210,9 @@ def validate_environment(env: Environment, knowledge: Knowledge) -> None:
 
 
 _NUMERIC_DOMAINS = frozenset({KG.Number, KG.NonNegativeNumber, KG.Integer})
+_LEAF_DOMAINS = _NUMERIC_DOMAINS | {KG.Boolean, KG.ConceptValue}
+"""The value domains `_Validator.value` checks a value against; a node under any other is
+checked property by property."""
 
 
 _MEMO_TYPES = frozenset({Decimal, bool, str, URIRef})
@@ -225,6 +235,7 @@ class _Validator:
         self.applies: dict[tuple[URIRef, frozenset], bool] = {}
         self.passed: set[tuple] = set()
         self.placed: set[tuple] = set()
+        self.known_types: set[frozenset] = set()
         self.unit_quaternions: set[tuple] = set()
 
     def fail(self, error, message: str, term) -> None:
@@ -242,16 +253,18 @@ class _Validator:
         for iri, node in env.entities.items():
             if not node.types:
                 self.fail(EnvironmentDataError, f"entity {short(iri)} has no concept (add rdf:type)", iri)
-            for concept in node.types:
-                if not self.is_known(concept):
-                    self.fail(UnknownTermError,
-                              f"entity {short(iri)} has unknown concept {short(concept)}", concept)
+            if node.types not in self.known_types:
+                for concept in node.types:
+                    if not self.is_known(concept):
+                        self.fail(UnknownTermError,
+                                  f"entity {short(iri)} has unknown concept {short(concept)}", concept)
+                self.known_types.add(node.types)
             self.values(node, owner=iri)
-            level, volume = node.value(KG.contentLevel), node.value(KG.contentVolume)
+            level, volume = node.value(_LEVEL), node.value(_VOLUME)
             if isinstance(level, Decimal) and isinstance(volume, Decimal) and level > volume:
                 self.fail(EnvironmentDataError, f"entity {short(iri)} has contentLevel {level} above "
-                          f"its contentVolume {volume}", KG.contentLevel)
-            for loc in node.values.get(KG.location, ()):
+                          f"its contentVolume {volume}", _LEVEL)
+            for loc in node.values.get(_LOCATION, ()):
                 self.location(iri, loc)
         self.references(env)
 
@@ -267,17 +280,17 @@ class _Validator:
                 if iri in trail:
                     loop = " -> ".join(short(t) for t in trail[trail.index(iri):] + [iri])
                     self.fail(EnvironmentDataError, f"the locations of {short(iri)} refer to each "
-                              f"other in a loop ({loop})", KG.reference)
+                              f"other in a loop ({loop})", _REFERENCE)
                 trail.append(iri)
-                loc = env.entities[iri].value(KG.location)
+                loc = env.entities[iri].value(_LOCATION)
                 if not isinstance(loc, Node):
                     break
-                reference = loc.value(KG.reference)
+                reference = loc.value(_REFERENCE)
                 if not isinstance(reference, URIRef) or reference not in env.entities:
                     shown = short(reference.id) if isinstance(reference, Node) else _show(reference)
                     self.fail(EnvironmentDataError, f"{short(iri)}'s location refers to {shown}, which "
                               "is not an entity of the environment (list it with kg:hasEntity)",
-                              KG.reference)
+                              _REFERENCE)
                 iri = reference
             settled.update(trail)
 
@@ -288,31 +301,33 @@ class _Validator:
         bad = EnvironmentDataError
         if not isinstance(loc, Node):
             self.fail(bad, f"{short(iri)} kg:location must be a location node with kg:reference and "
-                      "kg:pose", KG.location)
-        reference = loc.value(KG.reference)
+                      "kg:pose", _LOCATION)
+        reference = loc.value(_REFERENCE)
         if reference is None:
-            self.fail(bad, f"{short(iri)}'s location has no kg:reference", KG.reference)
+            self.fail(bad, f"{short(iri)}'s location has no kg:reference", _REFERENCE)
         if reference == iri:
-            self.fail(bad, f"{short(iri)}'s location is relative to itself", KG.reference)
-        pose = loc.value(KG.pose)
-        if pose is None and loc.value(KG.relation) is not None:
+            self.fail(bad, f"{short(iri)}'s location is relative to itself", _REFERENCE)
+        pose = loc.value(_POSE)
+        if pose is None and loc.value(_RELATION) is not None:
             return  # how it stands to its reference, not where (BEHAVIOR-1K's states)
         if not isinstance(pose, Node):
             self.fail(bad, f"{short(iri)}'s location has no kg:pose (nor a kg:relation saying how "
-                      "it stands to its reference)", KG.pose)
-        quaternion = tuple(pose.value(axis) for axis in _QUATERNION)
+                      "it stands to its reference)", _POSE)
+        axes = pose.values
+        quaternion = tuple([found[0] if found else None for found in (
+            axes.get(_QX), axes.get(_QY), axes.get(_QZ), axes.get(_QW))])
         if quaternion in self.unit_quaternions:
             return
         if all(q is None for q in quaternion):
             return
         if any(q is None for q in quaternion):
             self.fail(bad, f"{short(iri)}'s pose gives only part of its orientation quaternion "
-                      "(qx, qy, qz, qw)", KG.pose)
+                      "(qx, qy, qz, qw)", _POSE)
         norm = sum((q * q for q in quaternion), Decimal(0)).sqrt()
         if abs(norm - 1) > QUATERNION_TOLERANCE:
             shown = ", ".join(str(q) for q in quaternion)
             self.fail(bad, f"{short(iri)}'s orientation quaternion ({shown}) has norm {norm:.4f}, "
-                      "not 1", KG.pose)
+                      "not 1", _POSE)
         self.unit_quaternions.add(quaternion)
 
     def values(self, node: Node, owner: URIRef) -> None:
@@ -335,7 +350,11 @@ class _Validator:
                     passed.add(key)
                 else:
                     info = properties.get(prop)
-                    if info is not None:
+                    if info is None:
+                        continue
+                    if kind is Node and info.value_domain not in _LEAF_DOMAINS:
+                        self.values(value, owner)  # what `value` does with it, without its tests
+                    else:
                         self.value(owner, prop, info, value)
 
     def placing(self, node: Node, owner: URIRef, prop: URIRef, count: int) -> None:

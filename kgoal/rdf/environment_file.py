@@ -180,7 +180,8 @@ class _NodeReader:
             raise EnvironmentDataError(f"{short(subject)} contains itself", file=self.source)
         inner = (*trail, subject)
         types: list[URIRef] = []
-        values: dict[URIRef, list[Value]] = {}
+        values: dict[URIRef, tuple[Value, ...]] = {}
+        more: dict[URIRef, list[Value]] = {}  # the values of properties given more than once
         rdf_type, by_subject, entities, roles = _RDF_TYPE, self.by_subject, self.entity_iris, self.roles
         for p, o in by_subject.get(subject, ()):
             if p is rdf_type:
@@ -194,10 +195,15 @@ class _NodeReader:
                 o = self.node(o, inner)
             found = values.get(p)
             if found is None:
-                values[p] = [o]
+                values[p] = (o,)
             else:
-                found.append(o)
-        return Node(subject, frozenset(types), {p: tuple(v) for p, v in values.items()})
+                several = more.get(p)
+                if several is None:
+                    several = more[p] = list(found)
+                several.append(o)
+        for p, several in more.items():
+            values[p] = tuple(several)
+        return Node(subject, frozenset(types), values)
 
 
 _BLANK, _IRI, _VALUE = "blank", "iri", "value"
