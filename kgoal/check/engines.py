@@ -183,17 +183,20 @@ class NativeEngine:
             properties = tuple(enumerate(variation.properties))
             outcomes = _PropertyOutcomes(knowledge)
             admitted: dict[frozenset, bool] = {}
+            wrong_concept = ((CONCEPT, component),)  # one tuple each, shared by every entry
+            other_entity = ((IDENTITY, HAS_VALUE),)
+            other_and_wrong = other_entity + wrong_concept
             for node in nodes:
-                reasons = ()
-                if pinned is not None and node.id != pinned:
-                    reasons = ((IDENTITY, HAS_VALUE),)
+                ok = True
                 if concept is not None:
                     ok = admitted.get(node.types)
                     if ok is None:
                         ok = admitted[node.types] = concept.contains(node.types, knowledge)
-                    if not ok:
-                        reasons += ((CONCEPT, component),)
-                if reasons:
+                if pinned is not None and node.id != pinned:
+                    reasons = other_entity if ok else other_and_wrong
+                else:
+                    reasons = None if ok else wrong_concept
+                if reasons is not None:
                     excluded[(index, node.id)] = reasons
                     if not self.complete:
                         continue

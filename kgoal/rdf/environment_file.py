@@ -150,7 +150,8 @@ def _environment(by_subject: Mapping, envs: list, knowledge: Knowledge, source: 
     if not isinstance(env_iri, URIRef):
         raise EnvironmentDataError("the kg:Environment node must be an IRI, not a blank node",
                                    file=source)
-    entity_iris = [o for p, o in by_subject[env_iri] if p == KG.hasEntity]
+    has_entity = KG.hasEntity
+    entity_iris = [o for p, o in by_subject[env_iri] if p == has_entity]
     reader = _NodeReader(by_subject, set(entity_iris), knowledge, source)
     entities: dict[URIRef, Node] = {}
     for iri in entity_iris:
