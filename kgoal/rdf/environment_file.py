@@ -5,8 +5,11 @@ path for states of 10 000 entities: one pass groups the statements by subject wh
 blank node and literal is converted once (a kitchen repeats the same few thousand terms a
 hundred thousand times), then the entities' nodes are built. Measured at 10 000 entities
 (165 000 triples): the parse alone 0.25 s, building the parsed triples and grouping them in
-two passes 0.75 s, in this one pass 0.40 s. The result is checked against the ontology before
-it is returned, exactly as strictly as triples from elsewhere.
+two passes 0.75 s, in this one pass 0.40 s; with the cyclic collector paused while it runs
+(`model.collection`) 0.32 s, and 0.08 s more for the nodes. Iterating the parser's quads and
+reading their terms is already 0.24 s of that: the rest is one dictionary lookup per term. The
+result is checked against the ontology before it is returned, exactly as strictly as triples
+from elsewhere.
 """
 
 from __future__ import annotations
