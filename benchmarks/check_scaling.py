@@ -7,7 +7,8 @@ Run by hand (not a test; these machines are shared and noisy):
 Prints one markdown table. Baseline: plain pyshacl on the same files in the same run
 (`pyshacl.validate(data, shacl_graph=goal, ont_graph=concept hierarchy)`, which parses the data
 with rdflib and does not demand distinct entities). Each process column is the median of
-`--repeat` fresh processes, with the largest peak resident memory among them:
+`--repeat` fresh processes, with the largest peak resident memory among them (as GNU time
+measures it: a child's own figure counts the pages of this process, which forked it):
 
 * kgoal     - `kgoal check --json ENV GOAL` as a whole process (read, validate, explain, print),
               its wall seconds and its CPU seconds (user + sys)
@@ -30,6 +31,7 @@ from __future__ import annotations
 import argparse
 import os
 import random
+import shutil
 import statistics
 import subprocess
 import sys
@@ -121,20 +123,29 @@ def median_time(fn, repeat: int) -> tuple[float, object]:
     return statistics.median(times), value
 
 
+TIME = shutil.which("time", path="/usr/bin:/bin")
+"""GNU time, whose `%M` is the peak of the process it starts alone. A child's own ru_maxrss
+counts the pages of the process it was forked from (this one, holding an environment of up to
+100 000 entities read for the in-process columns), so it cannot measure a small child."""
+
+
 def process(argv: list[str], repeat: int, root: Path = ROOT) -> tuple[float, float, int, float]:
-    """Median wall seconds and largest peak RSS (MB) of `repeat` runs with `root` as the
-    package's folder, the last run's stdout size in bytes, and the median CPU seconds."""
+    """Median wall seconds and largest peak RSS (MB; NaN without GNU time) of `repeat` runs with
+    `root` as the package's folder, the last run's stdout size in bytes, and the median CPU
+    seconds."""
     times, peaks, size, cpu = [], [], 0, []
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    wrapped = [TIME, "-f", "%M", *argv] if TIME else argv
     for _ in range(repeat):
         start = time.perf_counter()
-        child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd=root,
+        child = subprocess.Popen(wrapped, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=root,
                                  env={**env, "PYTHONPATH": str(root)})
         size = sum(len(chunk) for chunk in iter(lambda c=child: c.stdout.read(1 << 16), b""))
+        said = child.stderr.read().decode(errors="replace").split()
         _, _, usage = os.wait4(child.pid, 0)
         child.returncode = 0
         times.append(time.perf_counter() - start)
-        peaks.append(usage.ru_maxrss / 1024)
+        peaks.append(int(said[-1]) / 1024 if TIME and said and said[-1].isdigit() else float("nan"))
         cpu.append(usage.ru_utime + usage.ru_stime)
     return statistics.median(times), max(peaks), size, statistics.median(cpu)
 
