@@ -11,10 +11,7 @@ stderr and exit 2; `--debug` shows the traceback instead.
 from __future__ import annotations
 
 import argparse
-import atexit
 import contextlib
-import functools
-import gc
 import logging
 import sys
 import warnings
@@ -63,7 +60,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = None
-    _no_collection_at_exit()
     try:
         args = build_parser().parse_args(argv)
         with _quiet_libraries(args.debug):
@@ -78,16 +74,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"kgoal: {_one_line(_sentence(exc))}", file=sys.stderr)
         return EXIT_ERROR
-
-
-@functools.cache
-def _no_collection_at_exit() -> None:
-    """The interpreter's last collection, at exit, skipped: it walks every object still alive,
-    which after reading 10 000 entities was 0.14 s of a 1 s `kgoal check`, to free memory the
-    process is about to give back anyway. Freezing moves what is alive into the generation the
-    collector leaves alone; outputs do not depend on it (kgoal closes and renames its files
-    explicitly, and the standard streams are flushed at exit regardless)."""
-    atexit.register(gc.freeze)
 
 
 @contextlib.contextmanager
