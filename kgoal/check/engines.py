@@ -129,6 +129,36 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
     return out
 
 
+class _PropertyOutcomes:
+    """`property_violations` remembered per property variation and values reached.
+
+    The values of a large environment are a few shared objects (the reader makes one object per
+    distinct literal), so the same question is asked thousands of times. The key is the values'
+    identities, and an answer keeps which value each violation is about, so a violation names
+    the entity's own value exactly as computing it afresh would."""
+
+    def __init__(self, knowledge: Knowledge):
+        self.knowledge = knowledge
+        self.answers: dict[tuple, tuple] = {}
+
+    def violations(self, index: int, node: Node, position: int, prop: PropertyVariation
+                   ) -> list[Violation]:
+        values = node.values_at(prop.path)
+        key = (position, *map(id, values))
+        answer = self.answers.get(key)
+        if answer is None:
+            found = property_violations(index, node, prop, self.knowledge)
+            answer = self.answers[key] = tuple(
+                (v.component, next((i for i, x in enumerate(values) if x is v.value), None))
+                for v in found)
+            if any(i is None and v.value is not None for (_, i), v in zip(answer, found, strict=True)):
+                del self.answers[key]  # a value not among those reached: never reuse it
+                return found
+        entity, path = node.id, prop.path
+        return [Violation(index, entity, PROPERTY, component, path, None if i is None else values[i])
+                for component, i in answer]
+
+
 class NativeEngine:
     """kgoal's own evaluator of the variation algebra: same answers as pyshacl, much faster.
 
@@ -150,23 +180,28 @@ class NativeEngine:
         for index, variation in enumerate(variations):
             concept, pinned = variation.concept, variation.entity
             component = concept_component(concept)
-            properties, bounds = variation.properties, variation.bounds
+            properties, bounds = tuple(enumerate(variation.properties)), variation.bounds
+            outcomes = _PropertyOutcomes(knowledge)
             admitted: dict[frozenset, bool] = {}
+            wrong_concept = ((CONCEPT, component),)  # one tuple each, shared by every entry
+            other_entity = ((IDENTITY, HAS_VALUE),)
+            other_and_wrong = other_entity + wrong_concept
             for node in nodes:
-                reasons = ()
-                if pinned is not None and node.id != pinned:
-                    reasons = ((IDENTITY, HAS_VALUE),)
+                ok = True
                 if concept is not None:
                     ok = admitted.get(node.types)
                     if ok is None:
                         ok = admitted[node.types] = concept.contains(node.types, knowledge)
-                    if not ok:
-                        reasons += ((CONCEPT, component),)
-                if reasons:
+                if pinned is not None and node.id != pinned:
+                    reasons = other_entity if ok else other_and_wrong
+                else:
+                    reasons = None if ok else wrong_concept
+                if reasons is not None:
                     excluded[(index, node.id)] = reasons
                     if not self.complete:
                         continue
-                found = [v for p in properties for v in property_violations(index, node, p, knowledge)]
+                found = [v for position, p in properties
+                         for v in outcomes.violations(index, node, position, p)]
                 if bounds:
                     found += [Violation(index, node.id, PROPERTY, b.component, (b.path,))
                               for b in bounds if not b.contains(node)]

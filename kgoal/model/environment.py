@@ -28,6 +28,11 @@ from kgoal.model.values import INTEGER_DATATYPES, show_literal, value_problem
 Value = Any  # Decimal | bool | str | URIRef | Literal | Node
 
 QUATERNION_TOLERANCE = Decimal("0.001")
+_QX, _QY, _QZ, _QW = KG.qx, KG.qy, KG.qz, KG.qw
+# Read once: a DefinedNamespace attribute costs a third of a microsecond each time it is looked up,
+# which the checks of 10 000 entities would pay a hundred thousand times.
+_LEVEL, _VOLUME, _LOCATION, _REFERENCE, _POSE, _RELATION = (
+    KG.contentLevel, KG.contentVolume, KG.location, KG.reference, KG.pose, KG.relation)
 _RDF_TYPE = RDF.type
 
 
@@ -45,14 +50,20 @@ class Node:
 
     def values_at(self, path: Iterable[URIRef]) -> list[Value]:
         """All values reached along a property sequence (SHACL sequence-path semantics)."""
+        if len(path) == 1:  # most paths: answered without walking a frontier
+            prop = path[0]
+            return sorted(self.types) if str.__eq__(prop, _RDF_TYPE) else list(self.values.get(prop, ()))
         frontier: list[Value] = [self]
         for prop in path:
             nxt: list[Value] = []
-            for item in frontier:
-                if str.__eq__(prop, _RDF_TYPE) and isinstance(item, Node):
-                    nxt.extend(sorted(item.types))
-                elif isinstance(item, Node):
-                    nxt.extend(item.values.get(prop, ()))
+            if str.__eq__(prop, _RDF_TYPE):
+                for item in frontier:
+                    if isinstance(item, Node):
+                        nxt.extend(sorted(item.types))
+            else:
+                for item in frontier:
+                    if isinstance(item, Node):
+                        nxt.extend(item.values.get(prop, ()))
             frontier = nxt
         return frontier
 
@@ -199,17 +210,33 @@ def validate_environment(env: Environment, knowledge: Knowledge) -> None:
 
 
 _NUMERIC_DOMAINS = frozenset({KG.Number, KG.NonNegativeNumber, KG.Integer})
+_LEAF_DOMAINS = _NUMERIC_DOMAINS | {KG.Boolean, KG.ConceptValue}
+"""The value domains `_Validator.value` checks a value against; a node under any other is
+checked property by property."""
+
+
+_MEMO_TYPES = frozenset({Decimal, bool, str, URIRef})
+"""Value types whose check against a property is decided by type and equality alone, so a
+passed check is remembered (an rdflib Literal's equality is not plain, so it is checked every
+time; a Node is checked value by value)."""
 
 
 class _Validator:
-    """Checks entities against the ontology; caches per term and per concept set, since a
-    large kitchen repeats the same few concepts and properties thousands of times."""
+    """Checks entities against the ontology; caches per term and per concept set, and remembers
+    the checks that passed per (property, concepts, count of values), per (property, type,
+    value) and per orientation quaternion, since a large kitchen repeats the same few concepts,
+    properties and values thousands of times. Only passes are remembered: a failure always runs
+    the whole check and says what is wrong."""
 
     def __init__(self, knowledge: Knowledge, source: str | None):
         self.knowledge = knowledge
         self.source = source
         self.known: set[URIRef] = set()
         self.applies: dict[tuple[URIRef, frozenset], bool] = {}
+        self.passed: set[tuple] = set()
+        self.placed: set[tuple] = set()
+        self.known_types: set[frozenset] = set()
+        self.unit_quaternions: set[tuple] = set()
 
     def fail(self, error, message: str, term) -> None:
         raise error(message, file=self.source, term=str(term))
@@ -226,16 +253,18 @@ class _Validator:
         for iri, node in env.entities.items():
             if not node.types:
                 self.fail(EnvironmentDataError, f"entity {short(iri)} has no concept (add rdf:type)", iri)
-            for concept in node.types:
-                if not self.is_known(concept):
-                    self.fail(UnknownTermError,
-                              f"entity {short(iri)} has unknown concept {short(concept)}", concept)
+            if node.types not in self.known_types:
+                for concept in node.types:
+                    if not self.is_known(concept):
+                        self.fail(UnknownTermError,
+                                  f"entity {short(iri)} has unknown concept {short(concept)}", concept)
+                self.known_types.add(node.types)
             self.values(node, owner=iri)
-            level, volume = node.value(KG.contentLevel), node.value(KG.contentVolume)
+            level, volume = node.value(_LEVEL), node.value(_VOLUME)
             if isinstance(level, Decimal) and isinstance(volume, Decimal) and level > volume:
                 self.fail(EnvironmentDataError, f"entity {short(iri)} has contentLevel {level} above "
-                          f"its contentVolume {volume}", KG.contentLevel)
-            for loc in node.values.get(KG.location, ()):
+                          f"its contentVolume {volume}", _LEVEL)
+            for loc in node.values.get(_LOCATION, ()):
                 self.location(iri, loc)
         self.references(env)
 
@@ -251,17 +280,17 @@ class _Validator:
                 if iri in trail:
                     loop = " -> ".join(short(t) for t in trail[trail.index(iri):] + [iri])
                     self.fail(EnvironmentDataError, f"the locations of {short(iri)} refer to each "
-                              f"other in a loop ({loop})", KG.reference)
+                              f"other in a loop ({loop})", _REFERENCE)
                 trail.append(iri)
-                loc = env.entities[iri].value(KG.location)
+                loc = env.entities[iri].value(_LOCATION)
                 if not isinstance(loc, Node):
                     break
-                reference = loc.value(KG.reference)
+                reference = loc.value(_REFERENCE)
                 if not isinstance(reference, URIRef) or reference not in env.entities:
                     shown = short(reference.id) if isinstance(reference, Node) else _show(reference)
                     self.fail(EnvironmentDataError, f"{short(iri)}'s location refers to {shown}, which "
                               "is not an entity of the environment (list it with kg:hasEntity)",
-                              KG.reference)
+                              _REFERENCE)
                 iri = reference
             settled.update(trail)
 
@@ -272,53 +301,84 @@ class _Validator:
         bad = EnvironmentDataError
         if not isinstance(loc, Node):
             self.fail(bad, f"{short(iri)} kg:location must be a location node with kg:reference and "
-                      "kg:pose", KG.location)
-        reference = loc.value(KG.reference)
+                      "kg:pose", _LOCATION)
+        reference = loc.value(_REFERENCE)
         if reference is None:
-            self.fail(bad, f"{short(iri)}'s location has no kg:reference", KG.reference)
+            self.fail(bad, f"{short(iri)}'s location has no kg:reference", _REFERENCE)
         if reference == iri:
-            self.fail(bad, f"{short(iri)}'s location is relative to itself", KG.reference)
-        pose = loc.value(KG.pose)
-        if pose is None and loc.value(KG.relation) is not None:
+            self.fail(bad, f"{short(iri)}'s location is relative to itself", _REFERENCE)
+        pose = loc.value(_POSE)
+        if pose is None and loc.value(_RELATION) is not None:
             return  # how it stands to its reference, not where (BEHAVIOR-1K's states)
         if not isinstance(pose, Node):
             self.fail(bad, f"{short(iri)}'s location has no kg:pose (nor a kg:relation saying how "
-                      "it stands to its reference)", KG.pose)
-        quaternion = [pose.value(axis) for axis in (KG.qx, KG.qy, KG.qz, KG.qw)]
+                      "it stands to its reference)", _POSE)
+        axes = pose.values
+        quaternion = tuple([found[0] if found else None for found in (
+            axes.get(_QX), axes.get(_QY), axes.get(_QZ), axes.get(_QW))])
+        if quaternion in self.unit_quaternions:
+            return
         if all(q is None for q in quaternion):
             return
         if any(q is None for q in quaternion):
             self.fail(bad, f"{short(iri)}'s pose gives only part of its orientation quaternion "
-                      "(qx, qy, qz, qw)", KG.pose)
+                      "(qx, qy, qz, qw)", _POSE)
         norm = sum((q * q for q in quaternion), Decimal(0)).sqrt()
         if abs(norm - 1) > QUATERNION_TOLERANCE:
             shown = ", ".join(str(q) for q in quaternion)
             self.fail(bad, f"{short(iri)}'s orientation quaternion ({shown}) has norm {norm:.4f}, "
-                      "not 1", KG.pose)
+                      "not 1", _POSE)
+        self.unit_quaternions.add(quaternion)
 
     def values(self, node: Node, owner: URIRef) -> None:
-        knowledge = self.knowledge
+        properties, passed, placed = self.knowledge.properties, self.passed, self.placed
+        types = node.types
         for prop, values in node.values.items():
-            if not self.is_known(prop):
-                self.fail(UnknownTermError, f"{short(owner)} uses unknown property {short(prop)}", prop)
-            info = knowledge.properties.get(prop)
-            if info is None:
-                continue
-            if node.types:
-                key = (prop, node.types)
-                ok = self.applies.get(key)
-                if ok is None:
-                    ok = self.applies[key] = knowledge.property_applies(info, node.types)
-                if not ok:
-                    domain = " or ".join(sorted(short(d) for d in info.domains))
-                    concepts = ", ".join(sorted(short(t) for t in node.types))
-                    self.fail(EnvironmentDataError, f"{short(owner)} is a {concepts}, but "
-                              f"{short(prop)} is defined for {domain}", prop)
-            if info.functional and len(values) > 1:
-                self.fail(EnvironmentDataError, f"{short(owner)} has {len(values)} values for "
-                          f"{short(prop)}, which takes one", prop)
+            placing = (prop, types, len(values))
+            if placing not in placed:
+                self.placing(node, owner, prop, len(values))
+                placed.add(placing)
             for value in values:
-                self.value(owner, prop, info, value)
+                kind = value.__class__
+                if kind in _MEMO_TYPES:
+                    key = (prop, kind, value)
+                    if key in passed:
+                        continue
+                    info = properties.get(prop)
+                    if info is not None:
+                        self.value(owner, prop, info, value)
+                    passed.add(key)
+                else:
+                    info = properties.get(prop)
+                    if info is None:
+                        continue
+                    if kind is Node and info.value_domain not in _LEAF_DOMAINS:
+                        self.values(value, owner)  # what `value` does with it, without its tests
+                    else:
+                        self.value(owner, prop, info, value)
+
+    def placing(self, node: Node, owner: URIRef, prop: URIRef, count: int) -> None:
+        """The property is a term of the ontology, defined for the node's concepts, and given
+        no more values than it takes; decided by the concepts, the property and the count."""
+        knowledge = self.knowledge
+        if not self.is_known(prop):
+            self.fail(UnknownTermError, f"{short(owner)} uses unknown property {short(prop)}", prop)
+        info = knowledge.properties.get(prop)
+        if info is None:
+            return
+        if node.types:
+            key = (prop, node.types)
+            ok = self.applies.get(key)
+            if ok is None:
+                ok = self.applies[key] = knowledge.property_applies(info, node.types)
+            if not ok:
+                domain = " or ".join(sorted(short(d) for d in info.domains))
+                concepts = ", ".join(sorted(short(t) for t in node.types))
+                self.fail(EnvironmentDataError, f"{short(owner)} is a {concepts}, but "
+                          f"{short(prop)} is defined for {domain}", prop)
+        if info.functional and count > 1:
+            self.fail(EnvironmentDataError, f"{short(owner)} has {count} values for "
+                      f"{short(prop)}, which takes one", prop)
 
     def value(self, owner, prop, info, value) -> None:
         domain = info.value_domain

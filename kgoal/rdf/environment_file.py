@@ -5,20 +5,25 @@ path for states of 10 000 entities: one pass groups the statements by subject wh
 blank node and literal is converted once (a kitchen repeats the same few thousand terms a
 hundred thousand times), then the entities' nodes are built. Measured at 10 000 entities
 (165 000 triples): the parse alone 0.25 s, building the parsed triples and grouping them in
-two passes 0.75 s, in this one pass 0.40 s. The result is checked against the ontology before
-it is returned, exactly as strictly as triples from elsewhere.
+two passes 0.75 s, in this one pass 0.40 s; with the cyclic collector paused while it runs
+(`model.collection`) 0.32 s, and 0.08 s more for the nodes. Iterating the parser's quads and
+reading their terms is already 0.24 s of that: the rest is one dictionary lookup per term. The
+result is checked against the ontology before it is returned, exactly as strictly as triples
+from elsewhere.
 """
 
 from __future__ import annotations
 
+import io
 from collections import defaultdict
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 import pyoxigraph as ox
 from rdflib import RDF, BNode, Graph, URIRef
 from rdflib.term import Identifier
 
+from kgoal.model.collection import paused_collection
 from kgoal.model.environment import Environment, Node, Value, validate_environment
 from kgoal.model.errors import EnvironmentDataError
 from kgoal.model.files import read_bytes
@@ -38,14 +43,14 @@ def read_environment(path: str | Path, knowledge: Knowledge, environment: str | 
     The file must hold exactly one kg:Environment, or `environment` names the one to use.
     """
     data = read_bytes(path) if data is None else data  # read once: the triples and the prefixes
-    try:
-        by_subject, envs = _grouped(path, data)
-    except SyntaxError:
-        parse_turtle_values(path, data)  # raises the error that names the line, as for any file
-        raise
-    lines = data.decode("utf-8", "replace").splitlines()
-    return _environment(by_subject, envs, knowledge, source=str(path), environment=environment,
-                        prefixes=_declared_prefixes(lines))
+    with paused_collection():
+        try:
+            by_subject, envs = _grouped(path, data)
+        except SyntaxError:
+            parse_turtle_values(path, data)  # raises the error that names the line, as for any file
+            raise
+        return _environment(by_subject, envs, knowledge, source=str(path), environment=environment,
+                            prefixes=_declared_prefixes(data))
 
 
 def _grouped(path: str | Path, data: bytes) -> tuple[dict, list]:
@@ -55,9 +60,10 @@ def _grouped(path: str | Path, data: bytes) -> tuple[dict, list]:
     base = str(path) if "://" in str(path) else Path(path).resolve().as_uri()
     iris: dict[str, URIRef] = dict(VOCABULARY)
     blanks: dict[str, BNode] = {}
-    literals: dict[tuple, object] = {}
+    literals: dict[str, object] = {}
     by_subject: dict[Identifier, list] = {}
     envs = []
+    last = pairs = None
     named, blank = ox.NamedNode, ox.BlankNode
     rdf_type, environment_class = _RDF_TYPE, KG.Environment
     for quad in ox.parse(input=data, format=ox.RdfFormat.TURTLE, base_iri=base):
@@ -87,13 +93,15 @@ def _grouped(path: str | Path, data: bytes) -> tuple[dict, list]:
             if value is None:
                 value = blanks[text] = BNode(text)
         else:
-            key = (o.value, o.datatype.value, o.language)
+            key = str(o)  # its N-Triples form: lexical form, datatype and language in one call
             value = literals.get(key)
             if value is None:
-                value = literals[key] = literal_value(*key)
-        pairs = by_subject.get(subject)
-        if pairs is None:
-            pairs = by_subject[subject] = []
+                value = literals[key] = literal_value(o.value, o.datatype.value, o.language)
+        if subject is not last:  # Turtle's `;` gives a subject's statements one after another
+            last = subject
+            pairs = by_subject.get(subject)
+            if pairs is None:
+                pairs = by_subject[subject] = []
         pairs.append((predicate, value))
         if predicate is rdf_type and value is environment_class:
             envs.append(subject)
@@ -145,7 +153,8 @@ def _environment(by_subject: Mapping, envs: list, knowledge: Knowledge, source: 
     if not isinstance(env_iri, URIRef):
         raise EnvironmentDataError("the kg:Environment node must be an IRI, not a blank node",
                                    file=source)
-    entity_iris = [o for p, o in by_subject[env_iri] if p == KG.hasEntity]
+    has_entity = KG.hasEntity
+    entity_iris = [o for p, o in by_subject[env_iri] if p == has_entity]
     reader = _NodeReader(by_subject, set(entity_iris), knowledge, source)
     entities: dict[URIRef, Node] = {}
     for iri in entity_iris:
@@ -166,6 +175,7 @@ class _NodeReader:
         self.entity_iris = entity_iris
         self.knowledge = knowledge
         self.source = source
+        self.roles: dict[type, str] = {}
 
     def node(self, subject: Identifier, trail: tuple) -> Node:
         """The subject's node; an object that is a blank node, or an IRI with statements of
@@ -174,26 +184,48 @@ class _NodeReader:
             raise EnvironmentDataError(f"{short(subject)} contains itself", file=self.source)
         inner = (*trail, subject)
         types: list[URIRef] = []
-        values: dict[URIRef, list[Value]] = {}
-        rdf_type, by_subject, entities = _RDF_TYPE, self.by_subject, self.entity_iris
+        values: dict[URIRef, tuple[Value, ...]] = {}
+        more: dict[URIRef, list[Value]] = {}  # the values of properties given more than once
+        rdf_type, by_subject, entities, roles = _RDF_TYPE, self.by_subject, self.entity_iris, self.roles
         for p, o in by_subject.get(subject, ()):
             if p is rdf_type:
                 types.append(o)
                 continue
-            if isinstance(o, BNode) or (isinstance(o, URIRef) and o in by_subject and o not in entities):
+            kind = o.__class__
+            role = roles.get(kind)
+            if role is None:
+                role = roles[kind] = _role(kind)
+            if role is _BLANK or (role is _IRI and o in by_subject and o not in entities):
                 o = self.node(o, inner)
             found = values.get(p)
             if found is None:
-                values[p] = [o]
+                values[p] = (o,)
             else:
-                found.append(o)
-        return Node(subject, frozenset(types), {p: tuple(v) for p, v in values.items()})
+                several = more.get(p)
+                if several is None:
+                    several = more[p] = list(found)
+                several.append(o)
+        for p, several in more.items():
+            values[p] = tuple(several)
+        return Node(subject, frozenset(types), values)
 
 
-def _declared_prefixes(lines: list[str]) -> dict[str, str]:
+_BLANK, _IRI, _VALUE = "blank", "iri", "value"
+
+
+def _role(kind: type) -> str:
+    """What an object of this class is to the reader, decided once per class: rdflib's terms
+    are abstract-base-class instances, whose isinstance checks cost more than the rest of the
+    reading of a value."""
+    if issubclass(kind, BNode):
+        return _BLANK
+    return _IRI if issubclass(kind, URIRef) else _VALUE
+
+
+def _declared_prefixes(data: bytes) -> dict[str, str]:
     """The prefixes a Turtle document declares before its first statement."""
     prefixes = {}
-    for line in lines:
+    for line in _lines(data):
         stripped = line.strip()
         if stripped.lower().startswith(("@prefix", "prefix")):
             parts = stripped.split()
@@ -202,3 +234,9 @@ def _declared_prefixes(lines: list[str]) -> dict[str, str]:
         elif stripped and not stripped.startswith("#"):
             break
     return prefixes
+
+
+def _lines(data: bytes) -> Iterator[str]:
+    """The document's lines (universal newlines) decoded as they are read: the prefixes are
+    declared in the first few, and a 28 MB file need not be decoded and split whole for them."""
+    yield from io.TextIOWrapper(io.BytesIO(data), encoding="utf-8", errors="replace", newline=None)
