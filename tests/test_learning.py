@@ -306,6 +306,11 @@ def test_a_cup_set_on_another_object_is_on_the_entity_matched_to_its_part(tmp_pa
     cup, bowl = parts["C1"], parts["B"]
     (on,) = [p for p in cup.properties if isinstance(p.variation, MatchedReference)]
     assert on.path == (KG.location, KG.reference) and on.variation.part == bowl.iri
+    (relation,) = [p for p in cup.properties if p.path == (KG.location, KG.relation)]
+    assert relation.variation == Fixed(KG.OnTop)  # the relation shown, not any relation to B
     assert bowl.concept == ConceptVariation(KG.Bowl)
     assert check(read_environment(after, knowledge), doc, knowledge).satisfied
     assert not check(read_environment(before, knowledge), doc, knowledge).satisfied
+    inside = tmp_path / "inside.ttl"
+    inside.write_text(after.read_text().replace("kg:relation kg:OnTop", "kg:relation kg:Inside"))
+    assert not check(read_environment(inside, knowledge), doc, knowledge).satisfied

@@ -236,7 +236,7 @@ class Learner:
             picked = self.ask_or_assume(question, assumption)
             for p in changes:
                 if local(p.prop) in picked:
-                    properties.append(self._property_variation(name, p))
+                    properties.extend(self._property_variations(name, p))
         node = self.diff.after.entities[iri]
         concept = self._concept(name, iri, node.types)
         source = ", ".join(p.describe() for p in changes) or "unchanged"
@@ -297,15 +297,27 @@ class Learner:
         chosen = [c for c in branch if local(c) in picked]
         return ConceptVariation(chosen, include_subconcepts=subconcepts)
 
-    def _property_variation(self, name: str, change: PropertyChange) -> PropertyVariation:
+    def _property_variations(self, name: str, change: PropertyChange) -> list[PropertyVariation]:
+        """The variations one picked change becomes: one, or for a location on another part its
+        matched reference plus the spatial relation shown (a cup *inside* the box, not only
+        somewhere at it), since "on whichever entity plays B's part" alone would accept either."""
+        prop = change.prop
+        note = f"{name}'s {local(prop)}: {change.describe()}"
+        if prop != KG.location:
+            return [self._property_variation(name, change, note)]
+        variation = self._location_variation(name, change)
+        if not isinstance(variation, MatchedReference):
+            return [PropertyVariation(prop, variation, comment=note)]
+        located = [PropertyVariation((KG.location, KG.reference), variation, comment=note)]
+        relations = getattr(change.after, "values", {}).get(KG.relation, ())
+        if relations and isinstance(relations[0], URIRef):
+            located.append(PropertyVariation((KG.location, KG.relation), Fixed(relations[0]),
+                                             comment=f"{name} {local(relations[0])} it, as shown"))
+        return located
+
+    def _property_variation(self, name: str, change: PropertyChange, note: str) -> PropertyVariation:
         prop = change.prop
         pname = local(prop)
-        note = f"{name}'s {pname}: {change.describe()}"
-        if prop == KG.location:
-            variation = self._location_variation(name, change)
-            if isinstance(variation, MatchedReference):
-                return PropertyVariation((KG.location, KG.reference), variation, comment=note)
-            return PropertyVariation(prop, variation, comment=note)
         kinds = self._number_kinds(prop)
         if not isinstance(change.after, Decimal) or [k for k, _ in kinds if k != "any"] in ([], ["fixed"]):
             self.known_ids.add(f"kind.{name}.{pname}")
