@@ -314,6 +314,23 @@ def test_next_to_query_bounds_the_squared_distance():
     assert f"<{KG.Bowl}>" in next_to_query(Decimal("1"), KG.Bowl)
 
 
+@pytest.mark.parametrize("x, met", [("0.5", True), ("0.5000000000000000001", False),
+                                    ("0.4999999999999999999", True)])
+def test_next_to_is_exact_on_its_bound_as_sparql_is(knowledge, tmp_path, x, met):
+    """A pose a hair beyond the distance is beyond it for both engines: in one frame the
+    distance is computed from the decimals (floating point would round 0.5 + 1e-19 to 0.5)."""
+    path = tmp_path / "near.ttl"
+    write_goal_file(near_goal("0.5"), path)
+    doc = read_goal(path, knowledge)
+    env = tableware(knowledge, {"C1": on("T", x=x)}, {"S1": on("T")})
+    ours, theirs = check(env, doc, knowledge), check(env, doc, knowledge, PyShaclEngine())
+    assert ours.satisfied is met and theirs.report.shacl_conforms is met
+    if not met:
+        (relation,) = relation_reasons(ours, "CupNearBowl").relations
+        assert [r.message for r in relation.reasons] == [
+            f"C1 is {x} m from the entity matched to Bowlish (S1), farther than 0.5 m"]
+
+
 # --- bad input: exit 2 with one sentence naming the file and the term ----------------------------
 
 

@@ -3,6 +3,10 @@ assignment that meets them all (`variations.assignment`), and why none exists.
 
 A matched reference holds for (a, b) when a's location refers to b; next to within d when both
 have a pose and their frames in the world (`world.layout.WorldFrames`) are at most d apart.
+Where the two poses are given in one frame (the same reference, or one entity's pose relative
+to the other) the distance is computed exactly from the decimals, as the goal's SPARQL query
+computes it, so a pose a hair beyond d is beyond d for every engine; through a chain of frames
+it is computed in floating point.
 """
 
 from __future__ import annotations
@@ -10,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from decimal import Decimal
+from decimal import Context, Decimal, localcontext
 
 from rdflib import URIRef
 
@@ -24,6 +28,7 @@ from kgoal.variations.values import AXES, location_parts
 from kgoal.world.layout import LayoutError, WorldFrames, no_pose
 
 DISTANCE_PLACES = Decimal("0.001")  # metres shown in a next-to reason
+EXACT = Context(prec=200)  # digits enough for the squares of any coordinates a file gives exactly
 
 
 @dataclass(frozen=True)
@@ -67,23 +72,52 @@ class _Pairs:
                     self._where[entity] = str(error)
         return self._where[entity]
 
-    def distance(self, a: URIRef, b: URIRef) -> float | str:
+    def distance(self, a: URIRef, b: URIRef) -> Decimal | float | str:
+        """Metres between a and b: exact where one frame holds both poses, else through the
+        world frames; a sentence when either has no pose."""
         pa, pb = self.where(a), self.where(b)
         if isinstance(pa, str):
             return pa
         if isinstance(pb, str):
             return pb
-        return math.dist(pa, pb)
+        squared = self._exact_squared(a, b)
+        if squared is None:
+            return math.dist(pa, pb)
+        with localcontext(EXACT):
+            return squared.sqrt()
+
+    def _exact_squared(self, a: URIRef, b: URIRef) -> Decimal | None:
+        """The squared distance from the decimals when both poses are in one frame."""
+        (ra, pa), (rb, pb) = (location_parts(self.env.entities[e].value(KG.location)) for e in (a, b))
+        with localcontext(EXACT):
+            if ra == rb:
+                return sum((pa[axis] - pb[axis]) ** 2 for axis in AXES)
+            if ra == b:
+                return sum(pa[axis] ** 2 for axis in AXES)
+            if rb == a:
+                return sum(pb[axis] ** 2 for axis in AXES)
+        return None
 
     def test(self, variation) -> Callable[[URIRef, URIRef], bool]:
         if isinstance(variation, MatchedReference):
             return lambda a, b: self.reference(a) == b
-        limit = float(variation.within)
+        limit = variation.within
+        with localcontext(EXACT):
+            squared_limit = limit * limit
 
         def near(a, b):
-            d = self.distance(a, b)
-            return not isinstance(d, str) and d <= limit
+            if isinstance(self.where(a), str) or isinstance(self.where(b), str):
+                return False
+            squared = self._exact_squared(a, b)
+            return squared <= squared_limit if squared is not None else self.distance(a, b) <= limit
         return near
+
+    def shown(self, d: Decimal | float, within: Decimal) -> Decimal:
+        """A distance as a reason prints it: to the millimetre, unless that would print the
+        limit itself for a distance beyond it."""
+        exact = d if isinstance(d, Decimal) else Decimal(repr(d))
+        rounded = exact.quantize(DISTANCE_PLACES)
+        return exact.normalize() if rounded <= within < exact else rounded
 
     def why_not(self, variation, a: URIRef, targets: Sequence[URIRef], target: str) -> str:
         """Why `a` meets the relation with none of `targets`, the candidates of part `target`."""
@@ -102,14 +136,14 @@ class _Pairs:
         d = self.distance(a, targets[0])
         if isinstance(d, str):
             return f"{d}; so {short(a)} cannot be within {variation.within} m of it"
-        shown = Decimal(repr(d)).quantize(DISTANCE_PLACES)
-        return f"{short(a)} is {shown} m from {whom}, farther than {variation.within} m"
+        return (f"{short(a)} is {self.shown(d, variation.within)} m from {whom}, farther than "
+                f"{variation.within} m")
 
     def why(self, variation, a: URIRef, b: URIRef, target: str) -> str:
         """Why the relation holds for (a, b)."""
         if isinstance(variation, MatchedReference):
             return f"{short(a)}'s reference {short(b)} is the entity matched to {target}"
-        shown = Decimal(repr(self.distance(a, b))).quantize(DISTANCE_PLACES)
+        shown = self.shown(self.distance(a, b), variation.within)
         return (f"{short(a)} is {shown} m from {short(b)}, the entity matched to {target} "
                 f"(within {variation.within} m)")
 
