@@ -166,6 +166,11 @@ def test_interactive_abort_writes_nothing(tmp_path, monkeypatch, typed):
     ("kind.B.contentLevel: closed\nlower.B.contentLevel: lots\n", "'lots' is not a number"),
     ("kind.B.contentLevel: closed\n", "no answer for question lower.B.contentLevel"),
     ("- just a list\n", "must map question ids to answers"),
+    ("kind.B.contentLevel: closed\nlower.B.contentLevel: 0.35\nupper.B.contentLevel: 0.3\n"
+     "another.B.contentLevel: no\n", "[0.35, 0.3] is empty, so no state could meet the goal"),
+    ("kind.B.contentLevel: at-most\nupper.B.contentLevel: -0.1\n"
+     "another.B.contentLevel: no\n",
+     "holds no value contentLevel can have (it is never negative)"),
 ])
 def test_bad_answers_fail_loudly(tmp_path, text, words):
     answers = tmp_path / "a.yaml"
@@ -175,6 +180,19 @@ def test_bad_answers_fail_loudly(tmp_path, text, words):
                              "--answers", answers, "-o", out_file)
     assert code == 2 and words in err and err.count("\n") == 1
     assert not out_file.exists()
+
+
+def test_a_range_that_leaves_out_the_demonstration_is_noted(tmp_path, knowledge):
+    answers = tmp_path / "a.yaml"
+    answers.write_text("kind.B.contentLevel: closed\nlower.B.contentLevel: 0.25\n"
+                       "upper.B.contentLevel: 0.26\n")
+    code, out, err = run_cli("learn", DEMOS / "pour" / "before.ttl", DEMOS / "pour" / "after.ttl",
+                             "--answers", answers, "--defaults", "-o", tmp_path / "g.ttl")
+    assert code == 0, err
+    (note,) = [line for line in out.splitlines() if line.startswith("note: ")]
+    assert "B's contentLevel ∈ [0.25, 0.26] leaves out 0.3" in note and "demonstration ended with" in note
+    doc = read_goal(tmp_path / "g.ttl", knowledge)
+    assert not check(read_environment(DEMOS / "pour" / "after.ttl", knowledge), doc, knowledge).satisfied
 
 
 def test_unwritable_output(tmp_path):

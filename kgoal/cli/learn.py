@@ -48,5 +48,7 @@ def run(args) -> int:
           + (f": {', '.join(result.asked)}" if result.asked else ""))
     for assumption in result.assumed:
         print(f"assumed {assumption}")
+    for note in result.noted:
+        print(f"note: {note}")
     print(f"wrote {output}")
     return EXIT_YES

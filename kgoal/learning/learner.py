@@ -47,8 +47,10 @@ from kgoal.variations.algebra import (
     closed,
     location_parts,
 )
+from kgoal.variations.instances import domain_set
 from kgoal.variations.quantifiers import CountedPart, Universal
 from kgoal.variations.relations import MatchedReference
+from kgoal.variations.spans import interval_set
 
 NUDGE = Decimal("0.03")  # metres: a smaller move on the same support is taken as accidental
 LEVEL_TOLERANCE = Decimal("0.02")  # litres around the final content level
@@ -83,6 +85,7 @@ class LearnResult:
     goal: EnvironmentVariation
     asked: list[str] = field(default_factory=list)
     assumed: list[str] = field(default_factory=list)
+    noted: list[str] = field(default_factory=list)  # answers that may not be what was meant
 
 
 class Learner:
@@ -95,6 +98,7 @@ class Learner:
         self.ask_all = ask_all
         self.asked: list[str] = []
         self.assumed: list[str] = []
+        self.noted: list[str] = []
         self.known_ids: set[str] = set()
 
     # --- asking --------------------------------------------------------------------------------
@@ -127,7 +131,7 @@ class Learner:
         goal = EnvironmentVariation(URIRef(GOAL_NS + "Goal"), CollectionTypeA(elements),
                                     comment=f"learned from the demonstration {source}",
                                     parts=tuple(parts))
-        return LearnResult(goal, list(self.asked), list(self.assumed))
+        return LearnResult(goal, list(self.asked), list(self.assumed), list(self.noted))
 
     def _quantified(self, entities: list[URIRef], elements: list[InstanceVariation]
                     ) -> tuple[list[InstanceVariation], list]:
@@ -335,7 +339,24 @@ class Learner:
                 break
             index += 1
         variation = parts[0] if len(parts) == 1 else Union(parts)
+        self._judge_range(name, pname, change, variation)
         return PropertyVariation(prop, variation, comment=note)
+
+    def _judge_range(self, name: str, pname: str, change: PropertyChange, variation: Variation) -> None:
+        """Refuse answers that leave no value the property can hold (a goal no state meets), and
+        say so when the range leaves out the value the demonstration ended with."""
+        members = interval_set(variation)
+        domain = domain_set(change.prop, self.knowledge)
+        ids = f"lower.{name}.{pname} / upper.{name}.{pname}"
+        if members.is_empty:
+            raise AnswerError(f"questions {ids}: {variation.describe()} is empty, so no state "
+                              "could meet the goal")
+        if domain is not None and members.intersection(domain).is_empty:
+            raise AnswerError(f"questions {ids}: {variation.describe()} holds no value {pname} "
+                              "can have (it is never negative), so no state could meet the goal")
+        if not members.contains(change.after):
+            self.noted.append(f"{ids}: {name}'s {pname} ∈ {variation.describe()} leaves out "
+                              f"{_text(change.after)}, the value the demonstration ended with")
 
     def _number_variation(self, name: str, pname: str, change: PropertyChange, index: int) -> Variation:
         suffix = f".{index}" if index > 1 else ""
