@@ -199,6 +199,8 @@ def test_plan_refuses_an_unmet_counted_goal_and_accepts_a_met_one(tmp_path):
     ("min negative", "sh:qualifiedMinCount -1", "ex:Cups", "sh:qualifiedMinCount -1 must be a whole"),
     ("min fraction", "sh:qualifiedMinCount 1.5", "ex:Cups", "sh:qualifiedMinCount 1.5 must be a whole"),
     ("min text", 'sh:qualifiedMinCount "two"', "ex:Cups", "sh:qualifiedMinCount"),
+    ("min double", "sh:qualifiedMinCount 2e0", "ex:Cups", "must be written as an integer (2, an xsd:integer)"),
+    ("max decimal", "sh:qualifiedMaxCount 2.0", "ex:Cups", "must be written as an integer (2, an xsd:integer)"),
     ("max below min", "sh:qualifiedMinCount 3 ; sh:qualifiedMaxCount 2", "ex:Cups",
      "at least 3 and at most 2"),
     ("no count", "sh:name \"x\"", "ex:Cups", "needs sh:qualifiedMinCount"),

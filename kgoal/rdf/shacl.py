@@ -153,10 +153,14 @@ class ShapeReader:
         return number
 
     def count(self, node: Identifier, key: URIRef) -> int | None:
-        """A cardinality (sh:minCount, sh:qualifiedMinCount): a whole number, 0 or more."""
+        """A cardinality (sh:minCount, sh:qualifiedMinCount): a whole number, 0 or more, written
+        as an integer literal (SHACL engines refuse `2e0` or `2.0` there)."""
         number = self.number(node, key)
         if number is not None and (number < 0 or number != number.to_integral_value()):
             self.fail(f"{sh_name(key)} {number} must be a whole number, 0 or more", key)
+        if number is not None and not isinstance(self.single(node, key).toPython(), int):
+            self.fail(f"{sh_name(key)} {_shown(self.single(node, key))} must be written as an "
+                      f"integer ({number.normalize():f}, an xsd:integer), as SHACL requires", key)
         return None if number is None else int(number)
 
     def path(self, shape: Identifier) -> tuple[URIRef, ...]:
