@@ -368,6 +368,10 @@ BAD_GOALS["in a universal's requirement"] = (
     "sh:qualifiedValueShape [ sh:and ( [ sh:class kg:Mug ] [ sh:not [ sh:property [ sh:path "
     "( kg:location kg:reference ) ; sh:node ex:Saucer ] ] ] ) ] ] .\n",
     "has counted or universal parts and relations between parts")
+BAD_GOALS["to a counted part"] = (
+    goal_text().replace("sh:qualifiedValueShape ex:Saucer ; sh:qualifiedMinCount 1",
+                        "sh:qualifiedValueShape ex:Saucer ; sh:qualifiedMinCount 2"),
+    "CupOnSaucer relates to Saucer, a counted or universal part; a relation names one entity")
 BAD_GOALS["negative distance"] = (bad_next_to("-0.1"), "has kg:within -0.1, a negative distance")
 BAD_GOALS["NaN distance"] = (bad_next_to('"NaN"^^xsd:decimal'), "kg:within")
 BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextToPart ex:Saucer",

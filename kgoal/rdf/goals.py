@@ -112,7 +112,7 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
                               file=source)
     collection = CollectionTypeA(v for _, v in found)
     elements = collection.elements
-    relations = part_relations(elements, source)
+    relations = part_relations(elements, source, counted={n for nodes, _ in parts for n in nodes})
     if parts and (relations or any(_relates(v) for _, p in parts for v in p.shapes)):
         raise GoalFormatError(
             f"goal {short(node)} has counted or universal parts and relations between parts; "

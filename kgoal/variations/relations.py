@@ -204,10 +204,11 @@ class PartRelation:
                 f"to {names[self.target]}")
 
 
-def part_relations(elements, source: str | None = None) -> tuple[PartRelation, ...]:
+def part_relations(elements, source: str | None = None, counted=frozenset()) -> tuple[PartRelation, ...]:
     """The relations between the parts `elements` (instance variations, in the goal's order),
-    refusing a part related to itself, a relation to a shape that is not a part, and parts whose
-    references form a loop (no environment has one: its locations may not loop)."""
+    refusing a part related to itself, a relation to a shape that is not a part or is one of the
+    `counted` (or universal) parts' shapes, and parts whose references form a loop (no
+    environment has one: its locations may not loop)."""
     index = {e.iri: i for i, e in enumerate(elements) if e.iri is not None}
     found: list[PartRelation] = []
     for i, element in enumerate(elements):
@@ -215,6 +216,11 @@ def part_relations(elements, source: str | None = None) -> tuple[PartRelation, .
         wanted = [p.variation for p in element.properties if isinstance(p.variation, MatchedReference)]
         for variation in (*wanted, *element.relations):
             j = index.get(variation.part)
+            if j is None and variation.part in counted:
+                raise GoalFormatError(f"{named} relates to {short(variation.part)}, a counted or "
+                                      "universal part; a relation names one entity, so it may "
+                                      "point only at a part asking for one entity", file=source,
+                                      term=str(variation.part))
             if j is None:
                 raise GoalFormatError(f"{named} relates to {short(variation.part)}, which is not a "
                                       "part of the goal (a kg:hasEntity shape's "
