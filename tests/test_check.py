@@ -208,3 +208,15 @@ def test_cli_usage_errors_exit_2():
     assert run_cli("check", KITCHEN_ENV)[0] == 2
     assert run_cli("check", "--engine", "fast", KITCHEN_ENV, GOALS / "fixed.ttl")[0] == 2
     assert run_cli("frobnicate")[0] == 2
+
+
+def test_a_value_on_an_excluded_bound_is_not_shown_as_met(tmp_path):
+    """C1 holds exactly 0.10 L and the goal wants (0.10, 0.2]: its distance is 0, and the text
+    says why that still fails."""
+    goal = tmp_path / "open.ttl"
+    text = (GOALS / "interval.ttl").read_text()
+    goal.write_text(text.replace("sh:minInclusive 0.28", "sh:minExclusive 0.10")
+                    .replace("sh:maxInclusive 0.32", "sh:maxInclusive 0.2"))
+    code, out, _ = run_cli("check", KITCHEN_ENV, goal)
+    assert code == 1
+    assert "contentLevel 0.10 is not in (0.10, 0.2] (distance 0.00: on a bound the goal excludes)" in out

@@ -97,17 +97,22 @@ def _outcome_lines(result: CheckResult, outcome: VariationOutcome, verbose: bool
     return lines
 
 
+def _distance(reason: Comparison) -> str:
+    """The signed distance of a failed comparison; a zero one says why it still fails, since
+    "distance 0" alone reads as met."""
+    if reason.distance is None:
+        return ""
+    if reason.distance == 0:
+        return f" (distance {reason.distance}: on a bound the goal excludes)"
+    return f" (distance {'+' if reason.distance > 0 else ''}{reason.distance})"
+
+
 def _reason_lines(reason: Comparison) -> list[str]:
     if reason.kind == "Property" and reason.value is not None:
         line = (f"{path_text(reason.path)} {show(reason.value)} is not in "
-                f"{describe(reason.target)}")
-        if reason.distance is not None:
-            line += f" (distance {'+' if reason.distance > 0 else ''}{reason.distance})"
-        becauses = _because(reason)
-        return [line] + [f"  because {b}" for b in becauses]
-    if reason.distance is not None:
-        return [f"{reason.message} (distance {'+' if reason.distance > 0 else ''}{reason.distance})"]
-    return [reason.message]
+                f"{describe(reason.target)}{_distance(reason)}")
+        return [line] + [f"  because {b}" for b in _because(reason)]
+    return [reason.message + _distance(reason)]
 
 
 def _because(reason: Comparison) -> list[str]:
