@@ -32,6 +32,7 @@ from kgoal.rdf.goals import GoalDocument
 from kgoal.rdf.shacl import ShapeReader
 from kgoal.variations.base import Variation
 from kgoal.variations.concepts import concept_component
+from kgoal.variations.entities import linked, needs_environment
 from kgoal.variations.instances import PropertyVariation
 
 IDENTITY, CONCEPT, PROPERTY = "identity", "concept", "property"
@@ -115,7 +116,7 @@ def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> 
 
 def property_violations(index: int, node: Node, prop: PropertyVariation, knowledge: Knowledge
                         ) -> list[Violation]:
-    values = node.values_at(prop.path)
+    values = prop.values(node)
     out: list[Violation] = []
     if not values and prop.required:
         out.append(Violation(index, node.id, PROPERTY, MIN_COUNT, prop.path))
@@ -146,17 +147,21 @@ class NativeEngine:
         variations = doc.goal.evaluated
         report = MembershipReport(self.name, tuple(env.entities), len(variations))
         violations, excluded = report.violations, report.excluded
-        nodes = list(env.entities.values())
+        nodes = list((linked(env.entities) if needs_environment(variations) else env.entities).values())
         for index, variation in enumerate(variations):
             concept, pinned = variation.concept, variation.entity
             component = concept_component(concept)
             properties, bounds = variation.properties, variation.bounds
             admitted: dict[frozenset, bool] = {}
+            whole = concept is not None and concept.node_level  # judged on the node, not cached
             for node in nodes:
                 reasons = ()
                 if pinned is not None and node.id != pinned:
                     reasons = ((IDENTITY, HAS_VALUE),)
-                if concept is not None:
+                if whole:
+                    if not concept.contains(node, knowledge):
+                        reasons += ((CONCEPT, component),)
+                elif concept is not None:
                     ok = admitted.get(node.types)
                     if ok is None:
                         ok = admitted[node.types] = concept.contains(node.types, knowledge)

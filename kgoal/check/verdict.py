@@ -119,11 +119,17 @@ class CheckResult:
     def instance_comparison(self, index: int, entity: URIRef) -> Comparison:
         """The reasons an entity does (not) satisfy evaluated variation `index`, with the
         engine's results attached: each report result becomes (or confirms) one reason."""
-        node = self.environment.entities[entity]
+        node = self._nodes[entity]
         base = explain_instance(node, self.goal.goal.evaluated[index], self.knowledge,
                                 self.goal.variation_id(index))
         violations = self.report.violations_of(index, entity)
         return attach_violations(base, violations)
+
+    @cached_property
+    def _nodes(self):
+        """The entities' nodes as the engines judged them (linked when the goal resolves
+        entity IRIs, kgoal.variations.entities)."""
+        return {n.id: n for n in self.goal.goal.nodes(self.environment)}
 
     @cached_property
     def reasons(self) -> Comparison:

@@ -20,6 +20,7 @@ from rdflib import URIRef
 
 from kgoal.variations.base import KindRegistry, ShaclForm, Variation
 from kgoal.variations.concepts import ConceptVariation
+from kgoal.variations.entities import EntityShape
 from kgoal.variations.extremes import Empty, Fixed, WholeDomain
 from kgoal.variations.instances import (
     CollectionTypeA,
@@ -39,7 +40,7 @@ Scalar = Decimal | bool | URIRef | str
 
 # In reading order: a shape node's parts are intersected in this order.
 KINDS = KindRegistry((
-    Empty, WholeDomain, Fixed, Interval, FiniteSet, ConceptVariation, Intersection, Union,
+    Empty, WholeDomain, Fixed, Interval, FiniteSet, ConceptVariation, EntityShape, Intersection, Union,
     Negation, BoxZone, BallZone, MatchedReference, NextTo, InstanceVariation, CollectionTypeA,
     EnvironmentVariation,
 ))
@@ -47,6 +48,7 @@ KINDS = KindRegistry((
 
 __all__ = [
     "AXES", "KINDS", "BallZone", "BoxZone", "CollectionTypeA", "ConceptVariation", "Empty",
+    "EntityShape",
     "EnvironmentVariation", "FiniteSet", "Fixed", "Goal", "InstanceVariation", "Intersection",
     "Interval", "KindRegistry", "MatchedReference", "Negation", "NextTo", "PropertyVariation",
     "Scalar", "ShaclForm", "Union",

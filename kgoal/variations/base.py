@@ -99,6 +99,11 @@ class Variation(ABC):
     shacl_forms: ClassVar[tuple[ShaclForm, ...]] = ()
     relation: ClassVar[str] = "∈"  # how a property's value relates to it in a sentence
     compound: ClassVar[bool] = False  # its description needs brackets inside another
+    # Whether its members may be entities (a property variation then resolves the entity IRIs
+    # it reaches, kgoal.variations.entities), and whether it judges an entity's whole node
+    # rather than its concepts alone (an instance variation then passes it the node).
+    entity_valued: ClassVar[bool] = False
+    node_level: ClassVar[bool] = False
 
     @abstractmethod
     def contains(self, value: Any, knowledge: Knowledge | None = None) -> bool:

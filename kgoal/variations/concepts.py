@@ -31,6 +31,7 @@ class ConceptVariation(Variation):
 
     concepts: frozenset[URIRef]
     include_subconcepts: bool = True
+    entity_valued = True  # on a reference: the concepts of the entity it names
 
     def __init__(self, concepts: Iterable[URIRef] | URIRef, include_subconcepts: bool = True):
         if isinstance(concepts, URIRef):
@@ -93,7 +94,12 @@ class ConceptVariation(Variation):
 
 
 def _types(value) -> frozenset:
-    return frozenset(value) if not isinstance(value, URIRef) else frozenset((value,))
+    """The concepts a value has: an entity's node its own, a class IRI itself (a punned value
+    such as kg:Milk), a set of concepts as it is."""
+    if isinstance(value, URIRef):
+        return frozenset((value,))
+    types = getattr(value, "types", None)
+    return types if types is not None else frozenset(value)
 
 
 def single_class(variation: Variation | None) -> URIRef | None:
@@ -111,16 +117,6 @@ def concept_component(concept: Variation | None) -> URIRef:
 
 def _read_classes(reader: ShapeSource, node) -> list[Variation]:
     return [ConceptVariation(c, True) for c in sorted(reader.graph.objects(node, SH["class"]))]
-
-
-def _read_exact(reader: ShapeSource, node) -> list[Variation]:
-    parts: list[Variation] = []
-    for shape in reader.graph.objects(node, SH.property):
-        if reader.path(shape) != (RDF.type,):
-            reader.fail("a nested shape may constrain only rdf:type (exact concepts); "
-                        "put property variations on the instance variation")
-        parts.append(exact_concepts(reader, shape))
-    return parts
 
 
 def exact_concepts(reader: ShapeSource, shape) -> ConceptVariation:
@@ -142,6 +138,5 @@ def _read_concept_set(reader: ShapeSource, node) -> list[Variation]:
 
 ConceptVariation.shacl_forms = (
     ShaclForm((SH["class"],), _read_classes),
-    ShaclForm((SH.property,), _read_exact),
     ShaclForm((), _read_concept_set, marker=KG.ConceptSetVariation, claims=(SH["or"],)),
 )

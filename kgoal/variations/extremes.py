@@ -14,7 +14,7 @@ from kgoal.variations.base import ShaclForm, ShapeSink, ShapeSource, Variation
 from kgoal.variations.bounds import bounds_of
 from kgoal.variations.comparison import Why, boolean
 from kgoal.variations.spans import EVERYTHING, NOTHING, IntervalSet, point
-from kgoal.variations.values import as_decimal, is_number, same_value, show, tagged
+from kgoal.variations.values import as_decimal, as_term, is_number, same_value, show, tagged
 
 IN = SH.InConstraintComponent
 HAS_VALUE = SH.HasValueConstraintComponent
@@ -94,6 +94,7 @@ class Fixed(Variation):
     kind = KG.FixedVariation
     shacl_forms = (ShaclForm((SH.hasValue,), _read_has_value),)
     relation = "="
+    node_level = True  # on an entity's node: the entity itself (sh:hasValue on a focus node)
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Fixed) and tagged(self.value) == tagged(other.value)
@@ -112,7 +113,7 @@ class Fixed(Variation):
         return not isinstance(self.value, Decimal)
 
     def contains(self, value, knowledge=None) -> bool:
-        return same_value(self.value, value)
+        return same_value(self.value, as_term(value))
 
     def spans(self) -> IntervalSet:
         return IntervalSet.of([point(self.value)])

@@ -21,6 +21,7 @@ from kgoal.model.terms import KG
 from kgoal.variations.base import META_PARAMETERS, ShapeSink, ShapeSource, Variation, not_numeric, sh_name
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
+from kgoal.variations.entities import linked, needs_environment
 from kgoal.variations.logic import Intersection
 from kgoal.variations.parts import GoalPart, decide
 from kgoal.variations.relations import REFERENCE_PATH, NextTo, part_relations, read_next_to
@@ -66,7 +67,10 @@ class PropertyVariation:
     """A variation of the values reached from an instance by `path` (a property sequence).
 
     Every value on the path must be a member, as in SHACL; `required` also demands at least one
-    value (`sh:minCount 1`), so an entity without the property is not silently accepted.
+    value (`sh:minCount 1`), so an entity without the property is not silently accepted. A
+    variation written `sh:hasValue` (`demands_a_value`) is SHACL's "one of the values is it": on
+    a property with several values (a kg:Collection value domain, such as kg:coveredWith) the
+    others may be anything, and several such variations of one path ask for several values.
     """
 
     path: tuple[URIRef, ...]
@@ -80,16 +84,28 @@ class PropertyVariation:
         if not self.path:
             raise VariationError("a property variation needs a property path")
 
-    def contains(self, node: Node, knowledge: Knowledge | None = None) -> bool:
+    def values(self, node: Node) -> list:
+        """The values at the path; the entity IRIs among them resolved to the entities' nodes
+        when the variation judges entities and the node is linked to its environment
+        (kgoal.variations.entities)."""
         values = node.values_at(self.path)
+        resolve = getattr(node, "resolve", None)
+        if resolve is not None and self.variation.entity_valued:
+            return [resolve(v) for v in values]
+        return values
+
+    def contains(self, node: Node, knowledge: Knowledge | None = None) -> bool:
+        values = self.values(node)
         if not values:
             return not (self.required or self.variation.demands_a_value)
+        if self.variation.demands_a_value:
+            return any(self.variation.contains(v, knowledge) for v in values)
         return all(self.variation.contains(v, knowledge) for v in values)
 
     def explain(self, node: Node, knowledge: Knowledge | None,
                 variation_id: str | None = None) -> Comparison:
         """An instance-property comparison: carries the entity and the property path."""
-        values = node.values_at(self.path)
+        values = self.values(node)
         name = path_text(self.path)
         if not values:
             holds = self.contains(node, knowledge)
@@ -99,8 +115,15 @@ class PropertyVariation:
                               f"{short(node.id)} has no {name}, which is allowed")
         domain = domain_set(self.path[-1], knowledge)
         reasons = tuple(self.variation.explain(v, knowledge, domain) for v in values)
-        holds = all(r.holds for r in reasons)
         shown = ", ".join(show(v) for v in values)
+        if self.variation.demands_a_value and len(values) > 1:
+            holds = any(r.holds for r in reasons)
+            message = (f"{short(node.id)} {name} {{{shown}}} {'includes' if holds else 'does not include'}"
+                       f" {self.variation.describe()}")
+            return Comparison("Property", holds, value=tuple(values), target=self.variation,
+                              reasons=reasons, entity=node.id, path=self.path,
+                              variation=variation_id, message=message)
+        holds = all(r.holds for r in reasons)
         message = (f"{short(node.id)} {name} {shown} {'is' if holds else 'is not'} in "
                    f"{self.variation.describe()}")
         if not holds and reasons:
@@ -155,7 +178,8 @@ class InstanceVariation(_NotAValue):
     def contains(self, value: Node, knowledge=None) -> bool:
         if self.entity is not None and value.id != self.entity:
             return False
-        if self.concept is not None and not self.concept.contains(value.types, knowledge):
+        if self.concept is not None and not self.concept.contains(
+                value if self.concept.node_level else value.types, knowledge):
             return False
         return all(p.contains(value, knowledge) for p in self.properties) and \
             all(b.contains(value) for b in self.bounds)
@@ -179,7 +203,8 @@ class InstanceVariation(_NotAValue):
                                       message=f"{short(value.id)} {'is' if same else 'is not'} "
                                               f"{short(self.entity)}"))
         if self.concept is not None:
-            concept = self.concept.explain(value.types, knowledge)
+            concept = self.concept.explain(value if self.concept.node_level else value.types,
+                                           knowledge)
             reasons.append(replace(
                 concept, kind="Concept", entity=value.id, variation=variation_id,
                 message=f"{short(value.id)} is a {show(value.types)[1:-1]}, "
@@ -241,9 +266,13 @@ class InstanceVariation(_NotAValue):
                 bounds.append(RelativeBound.read_shacl(reader, shape))
                 continue
             prop = PropertyVariation.read_shacl(reader, shape)
-            if any(p.path == prop.path for p in properties):
+            if any(p.path == prop.path and not (p.variation.demands_a_value
+                                                and prop.variation.demands_a_value)
+                   for p in properties):
                 reader.fail(f"instance variation {short(node)} constrains "
-                            f"{' / '.join(short(p) for p in prop.path)} twice; combine the two with sh:and")
+                            f"{' / '.join(short(p) for p in prop.path)} twice; combine the two with "
+                            "sh:and (only sh:hasValue may be asked of one path several times: "
+                            "one of its values is each)")
             if prop.path == (RDF.type,):
                 concept = exact_concepts(reader, shape)
                 continue
@@ -347,10 +376,16 @@ class EnvironmentVariation(_NotAValue):
         universal part in order."""
         return self.entities.elements + tuple(s for p in self.parts for s in p.shapes)
 
+    def nodes(self, value) -> list:
+        """The environment's entity nodes, linked to each other when a variation of the goal
+        resolves entity IRIs (kgoal.variations.entities)."""
+        entities = value.entities
+        return list((linked(entities) if needs_environment(self.evaluated) else entities).values())
+
     def contains(self, value, knowledge=None) -> bool:
         if not self.parts:
-            return self.entities.contains(value.entities.values(), knowledge)
-        nodes = list(value.entities.values())
+            return self.entities.contains(self.nodes(value), knowledge)
+        nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
         return decide(len(self.entities.elements), self.parts, members).holds
 
@@ -362,8 +397,8 @@ class EnvironmentVariation(_NotAValue):
         """The matching of the elements, and with counted or universal parts a verdict per
         part (the check layer's reasons go down to each entity's comparisons)."""
         if not self.parts:
-            return Why((self.entities.explain(list(value.entities.values()), knowledge),))
-        nodes = list(value.entities.values())
+            return Why((self.entities.explain(self.nodes(value), knowledge),))
+        nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
         decision = decide(len(self.entities.elements), self.parts, members)
         reasons = [Comparison("Assignment", bool(decision.matching.get(i)), target=element,

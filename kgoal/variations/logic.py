@@ -56,6 +56,14 @@ class _Combination(Variation):
         return f" {self.symbol} ".join(p.grouped() for p in self.parts) if self.parts \
             else self.nothing_to_combine
 
+    @property
+    def entity_valued(self) -> bool:  # type: ignore[override]
+        return any(p.entity_valued for p in self.parts)
+
+    @property
+    def node_level(self) -> bool:  # type: ignore[override]
+        return any(p.node_level for p in self.parts)
+
     def components(self, value, knowledge) -> tuple[URIRef, ...]:
         return (self.component,)
 
@@ -113,6 +121,14 @@ class Negation(Variation):
 
     def contains(self, value, knowledge=None) -> bool:
         return not self.part.contains(value, knowledge)
+
+    @property
+    def entity_valued(self) -> bool:  # type: ignore[override]
+        return self.part.entity_valued
+
+    @property
+    def node_level(self) -> bool:  # type: ignore[override]
+        return self.part.node_level
 
     def spans(self) -> IntervalSet:
         return interval_set(self.part).complement()

@@ -14,7 +14,7 @@ from kgoal.variations.base import ShaclForm, ShapeSink, ShapeSource, Variation
 from kgoal.variations.comparison import Why, boolean
 from kgoal.variations.extremes import IN, Empty
 from kgoal.variations.spans import IntervalSet, point
-from kgoal.variations.values import as_decimal, same_value, show, tagged
+from kgoal.variations.values import as_decimal, as_term, same_value, show, tagged
 
 
 def _read_in(reader: ShapeSource, node) -> list[Variation]:
@@ -35,6 +35,7 @@ class FiniteSet(Variation):
     values: frozenset
     kind = KG.FiniteSetVariation
     shacl_forms = (ShaclForm((SH["in"],), _read_in),)
+    node_level = True  # on an entity's node: one of these entities (sh:in on a focus node)
 
     def __eq__(self, other) -> bool:
         return isinstance(other, FiniteSet) and self._members() == other._members()
@@ -53,6 +54,7 @@ class FiniteSet(Variation):
         object.__setattr__(self, "values", normalised)
 
     def contains(self, value, knowledge=None) -> bool:
+        value = as_term(value)
         return any(same_value(member, value) for member in self.values)
 
     def spans(self) -> IntervalSet:

@@ -49,6 +49,12 @@ def same_value(a: Any, b: Any) -> bool:
     return type(a) is type(b) and a == b
 
 
+def as_term(value: Any) -> Any:
+    """A value as sh:hasValue and sh:in compare it: an entity's node is its IRI (the focus
+    node itself, for an instance-level sh:hasValue or a resolved reference)."""
+    return value.id if isinstance(value, Node) else value
+
+
 def tagged(value: Any) -> tuple[str, Any]:
     """A value with its kind, for equality and hashing: in Python True == 1 == Decimal(1), and
     the IRI "x" equals the text "x"; as values of a ValueDomain they differ."""
