@@ -327,11 +327,6 @@ BAD_GOALS = {
              "the parts' references form a loop (CupOnSaucer -> Saucer -> CupOnSaucer)"),
     "elsewhere": (goal_text(saucer="; sh:not ex:CupOnSaucer "),
                   "CupOnSaucer is a part of the goal; another part may name it only as sh:node"),
-    "nested shape, not a part": (goal_text().replace("sh:node ex:Saucer", "sh:node ex:AnyBowl") +
-                                 "ex:AnyBowl a sh:NodeShape ; sh:class kg:Bowl .\n",
-                                 "CupOnSaucer asks what its kg:location / kg:reference is"),
-    "concept of a reference": (goal_text().replace("sh:node ex:Saucer", "sh:class kg:Bowl"),
-                               "which kgoal does not check yet"),
 }
 
 

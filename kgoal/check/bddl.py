@@ -18,7 +18,7 @@ from rdflib import Graph
 
 from kgoal.check.engines import engine_named
 from kgoal.check.verdict import check
-from kgoal.model.errors import KGoalError
+from kgoal.model.errors import EnvironmentDataError, KGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.resources import ontology_files
 from kgoal.rdf.bddl.importer import ImportedActivity, import_problem
@@ -116,7 +116,13 @@ def _verdicts(activity: ImportedActivity, data: Graph, expected: bool, knowledge
     verdict = seconds = None
     if doc is not None:
         began = time.perf_counter()
-        environment = environment_from_graph(data, knowledge, source=f"{activity.problem.name}/state")
+        try:
+            environment = environment_from_graph(data, knowledge,
+                                                 source=f"{activity.problem.name}/state")
+        except EnvironmentDataError:
+            # a goal scene outside kgoal's model (an entity placed relative to itself): no
+            # kgoal verdict; the coverage table counts it as "no goal scene found"
+            return SceneVerdicts(expected, bool(conforms), None, shacl_seconds, None)
         verdict = check(environment, doc, knowledge, engine_named("native")).satisfied
         seconds = time.perf_counter() - began
     return SceneVerdicts(expected, bool(conforms), verdict, shacl_seconds, seconds)

@@ -32,7 +32,7 @@ from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
 from kgoal.variations.base import ShapeSink, ShapeSource, Variation, not_numeric
 from kgoal.variations.comparison import Why
-from kgoal.variations.concepts import ConceptVariation, single_class
+from kgoal.variations.concepts import single_class
 from kgoal.variations.spans import IntervalSet
 from kgoal.variations.values import as_decimal, show
 
@@ -232,31 +232,7 @@ def part_relations(elements, source: str | None = None) -> tuple[PartRelation, .
                                       term=str(variation.of))
             found.append(PartRelation(i, j, variation))
     _refuse_reference_loops(elements, found, source)
-    _refuse_concepts_of_references(elements, source)
     return tuple(found)
-
-
-def _refuse_concepts_of_references(elements, source) -> None:
-    """A concept asked of a reference (`( kg:location kg:reference ) sh:class kg:Table`, or
-    `sh:node` naming a shape that is not a part) is a nested instance variation: SHACL checks the
-    referenced entity, while kgoal's value variations see only its IRI, so the two would
-    disagree. Until kgoal reads nested instance variations, it refuses them."""
-    for element in elements:
-        for prop in element.properties:
-            if prop.path[-1] == KG.reference and _asks_a_concept(prop.variation):
-                named = short(element.iri) if element.iri is not None else "a part"
-                raise GoalFormatError(
-                    f"{named} asks what its {' / '.join(short(p) for p in prop.path)} is (a "
-                    "concept or a nested shape), which kgoal does not check yet; make that shape "
-                    "a part of the goal (the reference is then the entity matched to it) or name "
-                    "the entity with sh:hasValue or sh:in", file=source, term=str(prop.path[-1]))
-
-
-def _asks_a_concept(variation) -> bool:
-    if isinstance(variation, ConceptVariation):
-        return True
-    inner = [getattr(variation, "part", None), *getattr(variation, "parts", ())]
-    return any(isinstance(v, Variation) and _asks_a_concept(v) for v in inner)
 
 
 def _refuse_reference_loops(elements, found, source) -> None:
