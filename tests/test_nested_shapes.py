@@ -237,3 +237,67 @@ def test_brute_force_covers_every_atom_both_ways():
         for name, (_, reading) in ATOMS.items():
             seen[name].add(reading(cup))
     assert all(values == {False, True} for values in seen.values())
+
+
+# --- goals whose parts may share an entity (kg:partsMayShare) -------------------------------
+
+
+SHARED_HEAD = HEAD.split("    sh:property")[0]
+
+
+def shared_goal_text(may_share: str | None, *parts: str) -> str:
+    text = SHARED_HEAD + (f"    kg:partsMayShare {may_share} ;\n" if may_share else "")
+    text += "    sh:property " + " ,\n        ".join(
+        f"[ sh:path kg:hasEntity ; sh:qualifiedValueShape {shape} ; {counts} ]"
+        for shape, counts in parts) + " .\n"
+    return text + ("ex:Cup a sh:NodeShape ; sh:class kg:Cup .\n"
+                   f"ex:DirtyCup a sh:NodeShape ; sh:class kg:Cup ; {DIRTY[2:-2]} .\n")
+
+
+def test_parts_that_may_share_are_met_by_one_entity(knowledge):
+    env = scene({"C1": {"isDirty": True}})
+    parts = [("ex:Cup", "sh:qualifiedMinCount 1"), ("ex:DirtyCup", "sh:qualifiedMinCount 1")]
+    distinct = goal_from_graph(Graph().parse(data=shared_goal_text(None, *parts), format="turtle"),
+                               knowledge)
+    shared = goal_from_graph(Graph().parse(data=shared_goal_text("true", *parts), format="turtle"),
+                             knowledge)
+    assert shared.goal.shared and not distinct.goal.shared
+    assert verdicts(env, distinct, knowledge) == (False, True)  # kgoal's distinctness bites
+    assert verdicts(env, shared, knowledge) == (True, True)  # pyshacl's verdict is kgoal's
+    result = check(env, shared, knowledge)
+    assert result.assignment == {"https://example.org/goal#Cup": ENV + "C1",
+                                 "https://example.org/goal#DirtyCup": ENV + "C1"}
+    assert "parts may share entities" in result.reasons.message
+    assert shared.goal.contains(env, knowledge) and not distinct.goal.contains(env, knowledge)
+    # and false is the default, written out
+    spelled = goal_from_graph(Graph().parse(data=shared_goal_text("false", *parts), format="turtle"),
+                              knowledge)
+    assert spelled.goal == distinct.goal
+
+
+def test_shared_counted_parts_count_apart(knowledge):
+    """"at least 2 cups" beside "some dirty cup": two cups do when parts may share."""
+    env = scene({"C1": {"isDirty": True}, "C2": {}})
+    parts = [("ex:Cup", "sh:qualifiedMinCount 2"), ("ex:DirtyCup", "sh:qualifiedMinCount 1")]
+    for may_share, holds in ((None, False), ("true", True)):
+        doc = goal_from_graph(Graph().parse(data=shared_goal_text(may_share, *parts), format="turtle"),
+                              knowledge)
+        assert verdicts(env, doc, knowledge) == (holds, True)
+
+
+def test_a_shared_goal_round_trips(knowledge):
+    from kgoal.rdf.goals import goal_to_graph
+
+    parts = [("ex:Cup", "sh:qualifiedMinCount 1"), ("ex:DirtyCup", "sh:qualifiedMinCount 1")]
+    doc = goal_from_graph(Graph().parse(data=shared_goal_text("true", *parts), format="turtle"),
+                          knowledge)
+    again = goal_from_graph(goal_to_graph(doc.goal), knowledge)
+    assert again.goal == doc.goal and again.goal.shared
+
+
+@pytest.mark.parametrize("value, message", [('"yes"', "takes true or false"),
+                                            ("kg:Cup", "takes true or false")])
+def test_parts_may_share_takes_a_boolean(knowledge, value, message):
+    text = shared_goal_text(value, ("ex:Cup", "sh:qualifiedMinCount 1"))
+    with pytest.raises(GoalFormatError, match=message):
+        goal_from_graph(Graph().parse(data=text, format="turtle"), knowledge)

@@ -141,11 +141,12 @@ class CheckResult:
         message = (f"all {len(self.outcomes)} instance variations met by distinct entities" if holds
                    else f"{matched} of {len(self.outcomes)} instance variations met by distinct "
                         "entities")
-        if self.parts:
+        if self.parts or self.goal.goal.shared:
             met = matched + sum(p.holds for p in self.parts)
             total = len(self.outcomes) + len(self.parts)
-            message = (f"all {total} goal parts hold, with distinct entities" if holds else
-                       f"{met} of {total} goal parts hold, with distinct entities")
+            how = "parts may share entities" if self.goal.goal.shared else "with distinct entities"
+            message = (f"all {total} goal parts hold, {how}" if holds else
+                       f"{met} of {total} goal parts hold, {how}")
         return Comparison("Environment", holds, value=self.environment.iri,
                           target=self.goal.goal.iri, reasons=tuple(children), message=message)
 
@@ -509,7 +510,7 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     engine = engine or NativeEngine()
     report = engine.evaluate(env, doc, knowledge)
     variations = doc.goal.instance_variations
-    if doc.goal.parts:
+    if doc.goal.parts or doc.goal.shared:
         return _check_parts(env, doc, knowledge, report)
     candidates = {i: report.members(i) for i in range(len(variations))}
     relations = part_relations(variations, doc.source)
@@ -541,12 +542,12 @@ def _check_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     goal = doc.goal
     variations = goal.instance_variations
     members = [report.members(i) for i in range(len(goal.evaluated))]
-    decision = decide(len(variations), goal.parts, members)
+    decision = decide(len(variations), goal.parts, members, goal.shared)
     outcomes = []
     for i, variation in enumerate(variations):
         taken = decision.matching.get(i) or []
         competitors: tuple[str, ...] = ()
-        if not taken and members[i]:
+        if not taken and members[i] and not goal.shared:
             group, _ = b_competing_group(decision.candidates, decision.matching, i)
             competitors = tuple(doc.variation_id(j) for j in sorted(group - {i}))
         outcomes.append(VariationOutcome(i, doc.variation_id(i), variation,

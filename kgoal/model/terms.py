@@ -257,6 +257,7 @@ class KG(DefinedNamespace):
     radius: URIRef
     nextToPart: URIRef
     within: URIRef
+    partsMayShare: URIRef
     atLeastShareOf: URIRef
     moreThanShareOf: URIRef
     atMostShareOf: URIRef

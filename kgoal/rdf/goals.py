@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from rdflib import RDF, RDFS, Graph, URIRef
-from rdflib.namespace import SH
+from rdflib import RDF, RDFS, Graph, Literal, URIRef
+from rdflib.namespace import SH, XSD
 from rdflib.term import Identifier
 
 from kgoal.model.errors import GoalFormatError, UnknownTermError
@@ -85,8 +85,11 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     _only_goals_have_targets(reader, goals)
     _only_keys(reader, node, GOAL_KEYS, f"goal {short(node)}")
     found: list[tuple[Identifier, InstanceVariation]] = []
-    reader.goal_parts = frozenset(t for s in graph.objects(node, SH.property)
-                                  for t in graph.objects(s, SH.qualifiedValueShape))
+    shared = parts_may_share(reader, node)
+    # parts that may share have no one matched entity: sh:node naming a part is then read as
+    # SHACL reads it, "satisfies that shape" (a nested instance variation)
+    reader.goal_parts = frozenset() if shared else frozenset(
+        t for s in graph.objects(node, SH.property) for t in graph.objects(s, SH.qualifiedValueShape))
     parts: list[tuple[tuple[Identifier, ...], QuantifiedPart]] = []
     for shape in graph.objects(node, SH.property):
         reader.check_shape(shape, "a property shape")
@@ -113,6 +116,11 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     collection = CollectionTypeA(v for _, v in found)
     elements = collection.elements
     relations = part_relations(elements, source)
+    if shared and (relations or any(_relates(v) for _, p in parts for v in p.shapes)):
+        raise GoalFormatError(
+            f"goal {short(node)} says kg:partsMayShare and puts a part next to the entity matched "
+            "to another part; the matched entity is one only when parts take distinct entities",
+            file=source, term=str(KG.partsMayShare))
     if parts and (relations or any(_relates(v) for _, p in parts for v in p.shapes)):
         raise GoalFormatError(
             f"goal {short(node)} has counted or universal parts and relations between parts; "
@@ -121,10 +129,24 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     comment = graph.value(node, RDFS.comment)
     goal_variation = EnvironmentVariation(
         node if isinstance(node, URIRef) else None, collection,
-        comment=str(comment) if comment is not None else None, parts=tuple(p for _, p in parts))
+        comment=str(comment) if comment is not None else None, parts=tuple(p for _, p in parts),
+        shared=shared)
     part_nodes = [next(n for n, p in parts if p is q) for q in goal_variation.parts]
     return GoalDocument(goal_variation, graph, node, source, tuple(instance_nodes),
                         tuple(part_nodes))
+
+
+def parts_may_share(reader: ShapeReader, goal: Identifier) -> bool:
+    """`kg:partsMayShare true` on the goal: its parts need not be met by distinct entities
+    (SHACL's own reading of the parts side by side). One Boolean or nothing."""
+    value = reader.single(goal, KG.partsMayShare)
+    if value is None:
+        return False
+    if not isinstance(value, Literal) or value.datatype != XSD.boolean or \
+            not isinstance(value.toPython(), bool):
+        reader.fail(f"goal {short(goal)}: kg:partsMayShare takes true or false, not "
+                    f"{value.n3() if isinstance(value, Literal) else short(value)}", KG.partsMayShare)
+    return value.toPython()
 
 
 def _relates(variation: InstanceVariation) -> bool:

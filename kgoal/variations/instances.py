@@ -356,6 +356,7 @@ class EnvironmentVariation(_NotAValue):
     entities: CollectionTypeA
     comment: str | None = field(default=None, compare=False)
     parts: tuple = ()  # counted and universal parts (kgoal.variations.quantifiers)
+    shared: bool = False  # kg:partsMayShare: parts need not be met by distinct entities
     kind = KG.Goal
 
     def __post_init__(self):
@@ -383,24 +384,26 @@ class EnvironmentVariation(_NotAValue):
         return list((linked(entities) if needs_environment(self.evaluated) else entities).values())
 
     def contains(self, value, knowledge=None) -> bool:
-        if not self.parts:
+        if not self.parts and not self.shared:
             return self.entities.contains(self.nodes(value), knowledge)
         nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
-        return decide(len(self.entities.elements), self.parts, members).holds
+        return decide(len(self.entities.elements), self.parts, members, self.shared).holds
 
     def describe(self) -> str:
-        return "; ".join([self.entities.describe()] * bool(self.entities.elements)
+        text = "; ".join([self.entities.describe()] * bool(self.entities.elements)
                          + [p.describe() for p in self.parts])
+        return text.replace(", each by a different entity", "") + \
+            (" (parts may share entities)" if self.shared else "")
 
     def why(self, value, holds, knowledge) -> Why:
         """The matching of the elements, and with counted or universal parts a verdict per
         part (the check layer's reasons go down to each entity's comparisons)."""
-        if not self.parts:
+        if not self.parts and not self.shared:
             return Why((self.entities.explain(self.nodes(value), knowledge),))
         nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
-        decision = decide(len(self.entities.elements), self.parts, members)
+        decision = decide(len(self.entities.elements), self.parts, members, self.shared)
         reasons = [Comparison("Assignment", bool(decision.matching.get(i)), target=element,
                               value=(decision.matching.get(i) or [None])[0],
                               message=f"[{element.describe()}] is "
@@ -418,6 +421,8 @@ class EnvironmentVariation(_NotAValue):
         sink.add(node, SH.targetClass, KG.Environment)
         if self.comment:
             sink.add(node, RDFS.comment, Literal(self.comment))
+        if self.shared:
+            sink.add(node, KG.partsMayShare, Literal(True))
         self.entities.write_shacl(sink, node)
         for part in self.parts:
             part.write_shacl(sink, node)

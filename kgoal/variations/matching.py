@@ -95,6 +95,14 @@ def b_matching(candidates: Mapping[Hashable, Sequence[Hashable]],
     return taken
 
 
+def shared_matching(candidates: Mapping[Hashable, Sequence[Hashable]],
+                    capacities: Mapping[Hashable, int]) -> dict[Hashable, list]:
+    """{variation: [entities]} when variations may share entities (a goal with
+    kg:partsMayShare): each takes its first `capacities[v]` candidates (1 when not given),
+    whoever else takes them, which is SHACL's reading of qualified counts side by side."""
+    return {v: list(options[:capacities.get(v, 1)]) for v, options in candidates.items()}
+
+
 def _augment(start: Hashable, candidates: Mapping[Hashable, Sequence[Hashable]],
              owner: dict, taken: dict) -> bool:
     """One more entity for `start` along a shortest alternating path, if there is one: each

@@ -16,7 +16,7 @@ from typing import Any
 
 from rdflib import URIRef
 
-from kgoal.variations.matching import b_matching
+from kgoal.variations.matching import b_matching, shared_matching
 
 
 class GoalPart(ABC):
@@ -72,10 +72,11 @@ def part_indices(elements: int, parts: Sequence[GoalPart]) -> list[int]:
     return out
 
 
-def decide(elements: int, parts: Sequence[GoalPart], members: Sequence[Sequence[URIRef]]
-           ) -> Decision:
+def decide(elements: int, parts: Sequence[GoalPart], members: Sequence[Sequence[URIRef]],
+           shared: bool = False) -> Decision:
     """Decide a goal: `members[i]` are the entities in evaluated shape i, the first `elements`
-    of them the one-entity parts."""
+    of them the one-entity parts. `shared`: the parts may share entities (kg:partsMayShare),
+    so each takes members of its own shapes whatever the others take."""
     candidates = {i: list(members[i]) for i in range(elements)}
     capacities: dict[int, int] = {}
     starts = part_indices(elements, parts)
@@ -83,7 +84,7 @@ def decide(elements: int, parts: Sequence[GoalPart], members: Sequence[Sequence[
         if part.capacity:
             candidates[start] = list(members[start])
             capacities[start] = part.capacity
-    matching = b_matching(candidates, capacities)
+    matching = (shared_matching if shared else b_matching)(candidates, capacities)
     verdicts = tuple(part.judge(matching.get(start, ()), members[start:start + len(part.shapes)])
                      for part, start in zip(parts, starts, strict=True))
     return Decision(matching, candidates, verdicts, elements)

@@ -20,7 +20,9 @@ conjunct then becomes goal parts (kg:hasEntity qualified shapes):
 Quantifiers range over the objects declared with exactly their synset (bddl's object map), so a
 scope is the exact concept (`sh:path rdf:type ; sh:in ( syn:C )`). kgoal meets its goal parts
 with distinct entities while BDDL's witnesses may coincide: a goal with two parts one entity
-could meet (two `exists` of the same synset, or one of a named object's synset) is refused.
+could meet (two `exists` of the same synset, or one of a named object's synset) says
+`kg:partsMayShare true`, so that kgoal, like SHACL, lets one entity meet both; its parts' sh:node
+to another part then reads as SHACL reads it, "the reference satisfies that part's shape".
 """
 
 from __future__ import annotations
@@ -162,6 +164,7 @@ class GoalWriter:
         self.named: dict[str, list[tuple[Formula, dict[str, URIRef]]]] = {}
         self.forms: list[str] = []
         self.implied: list[str] = []
+        self.shared = False  # kg:partsMayShare: two parts one entity may meet
 
     def fail(self, formula: Formula, why: str):
         raise _refusal(formula, why, self.file)
@@ -237,6 +240,8 @@ class GoalWriter:
         g.add((goal, RDF.type, KG.Goal))
         g.add((goal, RDFS.label, Literal(f"the goal of BEHAVIOR-1K's {problem.name}", lang="en")))
         g.add((goal, SH.targetClass, KG.Environment))
+        if self.shared:
+            g.add((goal, KG.partsMayShare, Literal(True)))
         for part in self.parts:
             pairs = [(SH.path, KG.hasEntity), (SH.qualifiedValueShape, part.shape)]
             if part.minimum is not None:
@@ -406,16 +411,12 @@ class GoalWriter:
                           f"no entity {obj} failing it (it holds when {obj} is absent)")
 
     def check_distinct(self) -> None:
-        """Refuse two matched parts one entity could meet (see the module's docstring)."""
+        """Two matched parts one entity could meet make the parts shareable (see the module's
+        docstring)."""
         matched = [p for p in self.parts if p.scope is not None]
         objects = self.terms.problem.objects
-        for later_index, later in enumerate(matched):
-            for earlier in matched[:later_index]:
-                if _overlap(earlier.scope, later.scope, objects):
-                    first, second = sorted((earlier, later), key=lambda p: p.line)
-                    raise NotExpressible(second.construct, second.line, "one entity may meet both it "
-                                         f"and the part from goal line {first.line}, as BDDL allows, "
-                                         "while kgoal meets goal parts with distinct entities", self.file)
+        self.shared = any(_overlap(earlier.scope, later.scope, objects)
+                          for i, later in enumerate(matched) for earlier in matched[:i])
 
     # --- instance variations
     def shape(self, focus: str, formula: Formula, bindings: dict[str, URIRef]):
