@@ -138,20 +138,34 @@ def test_bad_input_is_one_sentence_naming_file_line_and_construct(tmp_path, caps
     assert not out.exists() or not any(out.iterdir())  # nothing written
 
 
-def test_two_sacks_that_may_be_one_say_parts_may_share():
-    """Two `exists` one sack may meet: BDDL lets one sack hold both, so the goal says
-    kg:partsMayShare and kgoal, like pyshacl, accepts one open sack holding the egg and the apple
-    (it refused the goal before kg:partsMayShare; with distinct parts it would say no)."""
+def test_two_sacks_that_may_be_one_and_hold_named_objects_are_refused_not_approximated():
+    """Each sack is a part the egg's or the apple's location names (spec 6); one sack may be
+    both, and shared parts have no one matched entity to name, so the goal is refused."""
     text = (HEAD + " (:objects sack.n.01_1 sack.n.01_2 - sack.n.01 "
-            "egg.n.02_1 - egg.n.02 apple.n.01_1 - apple.n.01 floor.n.01_1 - floor.n.01)\n"
-            " (:init (open sack.n.01_1) (inside egg.n.02_1 sack.n.01_1) (inside apple.n.01_1 sack.n.01_1)"
-            " (ontop sack.n.01_1 floor.n.01_1) (ontop sack.n.01_2 floor.n.01_1))\n (:goal (and\n"
+            "egg.n.02_1 - egg.n.02 apple.n.01_1 - apple.n.01)\n (:init)\n (:goal (and\n"
             "  (exists (?sack.n.01 - sack.n.01) (and (open ?sack.n.01) (inside ?egg.n.02_1 ?sack.n.01)))\n"
             "  (exists (?sack.n.01 - sack.n.01)\n"
             "    (and (open ?sack.n.01) (inside ?apple.n.01_1 ?sack.n.01))))))")
+    from kgoal.rdf.bddl.importer import import_parsed
+
+    with pytest.raises(NotExpressible) as refused:
+        import_parsed(parse_problem(text, "p.bddl"))
+    assert "(exists ...) at goal line 6" in str(refused.value)
+    assert "only distinct parts have" in str(refused.value)
+
+
+def test_two_sacks_that_may_be_one_say_parts_may_share():
+    """Two `exists` one sack may meet: BDDL lets one open, folded sack be both, so the goal says
+    kg:partsMayShare and kgoal, like pyshacl, accepts it (kgoal refused the goal before
+    kg:partsMayShare; with distinct parts it would say no)."""
+    text = (HEAD + " (:objects sack.n.01_1 sack.n.01_2 - sack.n.01 floor.n.01_1 - floor.n.01)\n"
+            " (:init (open sack.n.01_1) (folded sack.n.01_1)"
+            " (ontop sack.n.01_1 floor.n.01_1) (ontop sack.n.01_2 floor.n.01_1))\n (:goal (and\n"
+            "  (exists (?sack.n.01 - sack.n.01) (open ?sack.n.01))\n"
+            "  (exists (?sack.n.01 - sack.n.01) (folded ?sack.n.01)))))")
     from rdflib import Literal
 
-    from kgoal.check.bddl import _verdicts, _base
+    from kgoal.check.bddl import _base, _verdicts
     from kgoal.model.knowledge import Knowledge
     from kgoal.model.terms import KG
     from kgoal.rdf.bddl.importer import import_parsed
@@ -164,7 +178,6 @@ def test_two_sacks_that_may_be_one_say_parts_may_share():
     doc = goal_from_graph(activity.goal.graph, knowledge)
     assert doc.goal.shared
     terms = activity.terms
-    expected = holds(terms, activity.init_scene, terms.problem.goal)
-    assert expected
-    verdicts = _verdicts(activity, activity.init, expected, knowledge, doc)
-    assert (verdicts.bddl, verdicts.pyshacl, verdicts.kgoal) == (True, True, True)
+    assert holds(terms, activity.init_scene, terms.problem.goal)
+    verdicts = _verdicts(activity, activity.init, True, knowledge, doc)
+    assert (verdicts.pyshacl, verdicts.kgoal) == (True, True)

@@ -120,6 +120,11 @@ def property_violations(index: int, node: Node, prop: PropertyVariation, knowled
     out: list[Violation] = []
     if not values and prop.required:
         out.append(Violation(index, node.id, PROPERTY, MIN_COUNT, prop.path))
+    if prop.variation.counts_values:
+        if not prop.variation.counts(values, knowledge):
+            out.append(Violation(index, node.id, PROPERTY,
+                                 prop.variation.components(values, knowledge)[0], prop.path))
+        return out
     if prop.variation.demands_a_value:
         if not any(prop.variation.contains(v, knowledge) for v in values):
             out.append(Violation(index, node.id, PROPERTY, HAS_VALUE, prop.path))

@@ -19,6 +19,7 @@ from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG, KGOAL_NS
 from kgoal.rdf.shacl import META_KEYS, ShapeReader, sh_name, write_goal
 from kgoal.rdf.turtle import read_graph
+from kgoal.variations.entities import step_property
 from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation
 from kgoal.variations.quantifiers import CountedPart, QuantifiedPart, Universal
 from kgoal.variations.relations import MatchedReference, part_relations
@@ -257,7 +258,7 @@ def check_goal_terms(graph: Graph, knowledge: Knowledge, source: str | None) -> 
                                        file=source, term=str(term))
     reader = ShapeReader(graph, source)
     for shape in set(graph.subjects(SH.path, None)):
-        for prop in reader.path(shape):
+        for prop in map(step_property, reader.path(shape)):
             if prop != RDF.type and prop not in knowledge.properties:
                 raise UnknownTermError(f"constrains unknown property {short(prop)}",
                                        file=source, term=str(prop))

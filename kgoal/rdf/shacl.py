@@ -25,6 +25,7 @@ from kgoal.model.terms import KG
 from kgoal.model.values import exact_number, show_literal, value_problem
 from kgoal.variations.algebra import KINDS, KindRegistry
 from kgoal.variations.base import META_PARAMETERS, Variation, sh_name
+from kgoal.variations.entities import InversePath
 from kgoal.variations.extremes import WholeDomain
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.logic import Intersection
@@ -76,6 +77,14 @@ class ShapeWriter:
         Collection(self.graph, head, items)
         return head
 
+    def _step(self, step: URIRef) -> Identifier:
+        """A path step as SHACL writes it: the property, or `[ sh:inversePath p ]`."""
+        if not isinstance(step, InversePath):
+            return step
+        node = BNode()
+        self.add(node, SH.inversePath, step.prop)
+        return node
+
     def variation(self, variation: Variation, node: Identifier | None = None) -> Identifier:
         """Add the SHACL constraints of `variation` to `node` (a new blank node by default)."""
         if not self.kinds.knows(type(variation)):
@@ -92,7 +101,8 @@ class ShapeWriter:
         self.add(owner, SH.property, shape)
         if comment:
             self.add(shape, RDFS.comment, Literal(comment))
-        self.add(shape, SH.path, path[0] if len(path) == 1 else self.list(path))
+        steps = [self._step(p) for p in path]
+        self.add(shape, SH.path, steps[0] if len(steps) == 1 else self.list(steps))
         if required:
             self.add(shape, SH.minCount, Literal(1))
         self.variation(variation, shape)
@@ -165,10 +175,26 @@ class ShapeReader:
             self.fail("a property shape has no sh:path")
         if isinstance(path, URIRef):
             return (path,)
-        steps = self.items(path, SH.path)
+        inverse = self.inverse_step(path)
+        if inverse is not None:
+            return (inverse,)
+        steps = [self.inverse_step(s) or s for s in self.items(path, SH.path)]
         if not steps or not all(isinstance(s, URIRef) for s in steps):
-            self.fail("sh:path must be a property or a sequence ( p1 p2 ... ) of properties")
+            self.fail("sh:path must be a property, [ sh:inversePath p ] or a sequence ( p1 p2 ... ) "
+                      "of those")
         return tuple(steps)
+
+    def inverse_step(self, node: Identifier) -> InversePath | None:
+        """`[ sh:inversePath p ]` as a step, or None when the node is not one."""
+        if not isinstance(node, BNode):
+            return None
+        props = list(self.graph.objects(node, SH.inversePath))
+        if not props:
+            return None
+        if len(props) != 1 or not isinstance(props[0], URIRef) or \
+                set(self.graph.predicates(node, None)) != {SH.inversePath}:
+            self.fail("sh:inversePath takes one property, alone on its node")
+        return InversePath(props[0])
 
     def types(self, node: Identifier) -> set[URIRef]:
         return set(self.graph.objects(node, RDF.type))

@@ -30,6 +30,7 @@ from kgoal.variations.instances import (
     PropertyVariation,
 )
 from kgoal.variations.logic import Intersection, Negation, Union
+from kgoal.variations.qualified import QualifiedCount
 from kgoal.variations.ranges import Interval, at_least, at_most, closed, open_interval
 from kgoal.variations.relations import MatchedReference, NextTo
 from kgoal.variations.sets import FiniteSet
@@ -41,7 +42,8 @@ Scalar = Decimal | bool | URIRef | str
 # In reading order: a shape node's parts are intersected in this order.
 KINDS = KindRegistry((
     Empty, WholeDomain, Fixed, Interval, FiniteSet, ConceptVariation, EntityShape, Intersection, Union,
-    Negation, BoxZone, BallZone, MatchedReference, NextTo, InstanceVariation, CollectionTypeA,
+    Negation, BoxZone, BallZone, MatchedReference, NextTo, QualifiedCount, InstanceVariation,
+    CollectionTypeA,
     EnvironmentVariation,
 ))
 
@@ -51,6 +53,7 @@ __all__ = [
     "EntityShape",
     "EnvironmentVariation", "FiniteSet", "Fixed", "Goal", "InstanceVariation", "Intersection",
     "Interval", "KindRegistry", "MatchedReference", "Negation", "NextTo", "PropertyVariation",
+    "QualifiedCount",
     "Scalar", "ShaclForm", "Union",
     "Variation", "WholeDomain", "as_decimal", "at_least", "at_most", "closed",
     "location_parts", "open_interval", "same_value",

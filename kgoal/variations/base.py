@@ -104,6 +104,7 @@ class Variation(ABC):
     # rather than its concepts alone (an instance variation then passes it the node).
     entity_valued: ClassVar[bool] = False
     node_level: ClassVar[bool] = False
+    counts_values: ClassVar[bool] = False  # judges a property's values together (qualified)
 
     @abstractmethod
     def contains(self, value: Any, knowledge: Knowledge | None = None) -> bool:

@@ -30,37 +30,101 @@ from kgoal.variations.base import ShaclForm, ShapeSink, ShapeSource, Variation, 
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import NODE, exact_concepts
 
-__all__ = ["EntityShape", "LinkedNode", "linked", "needs_environment"]
+__all__ = ["EntityShape", "InversePath", "LinkedNode", "World", "linked", "needs_environment",
+           "step_property"]
+
+
+class InversePath(URIRef):
+    """A path step taken backwards (`[ sh:inversePath p ]`): from a value to the nodes that
+    have it as their `p`. Not equal to the property itself (rdflib compares term types)."""
+
+    @property
+    def prop(self) -> URIRef:
+        return URIRef(str(self))
+
+
+def step_property(step: URIRef) -> URIRef:
+    """The property a path step names, forwards or backwards."""
+    return step.prop if isinstance(step, InversePath) else step
+
+
+class World:
+    """An environment's entities as linked nodes, and who refers to whom (for inverse paths):
+    every node, entities and the nodes nested in them (locations), by each value it has."""
+
+    def __init__(self, entities: Mapping[URIRef, Node]):
+        self.entities: dict[URIRef, LinkedNode] = {
+            iri: LinkedNode(n.id, n.types, n.values, world=self) for iri, n in entities.items()}
+        self._inverse: dict[tuple[URIRef, object], list[Node]] | None = None
+
+    def resolve(self, value):
+        """The entity node an IRI names (a node without data for an IRI the environment does
+        not describe, as in SHACL's data graph); a nested node linked; any other value as it is."""
+        if isinstance(value, URIRef):
+            found = self.entities.get(value)
+            return found if found is not None else LinkedNode(value, world=self)
+        if isinstance(value, Node) and not isinstance(value, LinkedNode):
+            return LinkedNode(value.id, value.types, value.values, world=self)
+        return value
+
+    def referrers(self, prop: URIRef, value) -> list[Node]:
+        """The nodes whose `prop` has `value` (an entity IRI or a nested node)."""
+        if self._inverse is None:
+            self._inverse = {}
+            pending: list[Node] = list(self.entities.values())
+            while pending:
+                node = pending.pop()
+                for p, values in node.values.items():
+                    for v in values:
+                        self._inverse.setdefault((p, _key(v)), []).append(node)
+                        if isinstance(v, Node):
+                            pending.append(v)
+        return [self.resolve(n) for n in self._inverse.get((prop, _key(value)), ())]
+
+
+def _key(value):
+    return value.id if isinstance(value, Node) else value
 
 
 @dataclass(frozen=True)
 class LinkedNode(Node):
-    """An entity's node that can look up the other entities of its environment."""
+    """A node that can look up the other entities of its environment: its entity IRIs resolve
+    to their nodes, and its paths may go backwards."""
 
-    world: Mapping[URIRef, Node] = field(default_factory=dict, compare=False, repr=False)
+    world: World | None = field(default=None, compare=False, repr=False)
 
     def resolve(self, value):
-        """The entity node an IRI names (a node without data for an IRI the environment does
-        not describe, as in SHACL's data graph); any other value as it is."""
-        if not isinstance(value, URIRef):
-            return value
-        found = self.world.get(value)
-        return found if found is not None else LinkedNode(value, world=self.world)
+        return self.world.resolve(value)
+
+    def values_at(self, path) -> list:
+        if not any(isinstance(step, InversePath) for step in path):
+            return super().values_at(path)
+        frontier: list = [self]
+        for step in path:
+            nxt: list = []
+            for item in frontier:
+                if isinstance(step, InversePath):
+                    nxt.extend(self.world.referrers(step.prop, item))
+                else:
+                    item = self.world.resolve(item)
+                    if isinstance(item, Node):
+                        nxt.extend(item.values_at((step,)))
+            frontier = nxt
+        return frontier
 
 
 def linked(entities: Mapping[URIRef, Node]) -> dict[URIRef, LinkedNode]:
     """The environment's nodes, each able to resolve the entity IRIs among its values."""
-    world: dict[URIRef, LinkedNode] = {}
-    for iri, node in entities.items():
-        world[iri] = LinkedNode(node.id, node.types, node.values, world=world)
-    return world
+    return World(entities).entities
 
 
 def needs_environment(variations) -> bool:
     """Whether checking these instance variations resolves entity IRIs (nested entity shapes,
-    concepts of referenced entities): only then are the environment's nodes linked."""
+    concepts of referenced entities, inverse paths): only then are the environment's nodes
+    linked."""
     return any(v.concept is not None and v.concept.node_level
-               or any(p.variation.entity_valued for p in v.properties) for v in variations)
+               or any(p.variation.entity_valued or any(isinstance(s, InversePath) for s in p.path)
+                      for p in v.properties) for v in variations)
 
 
 @dataclass(frozen=True)

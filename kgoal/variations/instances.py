@@ -96,6 +96,8 @@ class PropertyVariation:
 
     def contains(self, node: Node, knowledge: Knowledge | None = None) -> bool:
         values = self.values(node)
+        if self.variation.counts_values:
+            return bool(values or not self.required) and self.variation.counts(values, knowledge)
         if not values:
             return not (self.required or self.variation.demands_a_value)
         if self.variation.demands_a_value:
@@ -107,6 +109,10 @@ class PropertyVariation:
         """An instance-property comparison: carries the entity and the property path."""
         values = self.values(node)
         name = path_text(self.path)
+        if self.variation.counts_values and (values or not self.required):
+            counted = self.variation.explain_values(values, knowledge)
+            return replace(counted, kind="Property", entity=node.id, path=self.path,
+                           variation=variation_id, message=f"{short(node.id)} {name}: {counted.message}")
         if not values:
             holds = self.contains(node, knowledge)
             return Comparison("Property", holds, target=self.variation, entity=node.id,

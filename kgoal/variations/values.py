@@ -122,4 +122,5 @@ def to_json(value: Any) -> Any:
 def path_text(path: tuple[URIRef, ...] | None) -> str:
     if not path:
         return ""
-    return "/".join(local(p) for p in path)
+    return "/".join(("^" if type(p) is not URIRef and hasattr(p, "prop") else "") + local(p)
+                    for p in path)

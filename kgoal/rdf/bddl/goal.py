@@ -21,8 +21,10 @@ Quantifiers range over the objects declared with exactly their synset (bddl's ob
 scope is the exact concept (`sh:path rdf:type ; sh:in ( syn:C )`). kgoal meets its goal parts
 with distinct entities while BDDL's witnesses may coincide: a goal with two parts one entity
 could meet (two `exists` of the same synset, or one of a named object's synset) says
-`kg:partsMayShare true`, so that kgoal, like SHACL, lets one entity meet both; its parts' sh:node
-to another part then reads as SHACL reads it, "the reference satisfies that part's shape".
+`kg:partsMayShare true`, so that kgoal, like SHACL, lets one entity meet both. Such a goal whose
+parts also name another part (spec 6: "the entity matched to it") is refused: shared parts have
+no one matched entity, and SHACL's own reading ("some entity satisfying that shape") would not
+say that two facts are about the same object, nor negate one exactly.
 """
 
 from __future__ import annotations
@@ -411,12 +413,23 @@ class GoalWriter:
                           f"no entity {obj} failing it (it holds when {obj} is absent)")
 
     def check_distinct(self) -> None:
-        """Two matched parts one entity could meet make the parts shareable (see the module's
-        docstring)."""
+        """Two matched parts one entity could meet make the parts shareable; refused when a
+        part also names another part (spec 6, see the module's docstring)."""
         matched = [p for p in self.parts if p.scope is not None]
         objects = self.terms.problem.objects
-        self.shared = any(_overlap(earlier.scope, later.scope, objects)
-                          for i, later in enumerate(matched) for earlier in matched[:i])
+        iris = {p.shape for p in self.parts}
+        points = any(o in iris for o in self.graph.objects(None, SH.node))
+        for later_index, later in enumerate(matched):
+            for earlier in matched[:later_index]:
+                if not _overlap(earlier.scope, later.scope, objects):
+                    continue
+                if points:
+                    first, second = sorted((earlier, later), key=lambda p: p.line)
+                    raise NotExpressible(second.construct, second.line, "one entity may meet both it "
+                                         f"and the part from goal line {first.line}, as BDDL allows, "
+                                         "and a part names the entity matched to another, which "
+                                         "only distinct parts have", self.file)
+                self.shared = True
 
     # --- instance variations
     def shape(self, focus: str, formula: Formula, bindings: dict[str, URIRef]):
