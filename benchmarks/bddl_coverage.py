@@ -49,8 +49,9 @@ def main() -> None:
     total = len(results)
     expressed = [r for r in results if r.outcome is Outcome.EXPRESSED]
     exact = [r for r in expressed if r.sound]
-    unmet = [r for r in expressed if not r.witness.bddl]
-    disagree = [r for r in expressed if r.witness.bddl and not (r.init.agree and r.witness.agree)]
+    unmet = [r for r in expressed if not r.witness.bddl or not r.goal_scene_held]
+    disagree = [r for r in expressed if r.witness.bddl and r.goal_scene_held
+                and not (r.init.agree and r.witness.agree)]
     refused = collections.Counter(r.construct for r in results if r.outcome is Outcome.REFUSED)
     malformed = [r for r in results if r.outcome is Outcome.MALFORMED]
 
@@ -66,7 +67,7 @@ def main() -> None:
     print("| --- | ---: | ---: | --- |")
     print(f"| expressed exactly (all verdicts agree with BDDL, goal scene meets the goal) | {pct(len(exact))} | "
           f"{names(exact)[:0]} |")
-    print(f"| expressed, but no goal scene found in kgoal's model (one location per entity) | "
+    print(f"| expressed, but no goal scene found in kgoal's model (one location per entity, none relative to itself) | "
           f"{pct(len(unmet))} | {', '.join(r.name for r in unmet)} |")
     print(f"| expressed, a verdict disagrees with BDDL | {pct(len(disagree))} | "
           f"{', '.join(r.name for r in disagree)} |")
@@ -84,8 +85,11 @@ def main() -> None:
 
     reads = [r for r in expressed if r.kgoal_reads]
     agree = [r for r in reads if r.init.kgoal == r.init.bddl and r.witness.kgoal == r.witness.bddl]
+    unheld = [r for r in reads if not r.goal_scene_held]
     print(f"\nkgoal reads and checks {len(reads)} of the {len(expressed)} expressed goals, agreeing "
-          f"with BDDL on {len(agree)}.")
+          f"with BDDL on {len(agree)}; on {len(unheld)} more kgoal's model cannot hold the goal scene "
+          f"({', '.join(r.name for r in unheld)}), and agrees with BDDL on the :init of "
+          f"{sum(r.init.kgoal == r.init.bddl for r in unheld)} of them.")
     print(f"init scenes BDDL says meet their goal: {sum(r.init.bddl for r in expressed)}")
     kgoal_refusals = collections.Counter(_reason(r.kgoal_refusal) for r in expressed if r.kgoal_refusal)
     print("\n| why kgoal's reader refuses an expressed goal today | goals |\n| --- | ---: |")

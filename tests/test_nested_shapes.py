@@ -153,10 +153,22 @@ def test_has_value_on_a_collection_is_one_of_the_values(knowledge, covered, hold
     assert verdicts(env, doc, knowledge) == (holds, holds)
 
 
-def test_twice_the_same_path_is_still_refused_for_other_constraints(knowledge):
-    with pytest.raises(GoalFormatError, match="twice"):
-        goal(knowledge, "sh:class kg:Cup ; sh:property [ sh:path kg:contentLevel ; sh:minInclusive 0.1 ] , "
-                        "[ sh:path kg:contentLevel ; sh:maxInclusive 0.2 ]")
+@pytest.mark.parametrize("level, holds", [("0.05", False), ("0.15", True), ("0.25", False)])
+def test_two_shapes_on_one_path_both_hold(knowledge, level, holds):
+    """Two property shapes on one path: each holds on its own, as in SHACL."""
+    doc = goal(knowledge, "sh:class kg:Cup ; sh:property [ sh:path kg:contentLevel ; sh:minInclusive 0.1 ] , "
+                          "[ sh:path kg:contentLevel ; sh:maxInclusive 0.2 ]")
+    assert len(doc.goal.instance_variations[0].properties) == 2
+    assert verdicts(scene({"C1": {"contentLevel": level}}), doc, knowledge) == (holds, holds)
+
+
+def test_exact_concepts_beside_a_class_both_hold(knowledge):
+    doc = goal(knowledge, "sh:class kg:Container ; sh:property [ sh:path rdf:type ; sh:minCount 1 ; "
+                          "sh:in ( kg:Cup kg:Table ) ]")
+    assert verdicts(scene({"C1": {}}), doc, knowledge) == (True, True)
+    doc = goal(knowledge, "sh:class kg:Bowl ; sh:property [ sh:path rdf:type ; sh:minCount 1 ; "
+                          "sh:in ( kg:Cup kg:Table ) ]")
+    assert verdicts(scene({"C1": {}}), doc, knowledge) == (False, False)
 
 
 # --- brute force: random shapes over random small scenes -----------------------------------

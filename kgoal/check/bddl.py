@@ -67,7 +67,13 @@ class ActivityCheck:
     def sound(self) -> bool:
         """Expressed, every verdict agreeing with BDDL's, and the witness satisfying the goal."""
         return (self.outcome is Outcome.EXPRESSED and self.init.agree and self.witness.agree
-                and self.witness.bddl)
+                and self.witness.bddl and self.goal_scene_held)
+
+    @property
+    def goal_scene_held(self) -> bool:
+        """kgoal's model holds the goal scene (where kgoal reads the goal): BDDL's witness may
+        put an object relative to itself, which no kgoal environment does."""
+        return not self.kgoal_reads or self.witness.kgoal is not None
 
 
 _BASE: Graph | None = None

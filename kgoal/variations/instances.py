@@ -71,6 +71,8 @@ class PropertyVariation:
     variation written `sh:hasValue` (`demands_a_value`) is SHACL's "one of the values is it": on
     a property with several values (a kg:Collection value domain, such as kg:coveredWith) the
     others may be anything, and several such variations of one path ask for several values.
+    Several property variations of one path all hold, each judged on its own, as SHACL's
+    property shapes are.
     """
 
     path: tuple[URIRef, ...]
@@ -175,7 +177,7 @@ class InstanceVariation(_NotAValue):
 
     def __post_init__(self):
         # Shapes have no order in RDF: keep properties sorted so equal goals compare equal.
-        ordered = sorted(self.properties, key=lambda p: tuple(map(str, p.path)))
+        ordered = sorted(self.properties, key=lambda p: (tuple(map(str, p.path)), repr(p.variation)))
         object.__setattr__(self, "properties", tuple(ordered))
         if any(not isinstance(b, RelativeBound) for b in self.bounds):
             raise VariationError("an instance variation's bounds are RelativeBound")
@@ -272,15 +274,9 @@ class InstanceVariation(_NotAValue):
                 bounds.append(RelativeBound.read_shacl(reader, shape))
                 continue
             prop = PropertyVariation.read_shacl(reader, shape)
-            if any(p.path == prop.path and not (p.variation.demands_a_value
-                                                and prop.variation.demands_a_value)
-                   for p in properties):
-                reader.fail(f"instance variation {short(node)} constrains "
-                            f"{' / '.join(short(p) for p in prop.path)} twice; combine the two with "
-                            "sh:and (only sh:hasValue may be asked of one path several times: "
-                            "one of its values is each)")
-            if prop.path == (RDF.type,):
-                concept = exact_concepts(reader, shape)
+            if prop.path == (RDF.type,):  # exactly these concepts, beside any other concept
+                exact = exact_concepts(reader, shape)
+                concept = exact if concept is None else Intersection((concept, exact))
                 continue
             properties.append(prop)
         relations = tuple(read_next_to(reader, node, c) for c in reader.graph.objects(node, SH.sparql))
