@@ -337,15 +337,11 @@ def bad_next_to(within: str) -> str:
         f"kg:nextToPart ex:Saucer ; kg:within {within} ; sh:select \"SELECT $this WHERE {{ }}\" ] ;")
 
 
-BAD_GOALS["beside a counted part"] = (
-    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:Cups ; "
-    "sh:qualifiedMinCount 2 ] .\nex:Cups a sh:NodeShape, kg:InstanceVariation ; sh:class kg:Cup .\n",
-    "has counted or universal parts and relations between parts")
 BAD_GOALS["in a universal's requirement"] = (
     goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMaxCount 0 ; "
     "sh:qualifiedValueShape [ sh:and ( [ sh:class kg:Mug ] [ sh:not [ sh:property [ sh:path "
     "( kg:location kg:reference ) ; sh:node ex:Saucer ] ] ] ) ] ] .\n",
-    "has counted or universal parts and relations between parts")
+    "relates a counted or universal part to another part")
 BAD_GOALS["negative distance"] = (bad_next_to("-0.1"), "has kg:within -0.1, a negative distance")
 BAD_GOALS["NaN distance"] = (bad_next_to('"NaN"^^xsd:decimal'), "kg:within")
 BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextToPart ex:Saucer",
@@ -484,6 +480,47 @@ def test_check_agrees_with_brute_force(knowledge, cups, levels, second):
     env = tableware(knowledge, {f"C{i}": on(p) for i, p in enumerate(cups)}, bowls,
                     levels=dict(zip(bowls, levels, strict=True)))
     assert check(env, doc, knowledge).satisfied == brute_force_satisfied(env, doc, knowledge)
+
+
+def brute_force_with_counted(env, doc, knowledge, least: int) -> bool:
+    """brute_force_satisfied, and `least` more distinct bowls (ex:Bowls, the counted part)
+    besides the entities the one-entity parts took."""
+    import itertools
+
+    parts = doc.goal.instance_variations
+    index = {v.iri: i for i, v in enumerate(parts)}
+    nodes = list(env.entities.values())
+    bowls = [n for n in nodes if KG.Bowl in n.types]
+    for chosen in itertools.permutations(nodes, len(parts)):
+        if not all(v.contains(n, knowledge) for v, n in zip(parts, chosen, strict=True)):
+            continue
+        if not all(n.value(KG.location).value(KG.reference) == chosen[index[p.variation.part]].id
+                   for v, n in zip(parts, chosen, strict=True) for p in v.properties
+                   if isinstance(p.variation, MatchedReference)):
+            continue
+        if len([b for b in bowls if b not in chosen]) >= least:
+            return True
+    return False
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cups=st.lists(places, min_size=1, max_size=3), least=st.integers(1, 3))
+def test_relations_beside_a_counted_part_agree_with_brute_force(knowledge, cups, least):
+    """The cup on the saucer beside "at least n bowls": one assignment meets the relation and
+    gives the counted part n distinct bowls of its own (the solver takes its capacity)."""
+    text = goal_text() + ("ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:Bowls ; "
+                          f"sh:qualifiedMinCount {least} ] .\n"
+                          "ex:Bowls a sh:NodeShape, kg:InstanceVariation ; sh:class kg:Bowl .\n")
+    doc = doc_of(text, knowledge)
+    env = tableware(knowledge, {f"C{i}": on(p) for i, p in enumerate(cups)},
+                    {"S1": on("T"), "S2": on("T", x="0.3"), "S3": on("S1")})
+    expected = brute_force_with_counted(env, doc, knowledge, least)
+    result = check(env, doc, knowledge)
+    assert result.satisfied == expected == doc.goal.contains(env, knowledge)
+    assert result.reasons.holds == expected
+    if expected:
+        saucer = result.assignment[EX + "Saucer"]
+        assert saucer not in result.matched[EX + "Bowls"] and len(result.matched[EX + "Bowls"]) == least
 
 
 def test_answers_bound_the_candidates_a_relation_explains(knowledge, tmp_path):

@@ -23,7 +23,7 @@ from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.extremes import Empty
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import b_competing_group, competing_group, maximum_matching
-from kgoal.variations.parts import decide, part_indices
+from kgoal.variations.parts import decide, part_candidates, part_indices
 from kgoal.variations.quantifiers import CountedPart, CountVerdict, Universal, UniversalVerdict, names
 from kgoal.variations.relations import part_relations
 from kgoal.variations.spans import interval_set, is_numeric
@@ -542,7 +542,17 @@ def _check_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     goal = doc.goal
     variations = goal.instance_variations
     members = [report.members(i) for i in range(len(goal.evaluated))]
-    decision = decide(len(variations), goal.parts, members, goal.shared)
+    relations = part_relations(variations, doc.source)
+    related = None
+    if relations:  # the assignment meeting them and the counted parts' capacities together
+        from kgoal.check.relations import assign_related  # with the world layer: only when needed
+
+        candidates, capacity = part_candidates(len(variations), goal.parts, members)
+        ids = [doc.variation_id(i) for i in range(len(goal.evaluated))]
+        related = assign_related(env, knowledge, candidates, relations, [short_id(i) for i in ids],
+                                 ids, SHOWN_CANDIDATES, capacity)
+    decision = decide(len(variations), goal.parts, members, goal.shared,
+                      {i: list(e) for i, e in related.entities.items()} if related else None)
     outcomes = []
     for i, variation in enumerate(variations):
         taken = decision.matching.get(i) or []
@@ -552,7 +562,8 @@ def _check_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge,
             competitors = tuple(doc.variation_id(j) for j in sorted(group - {i}))
         outcomes.append(VariationOutcome(i, doc.variation_id(i), variation,
                                          taken[0] if taken else None, tuple(members[i]),
-                                         competitors))
+                                         competitors if related is None else (),
+                                         related.reasons.get(i, ()) if related else ()))
     starts = part_indices(len(variations), goal.parts)
     parts = tuple(PartOutcome(j, doc.part_id(j), start, verdict)
                   for j, (start, verdict) in enumerate(zip(starts, decision.verdicts, strict=True)))

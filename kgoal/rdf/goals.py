@@ -122,10 +122,11 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
             f"goal {short(node)} says kg:partsMayShare and puts a part next to the entity matched "
             "to another part; the matched entity is one only when parts take distinct entities",
             file=source, term=str(KG.partsMayShare))
-    if parts and (relations or any(_relates(v) for _, p in parts for v in p.shapes)):
+    if any(_relates(v) for _, p in parts for v in p.shapes):
         raise GoalFormatError(
-            f"goal {short(node)} has counted or universal parts and relations between parts; "
-            "kgoal reads relations only in goals whose parts each ask for one entity", file=source)
+            f"goal {short(node)} relates a counted or universal part to another part; kgoal reads "
+            "relations only from parts that ask for one entity (beside which counted and "
+            "universal parts may stand)", file=source)
     instance_nodes = [next(n for n, v in found if v is e) for e in elements]
     comment = graph.value(node, RDFS.comment)
     goal_variation = EnvironmentVariation(

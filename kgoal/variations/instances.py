@@ -23,7 +23,7 @@ from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
 from kgoal.variations.entities import linked, needs_environment
 from kgoal.variations.logic import Intersection
-from kgoal.variations.parts import GoalPart, decide
+from kgoal.variations.parts import GoalPart, decide, part_candidates
 from kgoal.variations.relations import REFERENCE_PATH, NextTo, part_relations, read_next_to
 from kgoal.variations.shares import RelativeBound
 from kgoal.variations.spans import IntervalSet, Span
@@ -287,6 +287,23 @@ class InstanceVariation(_NotAValue):
                                  bounds=tuple(bounds))
 
 
+def related_assignment(relations, nodes: list[Node], candidates: dict, capacity: dict | None = None
+                       ) -> dict | None:
+    """Distinct entities for every part ({index: entities}) meeting its matched references
+    (form 6), with `capacity` for the parts that need several, or None when none exist. A
+    next-to relation needs the entities' frames in the world, which `kgoal.check.verdict.check`
+    has and this layer does not."""
+    if any(isinstance(r.variation, NextTo) for r in relations):
+        raise VariationError("a next-to relation is measured between world frames; check the "
+                             "goal with kgoal.check.verdict.check")
+    from kgoal.variations.assignment import AssignmentProblem, Link, solve
+
+    by_id = {n.id: n for n in nodes}
+    links = tuple(Link(r.source, r.target, lambda a, b: by_id[a].values_at(REFERENCE_PATH) == [b])
+                  for r in relations)
+    return solve(AssignmentProblem(candidates, links, capacity))
+
+
 def _element_key(element: InstanceVariation) -> tuple[bool, str]:
     return (element.iri is None, str(element.iri) if element.iri is not None else repr(element))
 
@@ -314,15 +331,7 @@ class CollectionTypeA(_NotAValue):
         relations = part_relations(self.elements)
         if not relations:
             return maximum_matching(candidates)
-        if any(isinstance(r.variation, NextTo) for r in relations):
-            raise VariationError("a next-to relation is measured between world frames; check the "
-                                 "goal with kgoal.check.verdict.check")
-        from kgoal.variations.assignment import AssignmentProblem, Link, solve
-
-        by_id = {n.id: n for n in nodes}
-        links = tuple(Link(r.source, r.target, lambda a, b: by_id[a].values_at(REFERENCE_PATH) == [b])
-                      for r in relations)
-        found = solve(AssignmentProblem(candidates, links))
+        found = related_assignment(relations, nodes, candidates)
         return {} if found is None else {i: entities[0] for i, entities in found.items()}
 
     def contains(self, value: Iterable[Node], knowledge=None) -> bool:
@@ -390,7 +399,20 @@ class EnvironmentVariation(_NotAValue):
             return self.entities.contains(self.nodes(value), knowledge)
         nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
-        return decide(len(self.entities.elements), self.parts, members, self.shared).holds
+        return self.decide(nodes, members).holds
+
+    def decide(self, nodes, members):
+        """The decision on the members of the evaluated shapes: the b-matching, or with matched
+        references between one-entity parts the assignment meeting them and the counted parts'
+        capacities (`related_assignment`; none: the goal is not met)."""
+        elements = len(self.entities.elements)
+        relations = part_relations(self.entities.elements)
+        if not relations:
+            return decide(elements, self.parts, members, self.shared)
+        candidates, capacity = part_candidates(elements, self.parts, members)
+        found = related_assignment(relations, nodes, candidates, capacity)
+        return decide(elements, self.parts, members, self.shared,
+                      {} if found is None else {i: list(e) for i, e in found.items()})
 
     def describe(self) -> str:
         text = "; ".join([self.entities.describe()] * bool(self.entities.elements)
@@ -405,7 +427,7 @@ class EnvironmentVariation(_NotAValue):
             return Why((self.entities.explain(self.nodes(value), knowledge),))
         nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
-        decision = decide(len(self.entities.elements), self.parts, members, self.shared)
+        decision = self.decide(nodes, members)
         reasons = [Comparison("Assignment", bool(decision.matching.get(i)), target=element,
                               value=(decision.matching.get(i) or [None])[0],
                               message=f"[{element.describe()}] is "

@@ -72,19 +72,29 @@ def part_indices(elements: int, parts: Sequence[GoalPart]) -> list[int]:
     return out
 
 
-def decide(elements: int, parts: Sequence[GoalPart], members: Sequence[Sequence[URIRef]],
-           shared: bool = False) -> Decision:
-    """Decide a goal: `members[i]` are the entities in evaluated shape i, the first `elements`
-    of them the one-entity parts. `shared`: the parts may share entities (kg:partsMayShare),
-    so each takes members of its own shapes whatever the others take."""
+def part_candidates(elements: int, parts: Sequence[GoalPart], members: Sequence[Sequence[URIRef]]
+                    ) -> tuple[dict[int, list[URIRef]], dict[int, int]]:
+    """What the matching assigns: each one-entity part and each part with a capacity (by its
+    first shape's index), with their candidates, and the capacities."""
     candidates = {i: list(members[i]) for i in range(elements)}
     capacities: dict[int, int] = {}
-    starts = part_indices(elements, parts)
-    for part, start in zip(parts, starts, strict=True):
+    for part, start in zip(parts, part_indices(elements, parts), strict=True):
         if part.capacity:
             candidates[start] = list(members[start])
             capacities[start] = part.capacity
-    matching = (shared_matching if shared else b_matching)(candidates, capacities)
+    return candidates, capacities
+
+
+def decide(elements: int, parts: Sequence[GoalPart], members: Sequence[Sequence[URIRef]],
+           shared: bool = False, matching: dict[int, list[URIRef]] | None = None) -> Decision:
+    """Decide a goal: `members[i]` are the entities in evaluated shape i, the first `elements`
+    of them the one-entity parts. `shared`: the parts may share entities (kg:partsMayShare),
+    so each takes members of its own shapes whatever the others take. `matching`: an
+    assignment found elsewhere (one meeting relations between parts) instead of the b-matching."""
+    candidates, capacities = part_candidates(elements, parts, members)
+    starts = part_indices(elements, parts)
+    if matching is None:
+        matching = (shared_matching if shared else b_matching)(candidates, capacities)
     verdicts = tuple(part.judge(matching.get(start, ()), members[start:start + len(part.shapes)])
                      for part, start in zip(parts, starts, strict=True))
     return Decision(matching, candidates, verdicts, elements)
