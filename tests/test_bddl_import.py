@@ -71,11 +71,14 @@ def test_sample_activity(sample, name):
         assert result.init.kgoal == result.init.bddl and result.witness.kgoal, "kgoal disagrees"
 
 
-def test_kgoal_reads_and_checks_part_of_the_sample(sample):
-    """kgoal's own reader takes part of the sample's goals (the coverage benchmark counts which
-    forms it still refuses), and on those its verdicts are BDDL's (test_sample_activity)."""
-    checked = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED and r.kgoal_reads]
-    assert checked, "kgoal read none of the sample's goals"
+def test_kgoal_reads_and_checks_every_expressed_goal_of_the_sample(sample):
+    """kgoal's own reader takes every goal of the sample the importer expresses, and its
+    verdicts are BDDL's (test_sample_activity); the coverage benchmark counts the few forms it
+    still refuses over all 1,016."""
+    expressed = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED]
+    unread = {n: sample[n].kgoal_refusal for n in expressed if not sample[n].kgoal_reads}
+    assert not unread
+    assert all(sample[n].init.kgoal is not None for n in expressed)
 
 
 # --- the command -----------------------------------------------------------------------------------

@@ -16,6 +16,7 @@ from kgoal.check.engines import PyShaclEngine
 from kgoal.check.verdict import check
 from kgoal.model.environment import Node, build_environment, entity, location
 from kgoal.model.errors import GoalFormatError, UnplannableGoalError, VariationError
+from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
 from kgoal.planning.planner import plan
 from kgoal.rdf.environment_file import read_environment
@@ -337,11 +338,28 @@ def bad_next_to(within: str) -> str:
         f"kg:nextToPart ex:Saucer ; kg:within {within} ; sh:select \"SELECT $this WHERE {{ }}\" ] ;")
 
 
-BAD_GOALS["in a universal's requirement"] = (
-    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMaxCount 0 ; "
-    "sh:qualifiedValueShape [ sh:and ( [ sh:class kg:Mug ] [ sh:not [ sh:property [ sh:path "
-    "( kg:location kg:reference ) ; sh:node ex:Saucer ] ] ] ) ] ] .\n",
-    "relates a counted or universal part to another part")
+def every_mug(requirement: str = "sh:property [ sh:path ( kg:location kg:reference ) ; "
+                                   "sh:node ex:Saucer ]", scope: str = "sh:class kg:Mug") -> str:
+    """The cup on the saucer, and every entity in `scope` meeting `requirement` (by default:
+    every mug stands on the entity matched to ex:Saucer), a universal anchored to that part."""
+    return goal_text() + (
+        "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMaxCount 0 ; "
+        f"sh:qualifiedValueShape ex:EveryMug ] .\nex:EveryMug sh:and ( [ {scope} ] "
+        f"[ sh:not [ {requirement} ] ] ) .\n")
+
+
+BAD_GOALS["from a counted part"] = (
+    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMinCount 2 ; "
+    "sh:qualifiedValueShape [ sh:class kg:Mug ; sh:property [ sh:path ( kg:location kg:reference ) ; "
+    "sh:node ex:Saucer ] ] ] .\n",
+    "relates a counted part, or a universal's scope, to another part")
+BAD_GOALS["from a universal's scope"] = (
+    every_mug(scope="sh:class kg:Mug ; sh:property [ sh:path ( kg:location kg:reference ) ; "
+                    "sh:node ex:Saucer ]", requirement="sh:class kg:Cup"),
+    "relates a counted part, or a universal's scope, to another part")
+BAD_GOALS["to a universal"] = (
+    every_mug(requirement="sh:property [ sh:path ( kg:location kg:reference ) ; sh:node ex:EveryMug ]"),
+    "EveryMug's requirement relates to EveryMug, which is not a one-entity part")
 BAD_GOALS["negative distance"] = (bad_next_to("-0.1"), "has kg:within -0.1, a negative distance")
 BAD_GOALS["NaN distance"] = (bad_next_to('"NaN"^^xsd:decimal'), "kg:within")
 BAD_GOALS["next to itself"] = (bad_next_to("0.1").replace("kg:nextToPart ex:Saucer",
@@ -599,3 +617,71 @@ def test_a_part_with_a_relation_that_holds_and_one_that_cannot(knowledge):
     assert outcome.entity is None
     (failing,) = [r for r in outcome.relations if not r.holds]
     assert "within 0.01 m of the entity matched to Bowlish" in failing.message
+
+
+# --- a universal anchored to a part: every mug on the saucer matched to ex:Saucer ---------------
+
+
+def mugs_and_cups(knowledge, cups: dict[str, Node], mugs: dict[str, Node]):
+    env = tableware(knowledge, cups, {"S1": on("T"), "S2": on("T", x="0.3"), "S3": on("S1")})
+    nodes = list(env.entities.values()) + [entity(ENV + m, KG.Mug, location=loc) for m, loc in mugs.items()]
+    return build_environment(ENV + "K", nodes, knowledge)
+
+
+def brute_force_anchored(env, doc, knowledge) -> bool:
+    """Some injective assignment of the one-entity parts meets them and their matched
+    references, and every mug (the universal's scope) stands on the saucer's entity."""
+    import itertools
+
+    parts = doc.goal.instance_variations
+    index = {v.iri: i for i, v in enumerate(parts)}
+    (universal,) = doc.goal.parts
+    nodes = list(env.entities.values())
+
+    def ref(n):
+        return n.value(KG.location).value(KG.reference)
+    for chosen in itertools.permutations(nodes, len(parts)):
+        if not all(v.contains(n, knowledge) for v, n in zip(parts, chosen, strict=True)):
+            continue
+        if not all(ref(n) == chosen[index[p.variation.part]].id
+                   for v, n in zip(parts, chosen, strict=True) for p in v.properties
+                   if isinstance(p.variation, MatchedReference)):
+            continue
+        saucer = chosen[index[URIRef(EX + "Saucer")]].id
+        if all(universal.requirement.contains(n, knowledge) and ref(n) == saucer
+               for n in nodes if universal.scope.contains(n, knowledge)):
+            return True
+    return False
+
+
+def test_every_mug_on_the_saucer_matched_to_the_part(knowledge):
+    doc = doc_of(every_mug(), knowledge)
+    together = mugs_and_cups(knowledge, {"C1": on("S2")}, {"M1": on("S2"), "M2": on("S2")})
+    assert check(together, doc, knowledge).satisfied and doc.goal.contains(together, knowledge)
+    assert check(together, doc, knowledge).assignment[EX + "Saucer"] == ENV + "S2"
+    # each mug on some bowl, as SHACL reads sh:node, is not enough: not on the same one
+    apart = mugs_and_cups(knowledge, {"C1": on("S2")}, {"M1": on("S2"), "M2": on("S1")})
+    result = check(apart, doc, knowledge)
+    assert not result.satisfied and not doc.goal.contains(apart, knowledge)
+    (universal,) = [p for p in result.reasons.reasons if p.kind == "Universal"]
+    saucer = short(URIRef(result.assignment[EX + "Saucer"]))  # a mug is a cup too: S1 or S2
+    other = {"S1": "S2", "S2": "S1"}[saucer]
+    assert f"'s reference is {other}, not {saucer}, the entity matched to Saucer" in universal.message
+    # no mug: the universal holds vacuously, the cup still needs its saucer
+    assert check(mugs_and_cups(knowledge, {"C1": on("S1")}, {}), doc, knowledge).satisfied
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cups=st.lists(places, min_size=1, max_size=3), mugs=st.lists(places, max_size=3))
+def test_anchored_universals_agree_with_brute_force(knowledge, cups, mugs):
+    """check, the algebra's membership and an enumeration of the assignments agree, and what
+    kgoal accepts pyshacl accepts (it reads the anchor as "on some bowl")."""
+    doc = doc_of(every_mug(), knowledge)
+    env = mugs_and_cups(knowledge, {f"C{i}": on(p) for i, p in enumerate(cups)},
+                        {f"M{i}": on(p) for i, p in enumerate(mugs)})
+    expected = brute_force_anchored(env, doc, knowledge)
+    result = check(env, doc, knowledge)
+    assert result.satisfied == expected == doc.goal.contains(env, knowledge)
+    assert result.reasons.holds == expected
+    if expected:
+        assert check(env, doc, knowledge, PyShaclEngine()).satisfied

@@ -20,6 +20,7 @@ from kgoal.check.engines import CONCEPT, IDENTITY, MembershipReport, NativeEngin
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.rdf.goals import GoalDocument
+from kgoal.variations.anchors import decide_anchored, reference_in, universal_anchors
 from kgoal.variations.extremes import Empty
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import b_competing_group, competing_group, maximum_matching
@@ -271,7 +272,7 @@ class CheckResult:
         scope = self._shape_name(outcome.start)
         head = (f"every entity in {self._shape_name(outcome.start, True)} satisfies "
                 f"{self._shape_name(outcome.start + 1, True)}")
-        reasons = tuple(self.instance_comparison(outcome.start + 1, e) for e in verdict.failing)
+        reasons = tuple(self._requirement_reason(outcome, e) for e in verdict.failing)
         if verdict.vacuous:
             message = f"{head}: holds, as no entity is in {scope}"
         elif verdict.holds:
@@ -285,6 +286,25 @@ class CheckResult:
         return Comparison("Universal", verdict.holds, value=tuple(verdict.scope),
                           target=verdict.part.requirement, reasons=reasons,
                           variation=outcome.id, message=message)
+
+    def _requirement_reason(self, outcome: PartOutcome, entity: URIRef) -> Comparison:
+        """Why `entity` fails a universal's requirement: its comparisons, or, when it meets them,
+        that it does not refer to the entity matched to the part the universal is anchored to."""
+        base = self.instance_comparison(outcome.start + 1, entity)
+        if not base.holds:
+            return base
+        goal = self.goal.goal
+        for anchor in universal_anchors(goal.instance_variations, goal.parts, self.goal.source):
+            target = self.outcomes[anchor.target]
+            ref = reference_in(self.environment.entities)(entity)
+            if anchor.universal == outcome.index and target.entity is not None and ref != target.entity:
+                return Comparison("Relation", False, value=ref, target=target.entity, entity=entity,
+                                  variation=outcome.id,
+                                  message=f"{short(entity)}'s reference is "
+                                          f"{short(ref) if ref is not None else 'none'}, not "
+                                          f"{short(target.entity)}, the entity matched to "
+                                          f"{short_id(target.id)}")
+        return base
 
     def _shape_name(self, index: int, described: bool = False) -> str:
         """An evaluated shape as a reason names it: `Cup` (`Cup (kg:Cup or a subconcept)` when
@@ -542,17 +562,10 @@ def _check_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     goal = doc.goal
     variations = goal.instance_variations
     members = [report.members(i) for i in range(len(goal.evaluated))]
-    relations = part_relations(variations, doc.source)
-    related = None
-    if relations:  # the assignment meeting them and the counted parts' capacities together
-        from kgoal.check.relations import assign_related  # with the world layer: only when needed
-
-        candidates, capacity = part_candidates(len(variations), goal.parts, members)
-        ids = [doc.variation_id(i) for i in range(len(goal.evaluated))]
-        related = assign_related(env, knowledge, candidates, relations, [short_id(i) for i in ids],
-                                 ids, SHOWN_CANDIDATES, capacity)
-    decision = decide(len(variations), goal.parts, members, goal.shared,
-                      {i: list(e) for i, e in related.entities.items()} if related else None)
+    anchors = universal_anchors(variations, goal.parts, doc.source)
+    decision, related, members = decide_anchored(
+        len(variations), goal.parts, members, goal.shared, anchors, reference_in(env.entities),
+        lambda members: _related_decision(env, doc, knowledge, members))
     outcomes = []
     for i, variation in enumerate(variations):
         taken = decision.matching.get(i) or []
@@ -569,3 +582,22 @@ def _check_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge,
                   for j, (start, verdict) in enumerate(zip(starts, decision.verdicts, strict=True)))
     status = CheckStatus.SATISFIED if decision.holds else CheckStatus.UNSATISFIED
     return CheckResult(status, env, doc, report, tuple(outcomes), knowledge, parts)
+
+
+def _related_decision(env: Environment, doc: GoalDocument, knowledge: Knowledge, members):
+    """The decision on the shapes' members, and the assignment meeting the relations between
+    one-entity parts together with the counted parts' capacities (None without relations)."""
+    goal = doc.goal
+    variations = goal.instance_variations
+    relations = part_relations(variations, doc.source)
+    related = None
+    if relations:
+        from kgoal.check.relations import assign_related  # with the world layer: only when needed
+
+        candidates, capacity = part_candidates(len(variations), goal.parts, members)
+        ids = [doc.variation_id(i) for i in range(len(goal.evaluated))]
+        related = assign_related(env, knowledge, candidates, relations, [short_id(i) for i in ids],
+                                 ids, SHOWN_CANDIDATES, capacity)
+    decision = decide(len(variations), goal.parts, members, goal.shared,
+                      {i: list(e) for i, e in related.entities.items()} if related else None)
+    return decision, related

@@ -19,10 +19,11 @@ from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG, KGOAL_NS
 from kgoal.rdf.shacl import META_KEYS, ShapeReader, sh_name, write_goal
 from kgoal.rdf.turtle import read_graph
+from kgoal.variations.anchors import relates, universal_anchors
 from kgoal.variations.entities import step_property
 from kgoal.variations.instances import CollectionTypeA, EnvironmentVariation, InstanceVariation
 from kgoal.variations.quantifiers import CountedPart, QuantifiedPart, Universal
-from kgoal.variations.relations import MatchedReference, part_relations
+from kgoal.variations.relations import part_relations
 
 
 @dataclass(frozen=True)
@@ -117,16 +118,12 @@ def goal_from_graph(graph: Graph, knowledge: Knowledge, source: str | None = Non
     collection = CollectionTypeA(v for _, v in found)
     elements = collection.elements
     relations = part_relations(elements, source)
-    if shared and (relations or any(_relates(v) for _, p in parts for v in p.shapes)):
+    if shared and (relations or any(relates(v) for _, p in parts for v in p.shapes)):
         raise GoalFormatError(
             f"goal {short(node)} says kg:partsMayShare and puts a part next to the entity matched "
             "to another part; the matched entity is one only when parts take distinct entities",
             file=source, term=str(KG.partsMayShare))
-    if any(_relates(v) for _, p in parts for v in p.shapes):
-        raise GoalFormatError(
-            f"goal {short(node)} relates a counted or universal part to another part; kgoal reads "
-            "relations only from parts that ask for one entity (beside which counted and "
-            "universal parts may stand)", file=source)
+    universal_anchors(elements, [p for _, p in parts], source)
     instance_nodes = [next(n for n, v in found if v is e) for e in elements]
     comment = graph.value(node, RDFS.comment)
     goal_variation = EnvironmentVariation(
@@ -149,12 +146,6 @@ def parts_may_share(reader: ShapeReader, goal: Identifier) -> bool:
         reader.fail(f"goal {short(goal)}: kg:partsMayShare takes true or false, not "
                     f"{value.n3() if isinstance(value, Literal) else short(value)}", KG.partsMayShare)
     return value.toPython()
-
-
-def _relates(variation: InstanceVariation) -> bool:
-    """Whether an instance variation ties its entity to the entity matched to another part."""
-    return bool(variation.relations) or any(isinstance(p.variation, MatchedReference)
-                                            for p in variation.properties)
 
 
 def read_part(reader: ShapeReader, goal: Identifier, target: Identifier, shape: Identifier

@@ -18,6 +18,7 @@ from rdflib.namespace import SH
 from kgoal.model.errors import VariationError
 from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
+from kgoal.variations.anchors import decide_anchored, reference_in, universal_anchors
 from kgoal.variations.base import META_PARAMETERS, ShapeSink, ShapeSource, Variation, not_numeric, sh_name
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
@@ -404,15 +405,21 @@ class EnvironmentVariation(_NotAValue):
     def decide(self, nodes, members):
         """The decision on the members of the evaluated shapes: the b-matching, or with matched
         references between one-entity parts the assignment meeting them and the counted parts'
-        capacities (`related_assignment`; none: the goal is not met)."""
+        capacities (`related_assignment`; none: the goal is not met), with the universals
+        anchored to a part met (`anchors.py`)."""
         elements = len(self.entities.elements)
         relations = part_relations(self.entities.elements)
-        if not relations:
-            return decide(elements, self.parts, members, self.shared)
-        candidates, capacity = part_candidates(elements, self.parts, members)
-        found = related_assignment(relations, nodes, candidates, capacity)
-        return decide(elements, self.parts, members, self.shared,
-                      {} if found is None else {i: list(e) for i, e in found.items()})
+
+        def assign(members):
+            if not relations:
+                return decide(elements, self.parts, members, self.shared), None
+            candidates, capacity = part_candidates(elements, self.parts, members)
+            found = related_assignment(relations, nodes, candidates, capacity)
+            return decide(elements, self.parts, members, self.shared,
+                          {} if found is None else {i: list(e) for i, e in found.items()}), None
+        anchors = universal_anchors(self.entities.elements, self.parts)
+        return decide_anchored(elements, self.parts, members, self.shared, anchors,
+                               reference_in({n.id: n for n in nodes}), assign)[0]
 
     def describe(self) -> str:
         text = "; ".join([self.entities.describe()] * bool(self.entities.elements)

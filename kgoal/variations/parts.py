@@ -22,6 +22,10 @@ from kgoal.variations.matching import b_matching, shared_matching
 class GoalPart(ABC):
     """A counted or universal part of a goal (`kgoal.variations.quantifiers`)."""
 
+    anchored_shape: int | None = None
+    """The index in `shapes` of the one shape that may name the entity matched to a one-entity
+    part (a universal's requirement, `anchors.py`), or None: the part names no other part."""
+
     @property
     @abstractmethod
     def shapes(self) -> tuple:

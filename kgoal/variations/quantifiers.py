@@ -167,6 +167,7 @@ class Universal(GoalPart):
         return (self.scope, self.requirement)
 
     capacity = 0
+    anchored_shape = 1  # the requirement: "every plate is inside the cabinet matched to Part1"
 
     def judge(self, matched, members) -> UniversalVerdict:
         return universal_verdict(self, members[0], members[1])

@@ -514,8 +514,8 @@ class GoalWriter:
             if role is Role.LOCATION:
                 return self.both([self.prop(LOCATION_REFERENCE, (SH.node, bindings[other])),
                                   self.prop(LOCATION_RELATION, (SH.hasValue, term))])
-            return self.prop(term, (SH.qualifiedValueShape, bindings[other]),
-                             (SH.qualifiedMinCount, Literal(1)))
+            self.fail(fact, f"{other} is the entity matched to another goal part, which kgoal relates "
+                      "to only as a location's reference")
         if other not in self.terms.problem.objects:
             self.fail(fact, f"{other} is a variable bound outside the formula about {focus}")
         value = (SH.hasValue, self.terms.entity(other))
