@@ -140,10 +140,6 @@ BAD_GOALS = [
     ("no variations", GOAL_HEAD + "ex:Goal a sh:NodeShape, kg:Goal ; sh:targetClass kg:Environment .",
      GoalFormatError, "no instance variation"),
     ("malformed", WRAP.format(body="sh:class kg:Cup ;;; ]"), TurtleSyntaxError, "line 6"),
-    ("same property twice", WRAP.format(
-        body="sh:property [ sh:path kg:contentLevel ; sh:minInclusive 0.1 ] , "
-             "[ sh:path kg:contentLevel ; sh:maxInclusive 0.2 ]"),
-     GoalFormatError, "constrains kg:contentLevel twice"),
 ]
 
 

@@ -348,6 +348,15 @@ def every_mug(requirement: str = "sh:property [ sh:path ( kg:location kg:referen
         f"[ sh:not [ {requirement} ] ] ) .\n")
 
 
+NESTED = "is a part of the goal; another part may name it only as sh:node"
+BAD_GOALS["inside an instance-level sh:or"] = (goal_text(
+    cup="; sh:or ( [ sh:property [ sh:path ( kg:location kg:reference ) ; sh:node ex:Saucer ] ] "
+        "[ sh:class kg:Mug ] ) "), NESTED)
+BAD_GOALS["inside sh:not"] = (goal_text(
+    cup="; sh:not [ sh:property [ sh:path ( kg:location kg:reference ) ; sh:node ex:Saucer ] ] "), NESTED)
+BAD_GOALS["inside a property's sh:or"] = (goal_text(
+    cup="; sh:property [ sh:path ( kg:location kg:reference ) ; "
+        "sh:or ( [ sh:node ex:Saucer ] [ sh:class kg:Table ] ) ] "), NESTED)
 BAD_GOALS["from a counted part"] = (
     goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMinCount 2 ; "
     "sh:qualifiedValueShape [ sh:class kg:Mug ; sh:property [ sh:path ( kg:location kg:reference ) ; "

@@ -230,7 +230,9 @@ class ShapeReader:
         deeper than MAX_NESTING is refused here, before reading it could recurse without end.
         A goal's part named here is a relation to the entity matched to it (form 6)."""
         if node in self.goal_parts:
-            return read_matched_reference(self, self._open[-1] if self._open else None, node)
+            # only a property shape of a part itself, not one inside sh:or, sh:not or a
+            # nested shape, where "the entity matched" would silently read as any entity
+            return read_matched_reference(self, self._open[0] if len(self._open) == 1 else None, node)
         if node in self._open:
             self.fail(f"shape {_shown(node)} contains itself (through sh:not, sh:and, sh:or or "
                       "sh:node), so it describes no set of values", node)

@@ -151,7 +151,8 @@ def read_matched_reference(reader: ShapeSource, holder, part) -> MatchedReferenc
     if holder is None or (holder, SH.node, part) not in reader.graph \
             or reader.path(holder) != REFERENCE_PATH:
         reader.fail(f"{short(part)} is a part of the goal; another part may name it only as "
-                    "sh:node of ( kg:location kg:reference ), the entity its location refers to",
+                    "sh:node of ( kg:location kg:reference ), the entity its location refers to, "
+                    "in a property shape of its own (not inside sh:or, sh:not or a nested shape)",
                     part)
     if not isinstance(part, URIRef):
         reader.fail("a goal part named by sh:node on ( kg:location kg:reference ) must be an IRI, "
