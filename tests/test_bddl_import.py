@@ -184,3 +184,27 @@ def test_two_sacks_that_may_be_one_say_parts_may_share():
     assert holds(terms, activity.init_scene, terms.problem.goal)
     verdicts = _verdicts(activity, activity.init, True, knowledge, doc)
     assert (verdicts.pyshacl, verdicts.kgoal) == (True, True)
+
+
+def test_a_goal_no_state_of_kgoals_model_was_found_for_is_said(tmp_path, capsys):
+    """cook_eggplant puts one feta on both eggplant halves, which BDDL allows and one location
+    per entity does not: the import says so; buy_alcohol's goal scene meets its goal, no note."""
+    code, text, _ = run_cli(capsys, "import", "bddl", str(problem_file("cook_eggplant")), "-o",
+                            str(tmp_path / "egg"))
+    assert code == 0 and "note: making each goal literal true in turn reached no state" in text
+    code, text, _ = run_cli(capsys, "import", "bddl", str(problem_file("buy_alcohol")), "-o",
+                            str(tmp_path / "bag"))
+    assert code == 0 and "note:" not in text
+
+
+def test_a_witness_puts_no_object_relative_to_itself():
+    """`(exists ?b (ontop ?b ?bread_1))`: the witness chooses another slice than bread_1 itself,
+    which kgoal's model (and BEHAVIOR's) cannot place on itself."""
+    text = (HEAD + " (:objects bread.n.01_1 bread.n.01_2 - bread.n.01 floor.n.01_1 - floor.n.01)\n"
+            " (:init (ontop bread.n.01_1 floor.n.01_1) (ontop bread.n.01_2 floor.n.01_1))\n"
+            " (:goal (exists (?bread.n.01 - bread.n.01) (ontop ?bread.n.01 ?bread.n.01_1))))")
+    from kgoal.rdf.bddl.importer import import_parsed
+
+    activity = import_parsed(parse_problem(text, "p.bddl"))
+    assert activity.goal_scene_found and not activity.goal_scene.self_related()
+    assert ("ontop", "bread.n.01_2", "bread.n.01_1") in activity.goal_scene.true

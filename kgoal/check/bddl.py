@@ -23,7 +23,7 @@ from kgoal.model.knowledge import Knowledge
 from kgoal.model.resources import ontology_files
 from kgoal.rdf.bddl.importer import ImportedActivity, import_problem
 from kgoal.rdf.bddl.scene import scene_graph
-from kgoal.rdf.bddl.semantics import holds, witness
+from kgoal.rdf.bddl.semantics import holds
 from kgoal.rdf.bddl.sexpr import NotExpressible
 from kgoal.rdf.environment_file import environment_from_graph
 from kgoal.rdf.goals import goal_from_graph
@@ -108,7 +108,7 @@ def check_activity(path: str | Path, with_kgoal: bool = True) -> ActivityCheck:
     start = activity.init_scene
     result.init = _verdicts(activity, activity.init, holds(terms, start, terms.problem.goal),
                             knowledge, doc)
-    goal_scene = witness(terms, start)
+    goal_scene = activity.goal_scene
     result.witness = _verdicts(activity, scene_graph(terms, goal_scene),
                                holds(terms, goal_scene, terms.problem.goal), knowledge, doc)
     return result

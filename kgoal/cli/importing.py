@@ -43,5 +43,8 @@ def run(args) -> int:
         print(f"implied: {fact}")
     for note in activity.notes:
         print(note)
+    if not activity.goal_scene_found:
+        print("note: making each goal literal true in turn reached no state that meets the goal in "
+              "kgoal's model (one location per entity, none relative to itself); kgoal may find none")
     print("wrote " + ", ".join(str(p) for p in written))
     return EXIT_YES

@@ -11,6 +11,7 @@ exactly is refused with the construct and its line, never approximated.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 from rdflib import Graph
@@ -21,6 +22,7 @@ from kgoal.rdf.bddl.module import module_graph
 from kgoal.rdf.bddl.predicates import Role
 from kgoal.rdf.bddl.problem import Problem, read_problem
 from kgoal.rdf.bddl.scene import Scene, init_scene, scene_graph
+from kgoal.rdf.bddl.semantics import holds, witness
 from kgoal.rdf.bddl.synsets import load_synsets
 from kgoal.rdf.bddl.terms import ActivityTerms
 
@@ -41,6 +43,19 @@ class ImportedActivity:
     @property
     def problem(self) -> Problem:
         return self.terms.problem
+
+    @cached_property
+    def goal_scene(self) -> Scene:
+        """The init with every goal literal made true in turn (`semantics.witness`), in
+        kgoal's model of a state (one location per entity)."""
+        return witness(self.terms, self.init_scene)
+
+    @property
+    def goal_scene_found(self) -> bool:
+        """Whether that scene meets the goal as BDDL means it. When it does not, kgoal's model
+        may hold no state meeting the goal (BDDL's goals may ask an object to be inside one
+        thing and on another), which the import says instead of keeping quiet."""
+        return holds(self.terms, self.goal_scene, self.problem.goal)
 
     def texts(self) -> dict[str, str]:
         return {MODULE: self.module.serialize(format="turtle"),

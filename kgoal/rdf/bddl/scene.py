@@ -66,6 +66,13 @@ class Scene:
         self.true.add(key)
 
 
+    def self_related(self) -> bool:
+        """Whether an object stands relative to itself (`ontop a a`), which BDDL's states may
+        hold and no kgoal environment does."""
+        return any(len(k) == 3 and k[1] == k[2] and PREDICATES[k[0]].role in (Role.LOCATION, Role.NEIGHBOUR)
+                   for k in self.true)
+
+
 def init_scene(terms: ActivityTerms) -> tuple[Scene, list[str]]:
     """The `:init` scene, and a note per kind of fact it leaves out (rooms, sources)."""
     problem = terms.problem

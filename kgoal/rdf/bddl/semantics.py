@@ -8,7 +8,8 @@ compares the SHACL verdicts with.
 
 `witness` starts from the init scene and makes the goal true literal by literal: every member of
 a `forall`; for an `exists` or `forn` the objects already meeting its body, then those whose
-making keeps most of the goal's conjuncts true (declaration order breaks ties); the first
+making puts no object relative to itself (kgoal's model has no such state) and keeps most of
+the goal's conjuncts true (declaration order breaks ties); the first
 disjunct of an `or`; the first L objects paired in order for pairs. A literal made later may
 undo an earlier one (one location per entity), so the goal is made true up to PASSES times;
 what still fails `holds` reports.
@@ -87,8 +88,8 @@ def _choose(terms: ActivityTerms, scene: Scene, formula: Quantified, members: li
         def after(m):
             trial = scene.copy()
             _make(terms, trial, formula.body, value, {**binding, formula.var: m}, set(used))
-            return _score(terms, trial)
-        best = max(rest, key=lambda m: (after(m), m not in used, -rest.index(m)))
+            return not trial.self_related(), _score(terms, trial)
+        best = max(rest, key=lambda m: (*after(m), m not in used, -rest.index(m)))
         chosen.append(best)
         rest.remove(best)
     used.update(chosen)
