@@ -16,8 +16,9 @@ expressed goal, two scenes are checked by three judges (kgoal.check.bddl):
 and the scenes are the `:init` (it must not meet the goal unless BDDL says it does) and the goal
 scene in which every goal literal was made true (witnesses: see kgoal.rdf.bddl.semantics), which
 must meet it. "Expressed exactly" counts the goals where every verdict agrees with BDDL's and the
-goal scene meets the goal. Check times are per scene, median and max, pyshacl and kgoal on the same
-graphs (kgoal's includes reading the environment graph against the ontology).
+goal scene meets the goal. Check times are per scene and per activity (its two scenes), median and
+max, pyshacl and kgoal on the same graphs (kgoal's includes reading the environment graph against
+the ontology).
 """
 
 from __future__ import annotations
@@ -90,6 +91,10 @@ def main() -> None:
           f"with BDDL on {len(agree)}; on {len(unheld)} more kgoal's model cannot hold the goal scene "
           f"({', '.join(r.name for r in unheld)}), and agrees with BDDL on the :init of "
           f"{sum(r.init.kgoal == r.init.bddl for r in unheld)} of them.")
+    checked = [(r.name, s) for r in reads for s in (r.init, r.witness) if s.kgoal is not None]
+    differ = [name for name, s in checked if s.kgoal != s.pyshacl]
+    print(f"pyshacl's verdict equals kgoal's on {len(checked) - len(differ)} of the {len(checked)} "
+          f"scenes kgoal checks ({', '.join(sorted(set(differ))) or 'no activity differs'})")
     print(f"init scenes BDDL says meet their goal: {sum(r.init.bddl for r in expressed)}")
     kgoal_refusals = collections.Counter(_reason(r.kgoal_refusal) for r in expressed if r.kgoal_refusal)
     print("\n| why kgoal's reader refuses an expressed goal today | goals |\n| --- | ---: |")
@@ -100,7 +105,7 @@ def main() -> None:
     shacl = [s.pyshacl_seconds * 1000 for s in scenes]
     native = [s.kgoal_seconds * 1000 for s in scenes if s.kgoal_seconds is not None]
     native_shacl = [s.pyshacl_seconds * 1000 for s in scenes if s.kgoal_seconds is not None]
-    print("\n| check time per scene | scenes | median ms | max ms |\n| --- | ---: | ---: | ---: |")
+    print("\n| check time (per scene unless said) | count | median ms | max ms |\n| --- | ---: | ---: | ---: |")
     print(f"| pyshacl, every expressed goal (baseline) | {len(shacl)} | {statistics.median(shacl):.1f} | "
           f"{max(shacl):.1f} |")
     if native:
@@ -108,6 +113,11 @@ def main() -> None:
               f"{statistics.median(native_shacl):.1f} | {max(native_shacl):.1f} |")
         print(f"| kgoal native, the same goals | {len(native)} | {statistics.median(native):.1f} | "
               f"{max(native):.1f} |")
+        both = [r for r in reads if r.init.kgoal_seconds is not None and r.witness.kgoal_seconds is not None]
+        for judge, seconds in (("pyshacl", "pyshacl_seconds"), ("kgoal native", "kgoal_seconds")):
+            per = [1000 * (getattr(r.init, seconds) + getattr(r.witness, seconds)) for r in both]
+            print(f"| {judge}, per activity (its two scenes) | {len(per)} | {statistics.median(per):.1f} | "
+                  f"{max(per):.1f} |")
         ratio = statistics.median(native_shacl) / statistics.median(native)
         print(f"\nmedian pyshacl / kgoal on the goals kgoal checks: {ratio:.1f}x")
 

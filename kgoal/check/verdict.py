@@ -293,10 +293,9 @@ class CheckResult:
         base = self.instance_comparison(outcome.start + 1, entity)
         if not base.holds:
             return base
-        goal = self.goal.goal
-        for anchor in universal_anchors(goal.instance_variations, goal.parts, self.goal.source):
+        ref = reference_in(self.environment.entities)(entity)
+        for anchor in self._anchors:
             target = self.outcomes[anchor.target]
-            ref = reference_in(self.environment.entities)(entity)
             if anchor.universal == outcome.index and target.entity is not None and ref != target.entity:
                 return Comparison("Relation", False, value=ref, target=target.entity, entity=entity,
                                   variation=outcome.id,
@@ -305,6 +304,11 @@ class CheckResult:
                                           f"{short(target.entity)}, the entity matched to "
                                           f"{short_id(target.id)}")
         return base
+
+    @cached_property
+    def _anchors(self):
+        goal = self.goal.goal
+        return universal_anchors(goal.instance_variations, goal.parts, self.goal.source)
 
     def _shape_name(self, index: int, described: bool = False) -> str:
         """An evaluated shape as a reason names it: `Cup` (`Cup (kg:Cup or a subconcept)` when
