@@ -71,11 +71,14 @@ def test_sample_activity(sample, name):
         assert result.init.kgoal == result.init.bddl and result.witness.kgoal, "kgoal disagrees"
 
 
-def test_kgoal_reads_and_checks_part_of_the_sample(sample):
-    """kgoal's own reader takes part of the sample's goals (the coverage benchmark counts which
-    forms it still refuses), and on those its verdicts are BDDL's (test_sample_activity)."""
-    checked = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED and r.kgoal_reads]
-    assert checked, "kgoal read none of the sample's goals"
+def test_kgoal_reads_and_checks_every_expressed_goal_of_the_sample(sample):
+    """kgoal's own reader takes every goal of the sample the importer expresses, and its
+    verdicts are BDDL's (test_sample_activity); the coverage benchmark counts the few forms it
+    still refuses over all 1,016."""
+    expressed = [n for n, r in sample.items() if r.outcome is Outcome.EXPRESSED]
+    unread = {n: sample[n].kgoal_refusal for n in expressed if not sample[n].kgoal_reads}
+    assert not unread
+    assert all(sample[n].init.kgoal is not None for n in expressed)
 
 
 # --- the command -----------------------------------------------------------------------------------
@@ -138,7 +141,9 @@ def test_bad_input_is_one_sentence_naming_file_line_and_construct(tmp_path, caps
     assert not out.exists() or not any(out.iterdir())  # nothing written
 
 
-def test_two_sacks_that_may_be_one_are_refused_not_approximated():
+def test_two_sacks_that_may_be_one_and_hold_named_objects_are_refused_not_approximated():
+    """Each sack is a part the egg's or the apple's location names (spec 6); one sack may be
+    both, and shared parts have no one matched entity to name, so the goal is refused."""
     text = (HEAD + " (:objects sack.n.01_1 sack.n.01_2 - sack.n.01 "
             "egg.n.02_1 - egg.n.02 apple.n.01_1 - apple.n.01)\n (:init)\n (:goal (and\n"
             "  (exists (?sack.n.01 - sack.n.01) (and (open ?sack.n.01) (inside ?egg.n.02_1 ?sack.n.01)))\n"
@@ -148,4 +153,58 @@ def test_two_sacks_that_may_be_one_are_refused_not_approximated():
 
     with pytest.raises(NotExpressible) as refused:
         import_parsed(parse_problem(text, "p.bddl"))
-    assert "(exists ...) at goal line 6" in str(refused.value) and "distinct entities" in str(refused.value)
+    assert "(exists ...) at goal line 6" in str(refused.value)
+    assert "only distinct parts have" in str(refused.value)
+
+
+def test_two_sacks_that_may_be_one_say_parts_may_share():
+    """Two `exists` one sack may meet: BDDL lets one open, folded sack be both, so the goal says
+    kg:partsMayShare and kgoal, like pyshacl, accepts it (kgoal refused the goal before
+    kg:partsMayShare; with distinct parts it would say no)."""
+    text = (HEAD + " (:objects sack.n.01_1 sack.n.01_2 - sack.n.01 floor.n.01_1 - floor.n.01)\n"
+            " (:init (open sack.n.01_1) (folded sack.n.01_1)"
+            " (ontop sack.n.01_1 floor.n.01_1) (ontop sack.n.01_2 floor.n.01_1))\n (:goal (and\n"
+            "  (exists (?sack.n.01 - sack.n.01) (open ?sack.n.01))\n"
+            "  (exists (?sack.n.01 - sack.n.01) (folded ?sack.n.01)))))")
+    from rdflib import Literal
+
+    from kgoal.check.bddl import _base, _verdicts
+    from kgoal.model.knowledge import Knowledge
+    from kgoal.model.terms import KG
+    from kgoal.rdf.bddl.importer import import_parsed
+    from kgoal.rdf.bddl.semantics import holds
+    from kgoal.rdf.goals import goal_from_graph
+
+    activity = import_parsed(parse_problem(text, "p.bddl"))
+    assert (activity.goal.goal, KG.partsMayShare, Literal(True)) in activity.goal.graph
+    knowledge = Knowledge(_base() + activity.module, canonical_terms=True)
+    doc = goal_from_graph(activity.goal.graph, knowledge)
+    assert doc.goal.shared
+    terms = activity.terms
+    assert holds(terms, activity.init_scene, terms.problem.goal)
+    verdicts = _verdicts(activity, activity.init, True, knowledge, doc)
+    assert (verdicts.pyshacl, verdicts.kgoal) == (True, True)
+
+
+def test_a_goal_no_state_of_kgoals_model_was_found_for_is_said(tmp_path, capsys):
+    """cook_eggplant puts one feta on both eggplant halves, which BDDL allows and one location
+    per entity does not: the import says so; buy_alcohol's goal scene meets its goal, no note."""
+    code, text, _ = run_cli(capsys, "import", "bddl", str(problem_file("cook_eggplant")), "-o",
+                            str(tmp_path / "egg"))
+    assert code == 0 and "note: making each goal literal true in turn reached no state" in text
+    code, text, _ = run_cli(capsys, "import", "bddl", str(problem_file("buy_alcohol")), "-o",
+                            str(tmp_path / "bag"))
+    assert code == 0 and "note:" not in text
+
+
+def test_a_witness_puts_no_object_relative_to_itself():
+    """`(exists ?b (ontop ?b ?bread_1))`: the witness chooses another slice than bread_1 itself,
+    which kgoal's model (and BEHAVIOR's) cannot place on itself."""
+    text = (HEAD + " (:objects bread.n.01_1 bread.n.01_2 - bread.n.01 floor.n.01_1 - floor.n.01)\n"
+            " (:init (ontop bread.n.01_1 floor.n.01_1) (ontop bread.n.01_2 floor.n.01_1))\n"
+            " (:goal (exists (?bread.n.01 - bread.n.01) (ontop ?bread.n.01 ?bread.n.01_1))))")
+    from kgoal.rdf.bddl.importer import import_parsed
+
+    activity = import_parsed(parse_problem(text, "p.bddl"))
+    assert activity.goal_scene_found and not activity.goal_scene.self_related()
+    assert ("ontop", "bread.n.01_2", "bread.n.01_1") in activity.goal_scene.true

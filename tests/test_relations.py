@@ -16,6 +16,7 @@ from kgoal.check.engines import PyShaclEngine
 from kgoal.check.verdict import check
 from kgoal.model.environment import Node, build_environment, entity, location
 from kgoal.model.errors import GoalFormatError, UnplannableGoalError, VariationError
+from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
 from kgoal.planning.planner import plan
 from kgoal.rdf.environment_file import read_environment
@@ -344,11 +345,6 @@ BAD_GOALS = {
              "the parts' references form a loop (CupOnSaucer -> Saucer -> CupOnSaucer)"),
     "elsewhere": (goal_text(saucer="; sh:not ex:CupOnSaucer "),
                   "CupOnSaucer is a part of the goal; another part may name it only as sh:node"),
-    "nested shape, not a part": (goal_text().replace("sh:node ex:Saucer", "sh:node ex:AnyBowl") +
-                                 "ex:AnyBowl a sh:NodeShape ; sh:class kg:Bowl .\n",
-                                 "CupOnSaucer asks what its kg:location / kg:reference is"),
-    "concept of a reference": (goal_text().replace("sh:node ex:Saucer", "sh:class kg:Bowl"),
-                               "which kgoal does not check yet"),
 }
 
 
@@ -359,15 +355,37 @@ def bad_next_to(within: str) -> str:
         f"kg:nextToPart ex:Saucer ; kg:within {within} ; sh:select \"SELECT $this WHERE {{ }}\" ] ;")
 
 
-BAD_GOALS["beside a counted part"] = (
-    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:Cups ; "
-    "sh:qualifiedMinCount 2 ] .\nex:Cups a sh:NodeShape, kg:InstanceVariation ; sh:class kg:Cup .\n",
-    "has counted or universal parts and relations between parts")
-BAD_GOALS["in a universal's requirement"] = (
-    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMaxCount 0 ; "
-    "sh:qualifiedValueShape [ sh:and ( [ sh:class kg:Mug ] [ sh:not [ sh:property [ sh:path "
-    "( kg:location kg:reference ) ; sh:node ex:Saucer ] ] ] ) ] ] .\n",
-    "has counted or universal parts and relations between parts")
+def every_mug(requirement: str = "sh:property [ sh:path ( kg:location kg:reference ) ; "
+                                   "sh:node ex:Saucer ]", scope: str = "sh:class kg:Mug") -> str:
+    """The cup on the saucer, and every entity in `scope` meeting `requirement` (by default:
+    every mug stands on the entity matched to ex:Saucer), a universal anchored to that part."""
+    return goal_text() + (
+        "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMaxCount 0 ; "
+        f"sh:qualifiedValueShape ex:EveryMug ] .\nex:EveryMug sh:and ( [ {scope} ] "
+        f"[ sh:not [ {requirement} ] ] ) .\n")
+
+
+NESTED = "is a part of the goal; another part may name it only as sh:node"
+BAD_GOALS["inside an instance-level sh:or"] = (goal_text(
+    cup="; sh:or ( [ sh:property [ sh:path ( kg:location kg:reference ) ; sh:node ex:Saucer ] ] "
+        "[ sh:class kg:Mug ] ) "), NESTED)
+BAD_GOALS["inside sh:not"] = (goal_text(
+    cup="; sh:not [ sh:property [ sh:path ( kg:location kg:reference ) ; sh:node ex:Saucer ] ] "), NESTED)
+BAD_GOALS["inside a property's sh:or"] = (goal_text(
+    cup="; sh:property [ sh:path ( kg:location kg:reference ) ; "
+        "sh:or ( [ sh:node ex:Saucer ] [ sh:class kg:Table ] ) ] "), NESTED)
+BAD_GOALS["from a counted part"] = (
+    goal_text() + "ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedMinCount 2 ; "
+    "sh:qualifiedValueShape [ sh:class kg:Mug ; sh:property [ sh:path ( kg:location kg:reference ) ; "
+    "sh:node ex:Saucer ] ] ] .\n",
+    "relates a counted part, or a universal's scope, to another part")
+BAD_GOALS["from a universal's scope"] = (
+    every_mug(scope="sh:class kg:Mug ; sh:property [ sh:path ( kg:location kg:reference ) ; "
+                    "sh:node ex:Saucer ]", requirement="sh:class kg:Cup"),
+    "relates a counted part, or a universal's scope, to another part")
+BAD_GOALS["to a universal"] = (
+    every_mug(requirement="sh:property [ sh:path ( kg:location kg:reference ) ; sh:node ex:EveryMug ]"),
+    "EveryMug's requirement relates to EveryMug, which is not a one-entity part")
 BAD_GOALS["to a counted part"] = (
     goal_text().replace("sh:qualifiedValueShape ex:Saucer ; sh:qualifiedMinCount 1",
                         "sh:qualifiedValueShape ex:Saucer ; sh:qualifiedMinCount 2"),
@@ -512,6 +530,47 @@ def test_check_agrees_with_brute_force(knowledge, cups, levels, second):
     assert check(env, doc, knowledge).satisfied == brute_force_satisfied(env, doc, knowledge)
 
 
+def brute_force_with_counted(env, doc, knowledge, least: int) -> bool:
+    """brute_force_satisfied, and `least` more distinct bowls (ex:Bowls, the counted part)
+    besides the entities the one-entity parts took."""
+    import itertools
+
+    parts = doc.goal.instance_variations
+    index = {v.iri: i for i, v in enumerate(parts)}
+    nodes = list(env.entities.values())
+    bowls = [n for n in nodes if KG.Bowl in n.types]
+    for chosen in itertools.permutations(nodes, len(parts)):
+        if not all(v.contains(n, knowledge) for v, n in zip(parts, chosen, strict=True)):
+            continue
+        if not all(n.value(KG.location).value(KG.reference) == chosen[index[p.variation.part]].id
+                   for v, n in zip(parts, chosen, strict=True) for p in v.properties
+                   if isinstance(p.variation, MatchedReference)):
+            continue
+        if len([b for b in bowls if b not in chosen]) >= least:
+            return True
+    return False
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cups=st.lists(places, min_size=1, max_size=3), least=st.integers(1, 3))
+def test_relations_beside_a_counted_part_agree_with_brute_force(knowledge, cups, least):
+    """The cup on the saucer beside "at least n bowls": one assignment meets the relation and
+    gives the counted part n distinct bowls of its own (the solver takes its capacity)."""
+    text = goal_text() + ("ex:Goal sh:property [ sh:path kg:hasEntity ; sh:qualifiedValueShape ex:Bowls ; "
+                          f"sh:qualifiedMinCount {least} ] .\n"
+                          "ex:Bowls a sh:NodeShape, kg:InstanceVariation ; sh:class kg:Bowl .\n")
+    doc = doc_of(text, knowledge)
+    env = tableware(knowledge, {f"C{i}": on(p) for i, p in enumerate(cups)},
+                    {"S1": on("T"), "S2": on("T", x="0.3"), "S3": on("S1")})
+    expected = brute_force_with_counted(env, doc, knowledge, least)
+    result = check(env, doc, knowledge)
+    assert result.satisfied == expected == doc.goal.contains(env, knowledge)
+    assert result.reasons.holds == expected
+    if expected:
+        saucer = result.assignment[EX + "Saucer"]
+        assert saucer not in result.matched[EX + "Bowls"] and len(result.matched[EX + "Bowls"]) == least
+
+
 def test_answers_bound_the_candidates_a_relation_explains(knowledge, tmp_path):
     env = tableware(knowledge, {f"C{i}": on("T") for i in range(5)})
     env_path, goal_path = tmp_path / "env.ttl", tmp_path / "goal.ttl"
@@ -588,3 +647,71 @@ def test_a_part_with_a_relation_that_holds_and_one_that_cannot(knowledge):
     assert outcome.entity is None
     (failing,) = [r for r in outcome.relations if not r.holds]
     assert "within 0.01 m of the entity matched to Bowlish" in failing.message
+
+
+# --- a universal anchored to a part: every mug on the saucer matched to ex:Saucer ---------------
+
+
+def mugs_and_cups(knowledge, cups: dict[str, Node], mugs: dict[str, Node]):
+    env = tableware(knowledge, cups, {"S1": on("T"), "S2": on("T", x="0.3"), "S3": on("S1")})
+    nodes = list(env.entities.values()) + [entity(ENV + m, KG.Mug, location=loc) for m, loc in mugs.items()]
+    return build_environment(ENV + "K", nodes, knowledge)
+
+
+def brute_force_anchored(env, doc, knowledge) -> bool:
+    """Some injective assignment of the one-entity parts meets them and their matched
+    references, and every mug (the universal's scope) stands on the saucer's entity."""
+    import itertools
+
+    parts = doc.goal.instance_variations
+    index = {v.iri: i for i, v in enumerate(parts)}
+    (universal,) = doc.goal.parts
+    nodes = list(env.entities.values())
+
+    def ref(n):
+        return n.value(KG.location).value(KG.reference)
+    for chosen in itertools.permutations(nodes, len(parts)):
+        if not all(v.contains(n, knowledge) for v, n in zip(parts, chosen, strict=True)):
+            continue
+        if not all(ref(n) == chosen[index[p.variation.part]].id
+                   for v, n in zip(parts, chosen, strict=True) for p in v.properties
+                   if isinstance(p.variation, MatchedReference)):
+            continue
+        saucer = chosen[index[URIRef(EX + "Saucer")]].id
+        if all(universal.requirement.contains(n, knowledge) and ref(n) == saucer
+               for n in nodes if universal.scope.contains(n, knowledge)):
+            return True
+    return False
+
+
+def test_every_mug_on_the_saucer_matched_to_the_part(knowledge):
+    doc = doc_of(every_mug(), knowledge)
+    together = mugs_and_cups(knowledge, {"C1": on("S2")}, {"M1": on("S2"), "M2": on("S2")})
+    assert check(together, doc, knowledge).satisfied and doc.goal.contains(together, knowledge)
+    assert check(together, doc, knowledge).assignment[EX + "Saucer"] == ENV + "S2"
+    # each mug on some bowl, as SHACL reads sh:node, is not enough: not on the same one
+    apart = mugs_and_cups(knowledge, {"C1": on("S2")}, {"M1": on("S2"), "M2": on("S1")})
+    result = check(apart, doc, knowledge)
+    assert not result.satisfied and not doc.goal.contains(apart, knowledge)
+    (universal,) = [p for p in result.reasons.reasons if p.kind == "Universal"]
+    saucer = short(URIRef(result.assignment[EX + "Saucer"]))  # a mug is a cup too: S1 or S2
+    other = {"S1": "S2", "S2": "S1"}[saucer]
+    assert f"'s reference is {other}, not {saucer}, the entity matched to Saucer" in universal.message
+    # no mug: the universal holds vacuously, the cup still needs its saucer
+    assert check(mugs_and_cups(knowledge, {"C1": on("S1")}, {}), doc, knowledge).satisfied
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cups=st.lists(places, min_size=1, max_size=3), mugs=st.lists(places, max_size=3))
+def test_anchored_universals_agree_with_brute_force(knowledge, cups, mugs):
+    """check, the algebra's membership and an enumeration of the assignments agree, and what
+    kgoal accepts pyshacl accepts (it reads the anchor as "on some bowl")."""
+    doc = doc_of(every_mug(), knowledge)
+    env = mugs_and_cups(knowledge, {f"C{i}": on(p) for i, p in enumerate(cups)},
+                        {f"M{i}": on(p) for i, p in enumerate(mugs)})
+    expected = brute_force_anchored(env, doc, knowledge)
+    result = check(env, doc, knowledge)
+    assert result.satisfied == expected == doc.goal.contains(env, knowledge)
+    assert result.reasons.holds == expected
+    if expected:
+        assert check(env, doc, knowledge, PyShaclEngine()).satisfied

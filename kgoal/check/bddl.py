@@ -18,12 +18,12 @@ from rdflib import Graph
 
 from kgoal.check.engines import engine_named
 from kgoal.check.verdict import check
-from kgoal.model.errors import KGoalError
+from kgoal.model.errors import EnvironmentDataError, KGoalError
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.resources import ontology_files
 from kgoal.rdf.bddl.importer import ImportedActivity, import_problem
 from kgoal.rdf.bddl.scene import scene_graph
-from kgoal.rdf.bddl.semantics import holds, witness
+from kgoal.rdf.bddl.semantics import holds
 from kgoal.rdf.bddl.sexpr import NotExpressible
 from kgoal.rdf.environment_file import environment_from_graph
 from kgoal.rdf.goals import goal_from_graph
@@ -67,7 +67,13 @@ class ActivityCheck:
     def sound(self) -> bool:
         """Expressed, every verdict agreeing with BDDL's, and the witness satisfying the goal."""
         return (self.outcome is Outcome.EXPRESSED and self.init.agree and self.witness.agree
-                and self.witness.bddl)
+                and self.witness.bddl and self.goal_scene_held)
+
+    @property
+    def goal_scene_held(self) -> bool:
+        """kgoal's model holds the goal scene (where kgoal reads the goal): BDDL's witness may
+        put an object relative to itself, which no kgoal environment does."""
+        return not self.kgoal_reads or self.witness.kgoal is not None
 
 
 _BASE: Graph | None = None
@@ -102,7 +108,7 @@ def check_activity(path: str | Path, with_kgoal: bool = True) -> ActivityCheck:
     start = activity.init_scene
     result.init = _verdicts(activity, activity.init, holds(terms, start, terms.problem.goal),
                             knowledge, doc)
-    goal_scene = witness(terms, start)
+    goal_scene = activity.goal_scene
     result.witness = _verdicts(activity, scene_graph(terms, goal_scene),
                                holds(terms, goal_scene, terms.problem.goal), knowledge, doc)
     return result
@@ -116,7 +122,13 @@ def _verdicts(activity: ImportedActivity, data: Graph, expected: bool, knowledge
     verdict = seconds = None
     if doc is not None:
         began = time.perf_counter()
-        environment = environment_from_graph(data, knowledge, source=f"{activity.problem.name}/state")
+        try:
+            environment = environment_from_graph(data, knowledge,
+                                                 source=f"{activity.problem.name}/state")
+        except EnvironmentDataError:
+            # a goal scene outside kgoal's model (an entity placed relative to itself): no
+            # kgoal verdict; the coverage table counts it as "no goal scene found"
+            return SceneVerdicts(expected, bool(conforms), None, shacl_seconds, None)
         verdict = check(environment, doc, knowledge, engine_named("native")).satisfied
         seconds = time.perf_counter() - began
     return SceneVerdicts(expected, bool(conforms), verdict, shacl_seconds, seconds)

@@ -32,6 +32,7 @@ from kgoal.rdf.goals import GoalDocument
 from kgoal.rdf.shacl import ShapeReader
 from kgoal.variations.base import Variation
 from kgoal.variations.concepts import concept_component
+from kgoal.variations.entities import linked, needs_environment
 from kgoal.variations.instances import PropertyVariation
 
 IDENTITY, CONCEPT, PROPERTY = "identity", "concept", "property"
@@ -115,10 +116,15 @@ def value_components(value: Any, variation: Variation, knowledge: Knowledge) -> 
 
 def property_violations(index: int, node: Node, prop: PropertyVariation, knowledge: Knowledge
                         ) -> list[Violation]:
-    values = node.values_at(prop.path)
+    values = prop.values(node)
     out: list[Violation] = []
     if not values and prop.required:
         out.append(Violation(index, node.id, PROPERTY, MIN_COUNT, prop.path))
+    if prop.variation.counts_values:
+        if not prop.variation.counts(values, knowledge):
+            out.append(Violation(index, node.id, PROPERTY,
+                                 prop.variation.components(values, knowledge)[0], prop.path))
+        return out
     if prop.variation.demands_a_value:
         if not any(prop.variation.contains(v, knowledge) for v in values):
             out.append(Violation(index, node.id, PROPERTY, HAS_VALUE, prop.path))
@@ -176,19 +182,22 @@ class NativeEngine:
         variations = doc.goal.evaluated
         report = MembershipReport(self.name, tuple(env.entities), len(variations))
         violations, excluded = report.violations, report.excluded
-        nodes = list(env.entities.values())
+        nodes = list((linked(env.entities) if needs_environment(variations) else env.entities).values())
         for index, variation in enumerate(variations):
             concept, pinned = variation.concept, variation.entity
             component = concept_component(concept)
             properties, bounds = tuple(enumerate(variation.properties)), variation.bounds
             outcomes = _PropertyOutcomes(knowledge)
             admitted: dict[frozenset, bool] = {}
+            whole = concept is not None and concept.node_level  # judged on the node, not cached
             wrong_concept = ((CONCEPT, component),)  # one tuple each, shared by every entry
             other_entity = ((IDENTITY, HAS_VALUE),)
             other_and_wrong = other_entity + wrong_concept
             for node in nodes:
                 ok = True
-                if concept is not None:
+                if whole:
+                    ok = concept.contains(node, knowledge)
+                elif concept is not None:
                     ok = admitted.get(node.types)
                     if ok is None:
                         ok = admitted[node.types] = concept.contains(node.types, knowledge)

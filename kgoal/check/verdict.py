@@ -21,10 +21,11 @@ from kgoal.model.collection import paused_collection
 from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, short
 from kgoal.rdf.goals import GoalDocument
+from kgoal.variations.anchors import decide_anchored, reference_in, universal_anchors
 from kgoal.variations.extremes import Empty
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import b_competing_group, competing_group, maximum_matching
-from kgoal.variations.parts import decide, part_indices
+from kgoal.variations.parts import decide, part_candidates, part_indices
 from kgoal.variations.quantifiers import CountedPart, CountVerdict, Universal, UniversalVerdict, names
 from kgoal.variations.relations import part_relations
 from kgoal.variations.spans import interval_set, is_numeric
@@ -120,11 +121,17 @@ class CheckResult:
     def instance_comparison(self, index: int, entity: URIRef) -> Comparison:
         """The reasons an entity does (not) satisfy evaluated variation `index`, with the
         engine's results attached: each report result becomes (or confirms) one reason."""
-        node = self.environment.entities[entity]
+        node = self._nodes[entity]
         base = explain_instance(node, self.goal.goal.evaluated[index], self.knowledge,
                                 self.goal.variation_id(index))
         violations = self.report.violations_of(index, entity)
         return attach_violations(base, violations)
+
+    @cached_property
+    def _nodes(self):
+        """The entities' nodes as the engines judged them (linked when the goal resolves
+        entity IRIs, kgoal.variations.entities)."""
+        return {n.id: n for n in self.goal.goal.nodes(self.environment)}
 
     @cached_property
     def reasons(self) -> Comparison:
@@ -136,11 +143,12 @@ class CheckResult:
         message = (f"all {len(self.outcomes)} instance variations met by distinct entities" if holds
                    else f"{matched} of {len(self.outcomes)} instance variations met by distinct "
                         "entities")
-        if self.parts:
+        if self.parts or self.goal.goal.shared:
             met = matched + sum(p.holds for p in self.parts)
             total = len(self.outcomes) + len(self.parts)
-            message = (f"all {total} goal parts hold, with distinct entities" if holds else
-                       f"{met} of {total} goal parts hold, with distinct entities")
+            how = "parts may share entities" if self.goal.goal.shared else "with distinct entities"
+            message = (f"all {total} goal parts hold, {how}" if holds else
+                       f"{met} of {total} goal parts hold, {how}")
         return Comparison("Environment", holds, value=self.environment.iri,
                           target=self.goal.goal.iri, reasons=tuple(children), message=message)
 
@@ -265,7 +273,7 @@ class CheckResult:
         scope = self._shape_name(outcome.start)
         head = (f"every entity in {self._shape_name(outcome.start, True)} satisfies "
                 f"{self._shape_name(outcome.start + 1, True)}")
-        reasons = tuple(self.instance_comparison(outcome.start + 1, e) for e in verdict.failing)
+        reasons = tuple(self._requirement_reason(outcome, e) for e in verdict.failing)
         if verdict.vacuous:
             message = f"{head}: holds, as no entity is in {scope}"
         elif verdict.holds:
@@ -279,6 +287,29 @@ class CheckResult:
         return Comparison("Universal", verdict.holds, value=tuple(verdict.scope),
                           target=verdict.part.requirement, reasons=reasons,
                           variation=outcome.id, message=message)
+
+    def _requirement_reason(self, outcome: PartOutcome, entity: URIRef) -> Comparison:
+        """Why `entity` fails a universal's requirement: its comparisons, or, when it meets them,
+        that it does not refer to the entity matched to the part the universal is anchored to."""
+        base = self.instance_comparison(outcome.start + 1, entity)
+        if not base.holds:
+            return base
+        ref = reference_in(self.environment.entities)(entity)
+        for anchor in self._anchors:
+            target = self.outcomes[anchor.target]
+            if anchor.universal == outcome.index and target.entity is not None and ref != target.entity:
+                return Comparison("Relation", False, value=ref, target=target.entity, entity=entity,
+                                  variation=outcome.id,
+                                  message=f"{short(entity)}'s reference is "
+                                          f"{short(ref) if ref is not None else 'none'}, not "
+                                          f"{short(target.entity)}, the entity matched to "
+                                          f"{short_id(target.id)}")
+        return base
+
+    @cached_property
+    def _anchors(self):
+        goal = self.goal.goal
+        return universal_anchors(goal.instance_variations, goal.parts, self.goal.source)
 
     def _shape_name(self, index: int, described: bool = False) -> str:
         """An evaluated shape as a reason names it: `Cup` (`Cup (kg:Cup or a subconcept)` when
@@ -505,7 +536,7 @@ def check(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     with paused_collection():  # the report's many small records hold no cycles
         report = engine.evaluate(env, doc, knowledge)
     variations = doc.goal.instance_variations
-    if doc.goal.parts:
+    if doc.goal.parts or doc.goal.shared:
         return _check_parts(env, doc, knowledge, report)
     candidates = {i: report.members(i) for i in range(len(variations))}
     relations = part_relations(variations, doc.source)
@@ -537,19 +568,42 @@ def _check_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     goal = doc.goal
     variations = goal.instance_variations
     members = [report.members(i) for i in range(len(goal.evaluated))]
-    decision = decide(len(variations), goal.parts, members)
+    anchors = universal_anchors(variations, goal.parts, doc.source)
+    decision, related, members = decide_anchored(
+        len(variations), goal.parts, members, goal.shared, anchors, reference_in(env.entities),
+        lambda members: _related_decision(env, doc, knowledge, members))
     outcomes = []
     for i, variation in enumerate(variations):
         taken = decision.matching.get(i) or []
         competitors: tuple[str, ...] = ()
-        if not taken and members[i]:
+        if not taken and members[i] and not goal.shared:
             group, _ = b_competing_group(decision.candidates, decision.matching, i)
             competitors = tuple(doc.variation_id(j) for j in sorted(group - {i}))
         outcomes.append(VariationOutcome(i, doc.variation_id(i), variation,
                                          taken[0] if taken else None, tuple(members[i]),
-                                         competitors))
+                                         competitors if related is None else (),
+                                         related.reasons.get(i, ()) if related else ()))
     starts = part_indices(len(variations), goal.parts)
     parts = tuple(PartOutcome(j, doc.part_id(j), start, verdict)
                   for j, (start, verdict) in enumerate(zip(starts, decision.verdicts, strict=True)))
     status = CheckStatus.SATISFIED if decision.holds else CheckStatus.UNSATISFIED
     return CheckResult(status, env, doc, report, tuple(outcomes), knowledge, parts)
+
+
+def _related_decision(env: Environment, doc: GoalDocument, knowledge: Knowledge, members):
+    """The decision on the shapes' members, and the assignment meeting the relations between
+    one-entity parts together with the counted parts' capacities (None without relations)."""
+    goal = doc.goal
+    variations = goal.instance_variations
+    relations = part_relations(variations, doc.source)
+    related = None
+    if relations:
+        from kgoal.check.relations import assign_related  # with the world layer: only when needed
+
+        candidates, capacity = part_candidates(len(variations), goal.parts, members)
+        ids = [doc.variation_id(i) for i in range(len(goal.evaluated))]
+        related = assign_related(env, knowledge, candidates, relations, [short_id(i) for i in ids],
+                                 ids, SHOWN_CANDIDATES, capacity)
+    decision = decide(len(variations), goal.parts, members, goal.shared,
+                      {i: list(e) for i, e in related.entities.items()} if related else None)
+    return decision, related

@@ -20,6 +20,7 @@ from rdflib import URIRef
 
 from kgoal.variations.base import KindRegistry, ShaclForm, Variation
 from kgoal.variations.concepts import ConceptVariation
+from kgoal.variations.entities import EntityShape
 from kgoal.variations.extremes import Empty, Fixed, WholeDomain
 from kgoal.variations.instances import (
     CollectionTypeA,
@@ -29,6 +30,7 @@ from kgoal.variations.instances import (
     PropertyVariation,
 )
 from kgoal.variations.logic import Intersection, Negation, Union
+from kgoal.variations.qualified import QualifiedCount
 from kgoal.variations.ranges import Interval, at_least, at_most, closed, open_interval
 from kgoal.variations.relations import MatchedReference, NextTo
 from kgoal.variations.sets import FiniteSet
@@ -39,16 +41,19 @@ Scalar = Decimal | bool | URIRef | str
 
 # In reading order: a shape node's parts are intersected in this order.
 KINDS = KindRegistry((
-    Empty, WholeDomain, Fixed, Interval, FiniteSet, ConceptVariation, Intersection, Union,
-    Negation, BoxZone, BallZone, MatchedReference, NextTo, InstanceVariation, CollectionTypeA,
+    Empty, WholeDomain, Fixed, Interval, FiniteSet, ConceptVariation, EntityShape, Intersection, Union,
+    Negation, BoxZone, BallZone, MatchedReference, NextTo, QualifiedCount, InstanceVariation,
+    CollectionTypeA,
     EnvironmentVariation,
 ))
 
 
 __all__ = [
     "AXES", "KINDS", "BallZone", "BoxZone", "CollectionTypeA", "ConceptVariation", "Empty",
+    "EntityShape",
     "EnvironmentVariation", "FiniteSet", "Fixed", "Goal", "InstanceVariation", "Intersection",
     "Interval", "KindRegistry", "MatchedReference", "Negation", "NextTo", "PropertyVariation",
+    "QualifiedCount",
     "Scalar", "ShaclForm", "Union",
     "Variation", "WholeDomain", "as_decimal", "at_least", "at_most", "closed",
     "location_parts", "open_interval", "same_value",

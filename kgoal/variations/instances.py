@@ -18,11 +18,13 @@ from rdflib.namespace import SH
 from kgoal.model.errors import VariationError
 from kgoal.model.knowledge import short
 from kgoal.model.terms import KG
+from kgoal.variations.anchors import decide_anchored, reference_in, universal_anchors
 from kgoal.variations.base import META_PARAMETERS, ShapeSink, ShapeSource, Variation, not_numeric, sh_name
 from kgoal.variations.comparison import Comparison, Why
 from kgoal.variations.concepts import exact_concepts, single_class
+from kgoal.variations.entities import linked, needs_environment
 from kgoal.variations.logic import Intersection
-from kgoal.variations.parts import GoalPart, decide
+from kgoal.variations.parts import GoalPart, decide, part_candidates
 from kgoal.variations.relations import REFERENCE_PATH, NextTo, part_relations, read_next_to
 from kgoal.variations.shares import RelativeBound
 from kgoal.variations.spans import IntervalSet, Span
@@ -66,7 +68,12 @@ class PropertyVariation:
     """A variation of the values reached from an instance by `path` (a property sequence).
 
     Every value on the path must be a member, as in SHACL; `required` also demands at least one
-    value (`sh:minCount 1`), so an entity without the property is not silently accepted.
+    value (`sh:minCount 1`), so an entity without the property is not silently accepted. A
+    variation written `sh:hasValue` (`demands_a_value`) is SHACL's "one of the values is it": on
+    a property with several values (a kg:Collection value domain, such as kg:coveredWith) the
+    others may be anything, and several such variations of one path ask for several values.
+    Several property variations of one path all hold, each judged on its own, as SHACL's
+    property shapes are.
     """
 
     path: tuple[URIRef, ...]
@@ -80,17 +87,35 @@ class PropertyVariation:
         if not self.path:
             raise VariationError("a property variation needs a property path")
 
-    def contains(self, node: Node, knowledge: Knowledge | None = None) -> bool:
+    def values(self, node: Node) -> list:
+        """The values at the path; the entity IRIs among them resolved to the entities' nodes
+        when the variation judges entities and the node is linked to its environment
+        (kgoal.variations.entities)."""
         values = node.values_at(self.path)
+        resolve = getattr(node, "resolve", None)
+        if resolve is not None and self.variation.entity_valued:
+            return [resolve(v) for v in values]
+        return values
+
+    def contains(self, node: Node, knowledge: Knowledge | None = None) -> bool:
+        values = self.values(node)
+        if self.variation.counts_values:
+            return bool(values or not self.required) and self.variation.counts(values, knowledge)
         if not values:
             return not (self.required or self.variation.demands_a_value)
+        if self.variation.demands_a_value:
+            return any(self.variation.contains(v, knowledge) for v in values)
         return all(self.variation.contains(v, knowledge) for v in values)
 
     def explain(self, node: Node, knowledge: Knowledge | None,
                 variation_id: str | None = None) -> Comparison:
         """An instance-property comparison: carries the entity and the property path."""
-        values = node.values_at(self.path)
+        values = self.values(node)
         name = path_text(self.path)
+        if self.variation.counts_values and (values or not self.required):
+            counted = self.variation.explain_values(values, knowledge)
+            return replace(counted, kind="Property", entity=node.id, path=self.path,
+                           variation=variation_id, message=f"{short(node.id)} {name}: {counted.message}")
         if not values:
             holds = self.contains(node, knowledge)
             return Comparison("Property", holds, target=self.variation, entity=node.id,
@@ -99,8 +124,15 @@ class PropertyVariation:
                               f"{short(node.id)} has no {name}, which is allowed")
         domain = domain_set(self.path[-1], knowledge)
         reasons = tuple(self.variation.explain(v, knowledge, domain) for v in values)
-        holds = all(r.holds for r in reasons)
         shown = ", ".join(show(v) for v in values)
+        if self.variation.demands_a_value and len(values) > 1:
+            holds = any(r.holds for r in reasons)
+            message = (f"{short(node.id)} {name} {{{shown}}} {'includes' if holds else 'does not include'}"
+                       f" {self.variation.describe()}")
+            return Comparison("Property", holds, value=tuple(values), target=self.variation,
+                              reasons=reasons, entity=node.id, path=self.path,
+                              variation=variation_id, message=message)
+        holds = all(r.holds for r in reasons)
         message = (f"{short(node.id)} {name} {shown} {'is' if holds else 'is not'} in "
                    f"{self.variation.describe()}")
         if not holds and reasons:
@@ -146,7 +178,7 @@ class InstanceVariation(_NotAValue):
 
     def __post_init__(self):
         # Shapes have no order in RDF: keep properties sorted so equal goals compare equal.
-        ordered = sorted(self.properties, key=lambda p: tuple(map(str, p.path)))
+        ordered = sorted(self.properties, key=lambda p: (tuple(map(str, p.path)), repr(p.variation)))
         object.__setattr__(self, "properties", tuple(ordered))
         if any(not isinstance(b, RelativeBound) for b in self.bounds):
             raise VariationError("an instance variation's bounds are RelativeBound")
@@ -155,7 +187,8 @@ class InstanceVariation(_NotAValue):
     def contains(self, value: Node, knowledge=None) -> bool:
         if self.entity is not None and value.id != self.entity:
             return False
-        if self.concept is not None and not self.concept.contains(value.types, knowledge):
+        if self.concept is not None and not self.concept.contains(
+                value if self.concept.node_level else value.types, knowledge):
             return False
         return all(p.contains(value, knowledge) for p in self.properties) and \
             all(b.contains(value) for b in self.bounds)
@@ -179,7 +212,8 @@ class InstanceVariation(_NotAValue):
                                       message=f"{short(value.id)} {'is' if same else 'is not'} "
                                               f"{short(self.entity)}"))
         if self.concept is not None:
-            concept = self.concept.explain(value.types, knowledge)
+            concept = self.concept.explain(value if self.concept.node_level else value.types,
+                                           knowledge)
             reasons.append(replace(
                 concept, kind="Concept", entity=value.id, variation=variation_id,
                 message=f"{short(value.id)} is a {show(value.types)[1:-1]}, "
@@ -241,11 +275,9 @@ class InstanceVariation(_NotAValue):
                 bounds.append(RelativeBound.read_shacl(reader, shape))
                 continue
             prop = PropertyVariation.read_shacl(reader, shape)
-            if any(p.path == prop.path for p in properties):
-                reader.fail(f"instance variation {short(node)} constrains "
-                            f"{' / '.join(short(p) for p in prop.path)} twice; combine the two with sh:and")
-            if prop.path == (RDF.type,):
-                concept = exact_concepts(reader, shape)
+            if prop.path == (RDF.type,):  # exactly these concepts, beside any other concept
+                exact = exact_concepts(reader, shape)
+                concept = exact if concept is None else Intersection((concept, exact))
                 continue
             properties.append(prop)
         relations = tuple(read_next_to(reader, node, c) for c in reader.graph.objects(node, SH.sparql))
@@ -254,6 +286,23 @@ class InstanceVariation(_NotAValue):
                                  comment=_comment(reader, node),
                                  relations=tuple(sorted(relations, key=lambda r: str(r.part))),
                                  bounds=tuple(bounds))
+
+
+def related_assignment(relations, nodes: list[Node], candidates: dict, capacity: dict | None = None
+                       ) -> dict | None:
+    """Distinct entities for every part ({index: entities}) meeting its matched references
+    (form 6), with `capacity` for the parts that need several, or None when none exist. A
+    next-to relation needs the entities' frames in the world, which `kgoal.check.verdict.check`
+    has and this layer does not."""
+    if any(isinstance(r.variation, NextTo) for r in relations):
+        raise VariationError("a next-to relation is measured between world frames; check the "
+                             "goal with kgoal.check.verdict.check")
+    from kgoal.variations.assignment import AssignmentProblem, Link, solve
+
+    by_id = {n.id: n for n in nodes}
+    links = tuple(Link(r.source, r.target, lambda a, b: by_id[a].values_at(REFERENCE_PATH) == [b])
+                  for r in relations)
+    return solve(AssignmentProblem(candidates, links, capacity))
 
 
 def _element_key(element: InstanceVariation) -> tuple[bool, str]:
@@ -283,15 +332,7 @@ class CollectionTypeA(_NotAValue):
         relations = part_relations(self.elements)
         if not relations:
             return maximum_matching(candidates)
-        if any(isinstance(r.variation, NextTo) for r in relations):
-            raise VariationError("a next-to relation is measured between world frames; check the "
-                                 "goal with kgoal.check.verdict.check")
-        from kgoal.variations.assignment import AssignmentProblem, Link, solve
-
-        by_id = {n.id: n for n in nodes}
-        links = tuple(Link(r.source, r.target, lambda a, b: by_id[a].values_at(REFERENCE_PATH) == [b])
-                      for r in relations)
-        found = solve(AssignmentProblem(candidates, links))
+        found = related_assignment(relations, nodes, candidates)
         return {} if found is None else {i: entities[0] for i, entities in found.items()}
 
     def contains(self, value: Iterable[Node], knowledge=None) -> bool:
@@ -327,6 +368,7 @@ class EnvironmentVariation(_NotAValue):
     entities: CollectionTypeA
     comment: str | None = field(default=None, compare=False)
     parts: tuple = ()  # counted and universal parts (kgoal.variations.quantifiers)
+    shared: bool = False  # kg:partsMayShare: parts need not be met by distinct entities
     kind = KG.Goal
 
     def __post_init__(self):
@@ -347,25 +389,52 @@ class EnvironmentVariation(_NotAValue):
         universal part in order."""
         return self.entities.elements + tuple(s for p in self.parts for s in p.shapes)
 
+    def nodes(self, value) -> list:
+        """The environment's entity nodes, linked to each other when a variation of the goal
+        resolves entity IRIs (kgoal.variations.entities)."""
+        entities = value.entities
+        return list((linked(entities) if needs_environment(self.evaluated) else entities).values())
+
     def contains(self, value, knowledge=None) -> bool:
-        if not self.parts:
-            return self.entities.contains(value.entities.values(), knowledge)
-        nodes = list(value.entities.values())
+        if not self.parts and not self.shared:
+            return self.entities.contains(self.nodes(value), knowledge)
+        nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
-        return decide(len(self.entities.elements), self.parts, members).holds
+        return self.decide(nodes, members).holds
+
+    def decide(self, nodes, members):
+        """The decision on the members of the evaluated shapes: the b-matching, or with matched
+        references between one-entity parts the assignment meeting them and the counted parts'
+        capacities (`related_assignment`; none: the goal is not met), with the universals
+        anchored to a part met (`anchors.py`)."""
+        elements = len(self.entities.elements)
+        relations = part_relations(self.entities.elements)
+
+        def assign(members):
+            if not relations:
+                return decide(elements, self.parts, members, self.shared), None
+            candidates, capacity = part_candidates(elements, self.parts, members)
+            found = related_assignment(relations, nodes, candidates, capacity)
+            return decide(elements, self.parts, members, self.shared,
+                          {} if found is None else {i: list(e) for i, e in found.items()}), None
+        anchors = universal_anchors(self.entities.elements, self.parts)
+        return decide_anchored(elements, self.parts, members, self.shared, anchors,
+                               reference_in({n.id: n for n in nodes}), assign)[0]
 
     def describe(self) -> str:
-        return "; ".join([self.entities.describe()] * bool(self.entities.elements)
+        text = "; ".join([self.entities.describe()] * bool(self.entities.elements)
                          + [p.describe() for p in self.parts])
+        return text.replace(", each by a different entity", "") + \
+            (" (parts may share entities)" if self.shared else "")
 
     def why(self, value, holds, knowledge) -> Why:
         """The matching of the elements, and with counted or universal parts a verdict per
         part (the check layer's reasons go down to each entity's comparisons)."""
-        if not self.parts:
-            return Why((self.entities.explain(list(value.entities.values()), knowledge),))
-        nodes = list(value.entities.values())
+        if not self.parts and not self.shared:
+            return Why((self.entities.explain(self.nodes(value), knowledge),))
+        nodes = self.nodes(value)
         members = [[n.id for n in nodes if v.contains(n, knowledge)] for v in self.evaluated]
-        decision = decide(len(self.entities.elements), self.parts, members)
+        decision = self.decide(nodes, members)
         reasons = [Comparison("Assignment", bool(decision.matching.get(i)), target=element,
                               value=(decision.matching.get(i) or [None])[0],
                               message=f"[{element.describe()}] is "
@@ -383,6 +452,8 @@ class EnvironmentVariation(_NotAValue):
         sink.add(node, SH.targetClass, KG.Environment)
         if self.comment:
             sink.add(node, RDFS.comment, Literal(self.comment))
+        if self.shared:
+            sink.add(node, KG.partsMayShare, Literal(True))
         self.entities.write_shacl(sink, node)
         for part in self.parts:
             part.write_shacl(sink, node)

@@ -49,6 +49,12 @@ def same_value(a: Any, b: Any) -> bool:
     return type(a) is type(b) and a == b
 
 
+def as_term(value: Any) -> Any:
+    """A value as sh:hasValue and sh:in compare it: an entity's node is its IRI (the focus
+    node itself, for an instance-level sh:hasValue or a resolved reference)."""
+    return value.id if isinstance(value, Node) else value
+
+
 def tagged(value: Any) -> tuple[str, Any]:
     """A value with its kind, for equality and hashing: in Python True == 1 == Decimal(1), and
     the IRI "x" equals the text "x"; as values of a ValueDomain they differ."""
@@ -116,4 +122,5 @@ def to_json(value: Any) -> Any:
 def path_text(path: tuple[URIRef, ...] | None) -> str:
     if not path:
         return ""
-    return "/".join(local(p) for p in path)
+    return "/".join(("^" if type(p) is not URIRef and hasattr(p, "prop") else "") + local(p)
+                    for p in path)

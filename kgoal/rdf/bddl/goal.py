@@ -20,7 +20,11 @@ conjunct then becomes goal parts (kg:hasEntity qualified shapes):
 Quantifiers range over the objects declared with exactly their synset (bddl's object map), so a
 scope is the exact concept (`sh:path rdf:type ; sh:in ( syn:C )`). kgoal meets its goal parts
 with distinct entities while BDDL's witnesses may coincide: a goal with two parts one entity
-could meet (two `exists` of the same synset, or one of a named object's synset) is refused.
+could meet (two `exists` of the same synset, or one of a named object's synset) says
+`kg:partsMayShare true`, so that kgoal, like SHACL, lets one entity meet both. Such a goal whose
+parts also name another part (spec 6: "the entity matched to it") is refused: shared parts have
+no one matched entity, and SHACL's own reading ("some entity satisfying that shape") would not
+say that two facts are about the same object, nor negate one exactly.
 """
 
 from __future__ import annotations
@@ -162,6 +166,7 @@ class GoalWriter:
         self.named: dict[str, list[tuple[Formula, dict[str, URIRef]]]] = {}
         self.forms: list[str] = []
         self.implied: list[str] = []
+        self.shared = False  # kg:partsMayShare: two parts one entity may meet
 
     def fail(self, formula: Formula, why: str):
         raise _refusal(formula, why, self.file)
@@ -237,6 +242,8 @@ class GoalWriter:
         g.add((goal, RDF.type, KG.Goal))
         g.add((goal, RDFS.label, Literal(f"the goal of BEHAVIOR-1K's {problem.name}", lang="en")))
         g.add((goal, SH.targetClass, KG.Environment))
+        if self.shared:
+            g.add((goal, KG.partsMayShare, Literal(True)))
         for part in self.parts:
             pairs = [(SH.path, KG.hasEntity), (SH.qualifiedValueShape, part.shape)]
             if part.minimum is not None:
@@ -406,16 +413,23 @@ class GoalWriter:
                           f"no entity {obj} failing it (it holds when {obj} is absent)")
 
     def check_distinct(self) -> None:
-        """Refuse two matched parts one entity could meet (see the module's docstring)."""
+        """Two matched parts one entity could meet make the parts shareable; refused when a
+        part also names another part (spec 6, see the module's docstring)."""
         matched = [p for p in self.parts if p.scope is not None]
         objects = self.terms.problem.objects
+        iris = {p.shape for p in self.parts}
+        points = any(o in iris for o in self.graph.objects(None, SH.node))
         for later_index, later in enumerate(matched):
             for earlier in matched[:later_index]:
-                if _overlap(earlier.scope, later.scope, objects):
+                if not _overlap(earlier.scope, later.scope, objects):
+                    continue
+                if points:
                     first, second = sorted((earlier, later), key=lambda p: p.line)
                     raise NotExpressible(second.construct, second.line, "one entity may meet both it "
                                          f"and the part from goal line {first.line}, as BDDL allows, "
-                                         "while kgoal meets goal parts with distinct entities", self.file)
+                                         "and a part names the entity matched to another, which "
+                                         "only distinct parts have", self.file)
+                self.shared = True
 
     # --- instance variations
     def shape(self, focus: str, formula: Formula, bindings: dict[str, URIRef]):
@@ -500,8 +514,8 @@ class GoalWriter:
             if role is Role.LOCATION:
                 return self.both([self.prop(LOCATION_REFERENCE, (SH.node, bindings[other])),
                                   self.prop(LOCATION_RELATION, (SH.hasValue, term))])
-            return self.prop(term, (SH.qualifiedValueShape, bindings[other]),
-                             (SH.qualifiedMinCount, Literal(1)))
+            self.fail(fact, f"{other} is the entity matched to another goal part, which kgoal relates "
+                      "to only as a location's reference")
         if other not in self.terms.problem.objects:
             self.fail(fact, f"{other} is a variable bound outside the formula about {focus}")
         value = (SH.hasValue, self.terms.entity(other))
