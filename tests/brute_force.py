@@ -22,10 +22,11 @@ from decimal import Decimal
 import numpy as np
 from scipy.optimize import linprog
 
+from kgoal.check.verdict import check
 from kgoal.model.environment import Environment
 from kgoal.model.terms import KG
 from kgoal.planning.unreachable import admitted
-from kgoal.variations.intervals import interval_set
+from kgoal.variations.intervals import Span, interval_set
 
 EPSILON = 1e-4  # strictness of open bounds
 
@@ -125,3 +126,139 @@ def _feasible(sequence, levels, volumes, targets, minimise: bool = False) -> flo
     result = linprog(objective, A_ub=np.array(rows), b_ub=np.array(bounds),
                      bounds=[(1e-9, None)] * k, method="highs")
     return float(np.sum(result.x)) if result.status == 0 else None
+
+
+# --- goals with counted and universal parts and relative bounds, decided by the check itself ---
+
+
+def optimum_with_parts(env: Environment, doc, knowledge, max_steps: int = 2, base: float | None = None,
+                       per_litre: float | None = None) -> float | None:
+    """The fewest pours (or, with `base` and `per_litre`, the least duration) that reach the goal
+    of `doc`, whatever its parts, or None within `max_steps` pours.
+
+    Pours change levels only, so an entity's membership in every shape of the goal depends only
+    on which cell of its level line it ends in: the points where some contentLevel variation or
+    relative bound of the goal changes its verdict split [0, volume] into points and open gaps.
+    Each combination of cells (for the containers some shape admits) is judged once by
+    `kgoal.check.verdict.check` on a copy of the environment with a level inside each cell; a
+    pour sequence reaches the goal if linear programming finds amounts that end its containers
+    in the cells of a combination that holds (the containers it does not touch keep theirs)."""
+    containers = [n for n in env.entities.values() if isinstance(n.value(KG.contentLevel), Decimal)]
+    levels = [float(n.value(KG.contentLevel)) for n in containers]
+    volumes = [float(n.value(KG.contentVolume)) for n in containers]
+    shapes = doc.goal.evaluated
+    judged = {n.id for v in shapes for n in admitted(v, env, knowledge)}
+    cells = [_cells(n, shapes) if n.id in judged else [_whole(n)] for n in containers]
+    current = [next(j for j, c in enumerate(row) if c.contains(n.value(KG.contentLevel)))
+               for n, row in zip(containers, cells, strict=True)]
+    holding = []
+    for choice in itertools.product(*(range(len(row)) for row in cells)):
+        changed = env
+        for n, row, j in zip(containers, cells, choice, strict=True):
+            if n.id in judged:
+                changed = changed.with_value(n.id, KG.contentLevel, _inside(row[j]))
+        if check(changed, doc, knowledge).satisfied:
+            holding.append(choice)
+    best = None
+    for k in range(max_steps + 1):
+        for sequence in itertools.product(itertools.permutations(range(len(containers)), 2), repeat=k):
+            if any(a == b for a, b in itertools.pairwise(sequence)):
+                continue  # two pours in a row between the same pair are one pour, shorter and quicker
+            touched = {c for pair in sequence for c in pair}
+            raised, lowered = {t for _, t in sequence}, {s for s, _ in sequence}
+            for choice in holding:
+                if any(choice[c] != current[c] for c in range(len(containers)) if c not in touched):
+                    continue
+                if any(_must_rise(cells[c][choice[c]], levels[c]) and c not in raised
+                       or _must_fall(cells[c][choice[c]], levels[c]) and c not in lowered for c in touched):
+                    continue  # a container only poured from cannot end higher, nor one only filled lower
+                targets = [(c, cells[c][choice[c]]) for c in sorted(touched)]
+                litres = _feasible(sequence, levels, volumes, targets, minimise=base is not None)
+                if litres is None:
+                    continue
+                if base is None:
+                    return k
+                cost = k * base + per_litre * litres
+                best = cost if best is None else min(best, cost)
+    return best
+
+
+def _must_rise(span, level: float) -> bool:
+    return span.lower is not None and (float(span.lower) > level or
+                                       (float(span.lower) == level and not span.lower_closed))
+
+
+def _must_fall(span, level: float) -> bool:
+    return span.upper is not None and (float(span.upper) < level or
+                                       (float(span.upper) == level and not span.upper_closed))
+
+
+def _cells(node, shapes):
+    """The points and open gaps of [0, volume] between which no verdict on the level changes."""
+    volume = node.value(KG.contentVolume)
+    points = {Decimal(0), volume}
+    for shape in shapes:
+        for prop in shape.properties:
+            if prop.path == (KG.contentLevel,):
+                for span in interval_set(prop.variation).spans:
+                    points |= {b for b in (span.lower, span.upper) if b is not None}
+        for bound in shape.bounds:
+            if bound.path == KG.contentLevel and isinstance(node.value(bound.other), Decimal):
+                points.add(bound.share * node.value(bound.other))
+    points = sorted(p for p in points if 0 <= p <= volume)
+    out = [Span(points[0], points[0], True, True)]
+    for lo, hi in itertools.pairwise(points):
+        out += [Span(lo, hi, False, False), Span(hi, hi, True, True)]
+    return out
+
+
+def _whole(node):
+    return Span(Decimal(0), node.value(KG.contentVolume), True, True)
+
+
+def _inside(span) -> Decimal:
+    return span.lower if span.lower == span.upper else (span.lower + span.upper) / 2
+
+
+def optimum_related(env: Environment, doc, knowledge, max_pours: int = 2) -> int | None:
+    """The fewest steps into a goal whose parts' references are the entities matched to other
+    parts (and whose other properties are contentLevel intervals): over every assignment of
+    parts to distinct entities of their concepts, one pick-and-place for each part whose entity
+    does not stand on the entity assigned to its reference's part (a carry changes nothing
+    else, and moving the reference keeps what stands on it there), plus the fewest pours that
+    end every assigned entity in its level interval (as `optimum_steps`)."""
+    from kgoal.variations.relations import part_relations
+    from kgoal.variations.values import location_parts
+
+    variations = doc.goal.instance_variations
+    relations = part_relations(variations)
+    options = [[n.id for n in admitted(v, env, knowledge)] for v in variations]
+    best = None
+    for assignment in itertools.product(*options):
+        if len(set(assignment)) < len(assignment):
+            continue
+        carries = sum(1 for r in relations if location_parts(
+            env.entities[assignment[r.source]].value(KG.location))[0] != assignment[r.target])
+        leveled = [(v, e) for v, e in zip(variations, assignment, strict=True)
+                   if any(p.path == (KG.contentLevel,) for p in v.properties)]
+        pours = _fewest_pours(env, leveled, max_pours)
+        if pours is not None:
+            best = carries + pours if best is None else min(best, carries + pours)
+    return best
+
+
+def _fewest_pours(env: Environment, leveled, max_pours: int) -> int | None:
+    """The fewest pours that end each (variation, entity) of `leveled` in its level interval."""
+    containers = [n for n in env.entities.values() if isinstance(n.value(KG.contentLevel), Decimal)]
+    index = {n.id: i for i, n in enumerate(containers)}
+    levels = [float(n.value(KG.contentLevel)) for n in containers]
+    volumes = [float(n.value(KG.contentVolume)) for n in containers]
+    spans = [interval_set(next(p for p in v.properties if p.path == (KG.contentLevel,)).variation).spans
+             for v, _ in leveled]
+    for k in range(max_pours + 1):
+        for chosen in itertools.product(*spans):
+            targets = [(index[e], span) for (_, e), span in zip(leveled, chosen, strict=True)]
+            for sequence in itertools.product(itertools.permutations(range(len(containers)), 2), repeat=k):
+                if _feasible(sequence, levels, volumes, targets) is not None:
+                    return k
+    return None

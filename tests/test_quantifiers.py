@@ -182,8 +182,13 @@ def test_mixed_goal_text_and_both_engines(tmp_path):
 
 
 def test_plan_refuses_an_unmet_counted_goal_and_accepts_a_met_one(tmp_path):
-    code, out, err = run_cli("plan", KITCHEN_ENV, write(tmp_path, goal_text(
-        part("ex:Bowl", "sh:qualifiedMinCount 1"), part("ex:MilkCup", "sh:qualifiedMinCount 2"))))
+    """The joint strategy plans counted parts (tests/test_planning_parts.py): two milk cups are
+    proven out of reach (no skill gives C2 a content type); the paper strategy still refuses."""
+    goal = write(tmp_path, goal_text(
+        part("ex:Bowl", "sh:qualifiedMinCount 1"), part("ex:MilkCup", "sh:qualifiedMinCount 2")))
+    code, out, err = run_cli("plan", KITCHEN_ENV, goal)
+    assert code == 1 and "MilkCup asks for at least 2 entities" in out and "only 1" in out, (out, err)
+    code, out, err = run_cli("plan", "--strategy", "paper", KITCHEN_ENV, goal)
     assert code == 2 and "goal.ttl" in err and '"at least" parts' in err and "MilkCup" in err
     assert err.count("\n") == 1
     code, out, err = run_cli("plan", "--json", KITCHEN_ENV, write(tmp_path, goal_text(
@@ -385,7 +390,9 @@ def test_the_breakfast_example(engine):
     goals = "https://w3id.org/kgoal/examples/goals#"
     assert data["matched"] == {goals + "Bowl": [ENV_B], goals + "Cup": [ENV_C1, ENV_C2]}
     assert data["assignment"] == {goals + "Bowl": ENV_B}
-    code, _, err = run_cli("plan", KITCHEN_ENV, BREAKFAST)
+    code, out, err = run_cli("plan", KITCHEN_ENV, BREAKFAST)  # the joint strategy plans parts
+    assert code == 0 and "pour 0.05 L from M into B" in out, err  # B to 30 % of its 0.5 L
+    code, _, err = run_cli("plan", "--strategy", "paper", KITCHEN_ENV, BREAKFAST)
     assert code == 2 and '"every" parts' in err
 
 

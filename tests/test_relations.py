@@ -392,16 +392,24 @@ def test_check_command_in_process(knowledge, tmp_path):
 
 
 def test_plan_refuses_a_relation_it_cannot_plan(knowledge, tmp_path):
+    """The joint strategy plans the cup onto a saucer (tests/test_planning_relations.py); the
+    paper strategy refuses it, and next-to is refused by every strategy."""
     env = tableware(knowledge, {"C1": on("T")})
     doc = doc_of(goal_text(), knowledge)
     with pytest.raises(UnplannableGoalError, match="part CupOnSaucer needs one"):
-        plan(env, doc, knowledge)
+        plan(env, doc, knowledge, strategy="paper")
     env_path, goal_path = tmp_path / "env.ttl", tmp_path / "goal.ttl"
     env.write(env_path, knowledge)
     goal_path.write_text(goal_text())
-    code, out, err = run_cli("plan", env_path, goal_path)
+    code, out, err = run_cli("plan", "--strategy", "paper", env_path, goal_path)
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-    assert "does not plan relations between parts yet: part CupOnSaucer" in err
+    assert "paper strategy does not plan relations between parts: part CupOnSaucer" in err
+    code, out, err = run_cli("plan", env_path, goal_path)
+    assert code == 0 and "move C1 onto S1" in out, err
+    far = tableware(knowledge, {"C1": on("T", x="0.9")})
+    with pytest.raises(UnplannableGoalError, match="does not plan next-to relations between parts: "
+                                                   "part CupNearBowl needs one"):
+        plan(far, goal_from_graph(goal_to_graph(near_goal("0.2")), knowledge), knowledge)
 
 
 def test_plan_of_a_relation_that_holds_is_satisfied(knowledge, tmp_path):

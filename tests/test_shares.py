@@ -139,8 +139,10 @@ def test_a_hand_written_bound_reads_and_checks(tmp_path):
     path.write_text(bound_text("0.5"))
     code, out, _ = run_cli("check", KITCHEN_ENV, path)
     assert code == 1 and "C1 contentLevel 0.10 is below 0.5 × contentVolume 0.3 = 0.15" in out
-    code, out, err = run_cli("plan", KITCHEN_ENV, path)
-    assert code == 2 and "does not yet plan for bounds relative to another property" in err
+    code, out, err = run_cli("plan", KITCHEN_ENV, path)  # the joint strategy plans the bound
+    assert code == 0 and "pour 0.05 L from M into C1" in out, err
+    code, out, err = run_cli("plan", "--strategy", "paper", KITCHEN_ENV, path)
+    assert code == 2 and "does not plan for bounds relative to another property" in err
 
 
 @pytest.mark.parametrize("what, text, words", [

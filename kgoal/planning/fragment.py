@@ -20,6 +20,8 @@ from kgoal.planning.problem import bindable
 from kgoal.planning.skills import SkillDefinition, transfer_effects
 from kgoal.variations.algebra import FiniteSet, Fixed, InstanceVariation, PropertyVariation, same_value
 from kgoal.variations.intervals import interval_set, is_numeric
+from kgoal.variations.quantifiers import CountedPart, Universal
+from kgoal.variations.relations import MatchedReference
 
 ORIENTATION = (KG.qx, KG.qy, KG.qz, KG.qw)
 
@@ -54,10 +56,35 @@ def outside_joint(env: Environment, variations: tuple[InstanceVariation, ...], k
                     reasons.append(f"{skill.name}'s precondition on {_path(prop)} of its {parameter} "
                                    "is one no sub-plan of the joint search establishes")
     for variation in variations:
+        placed = any(isinstance(p.variation, MatchedReference) for p in variation.properties)
         for prop in variation.properties:
+            if placed and prop.path == (KG.location, KG.relation) and isinstance(prop.variation, Fixed):
+                continue  # the carry onto the matched entity sets how the entity stands there
             if not _aimed_at(prop, skills, given):
                 reasons.append(f"no move of the joint search aims at the goal's {_path(prop)} "
                                f"({type(prop.variation).__name__})")
+        for bound in variation.bounds:
+            if not given.fixed(bound.other):
+                reasons.append(f"a skill changes {local(bound.other)}, which the goal's bound "
+                               f"{bound.describe()} is a share of (its interval is read once)")
+    return tuple(dict.fromkeys(reasons))
+
+
+def parts_outside_joint(parts, skills, env: Environment, knowledge: Knowledge) -> tuple[str, ...]:
+    """What the joint search does not model of a goal's counted and universal parts (beside
+    `outside_joint` on their shapes): taking an entity out of a shape it must leave (an "at
+    most", or a universal's scope) by a place, which no move aims at."""
+    given = assumptions([s for s in skills if bindable(s, env, knowledge)])
+    reasons = []
+    for part in parts:
+        left = part.variation if isinstance(part, CountedPart) and part.most is not None else \
+            part.scope if isinstance(part, Universal) else None
+        if left is None:
+            continue
+        for prop in left.properties:
+            if prop.path[0] == KG.location and not (given.fixed(prop.path[0]) and given.fixed(prop.path[-1])):
+                reasons.append(f"no move of the joint search takes an entity out of a place a goal "
+                               f"part counts ({_path(prop)})")
     return tuple(dict.fromkeys(reasons))
 
 
@@ -129,6 +156,8 @@ def _aimed_at(prop: PropertyVariation, skills: list[SkillDefinition], given: Ass
     first = prop.path[0]
     if given.fixed(first) and given.fixed(prop.path[-1]):
         return True  # met as it stands or proven out of reach
+    if isinstance(prop.variation, MatchedReference):
+        return True  # carried onto each entity that could play the other part
     if first == KG.location:
         return location_target(prop) is not None
     if len(prop.path) > 1:

@@ -49,6 +49,7 @@ from kgoal.variations.algebra import (
     same_value,
 )
 from kgoal.variations.intervals import IntervalSet, interval_set, is_numeric
+from kgoal.variations.relations import MatchedReference
 from kgoal.world.layout import ROOM
 
 PRECONDITION_DEPTH = 3  # sub-plans for preconditions nest at most this deep
@@ -101,15 +102,23 @@ class MoveGenerator:
         groups = list(self.kinds(env).values())
         first = {id(group[0]) for group in groups}
         self._representatives = groups
-        for i, variation in enumerate(problem.variations):
+        for i in range(len(problem.rows)):
             for iri in problem.admitted[i]:
                 node = env.entities[iri]
                 if id(node) not in first:
                     continue  # an interchangeable twin of an entity already considered
-                for prop in variation.properties:
-                    if prop.contains(node, problem.knowledge):
+                if not problem.aimed(i, node):
+                    continue  # a part's row aims only at the entities that need it now
+                properties = problem.properties(i, node)
+                self.incomplete |= problem.incomplete
+                for prop in properties:
+                    if isinstance(prop.variation, MatchedReference):
+                        steps = self._onto_matched(env, node, prop.variation)
+                    elif prop.contains(node, problem.knowledge):
                         continue
-                    for step in self._steps_for(env, node, prop):
+                    else:
+                        steps = self._steps_for(env, node, prop)
+                    for step in steps:
                         key = (step.skill.iri, hashable_arguments(step.arguments))
                         if key in seen:  # the same pour serves several variations' candidates
                             continue
@@ -200,6 +209,29 @@ class MoveGenerator:
         if destination is not None:
             yield from self._carrying(node.id, destination)
 
+    def _onto_matched(self, env: Environment, node: Node, variation: MatchedReference):
+        """Pick-and-place onto each entity that could be matched to the part the entity's
+        reference must be (the pairing is chosen by the search with the moves), except the one
+        it stands on already; an entity never goes onto itself."""
+        problem = self.problem
+        relation = next(r for r in problem.relations if r.variation is variation)
+        here, _ = location_parts(node.value(KG.location))
+        # how it is to stand there, when its part says (`( kg:location kg:relation )`)
+        how = [p.variation.value for p in problem.variations[relation.source].properties
+               if p.path == (KG.location, KG.relation) and isinstance(p.variation, Fixed)]
+        location_now = node.value(KG.location)
+        stands = isinstance(location_now, Node) and \
+            (not how or same_value(location_now.value(KG.relation), how[0]))
+        for reference in problem.admitted[relation.target]:
+            if reference == node.id or (reference == here and stands):
+                continue
+            destination = self._destination(env, node, onto=reference)
+            if destination is not None and how:
+                destination = Node(destination.id, destination.types,
+                                   {**destination.values, KG.relation: tuple(how[:1])})
+            if destination is not None:
+                yield from self._carrying(node.id, destination)
+
     def _carrying(self, entity: URIRef, destination: Node):
         """Calls of the skills whose effect sets an entity's location to a destination."""
         node = self._node(entity)
@@ -213,20 +245,22 @@ class MoveGenerator:
     def _node(self, iri: URIRef) -> Node | None:
         return next((n for group in self._representatives for n in group if n.id == iri), None)
 
-    def _destination(self, env: Environment, node: Node) -> Node | None:
+    def _destination(self, env: Environment, node: Node, onto: URIRef | None = None) -> Node | None:
+        """Where the entity goes to meet its location variations: on `onto` when given (at the
+        middle of its top unless a zone says where), else on the reference they name or its own."""
         reference, position = location_parts(node.value(KG.location))
-        coords = dict(position)
+        coords = dict(position) if onto is None else {a: Decimal(0) for a in position}
         ranges: dict[URIRef, tuple[Decimal, Decimal]] = {}
         wanted: dict[URIRef, list[IntervalSet]] = {}
         for i, variation in enumerate(self.problem.variations):
-            if node.id not in self.problem.admitted_sets[i]:
+            if node.id not in self.problem.admitted_sets[i] or self.problem.rows[i].leave:
                 continue
             for prop in variation.properties:
                 target = location_target(prop)
                 if target is None:
                     continue
                 wanted_reference, axes = target
-                reference = wanted_reference or reference
+                reference = onto or wanted_reference or reference
                 for axis, members in axes.items():
                     wanted.setdefault(axis, []).append(members)
                     points = aim_points(members)
@@ -235,6 +269,7 @@ class MoveGenerator:
                     if not points:
                         return None  # the zone is empty along this axis: no place is in it
                     ranges[axis] = (min(points), max(points))
+        reference = onto or reference
         if reference is None:
             self.incomplete.add(f"no reference to place {short(node.id)} on")
             return None

@@ -19,7 +19,7 @@ from kgoal.planning.results import MAX_EXPANSIONS, METRICS, TIMEOUT, PlanRequest
 from kgoal.planning.strategies import strategy as find_strategy
 from kgoal.planning.strategies import strategy_names
 from kgoal.rdf.goals import GoalDocument
-from kgoal.variations.relations import part_relations
+from kgoal.variations.relations import MatchedReference, part_relations
 from kgoal.variations.zones import BallZone, BoxZone
 from kgoal.world.layout import no_pose
 
@@ -43,12 +43,12 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
         raise KGoalError("avoid takes Avoided steps (kgoal.planning.avoid.Avoided)")
     if timeout is not None and not timeout > 0:
         raise KGoalError(f"the planning timeout must be a positive number of seconds, not {timeout}")
-    if doc.goal.parts or any(v.bounds for v in doc.goal.instance_variations):
-        refused = _unplanned_parts(env, doc, knowledge, metric)
+    if strategy != "joint" and (doc.goal.parts or any(v.bounds for v in doc.goal.instance_variations)):
+        refused = _unplanned_parts(env, doc, knowledge, metric, strategy)
         if refused is not None:
             return refused
     run = find_strategy(strategy)
-    _refuse_relations(env, doc, knowledge)
+    _refuse_relations(env, doc, knowledge, strategy)
     _refuse_places_without_poses(env, doc, knowledge)
     result = run(PlanRequest(env, doc, knowledge, metric, max_expansions, avoid, timeout))
     if not avoid:
@@ -56,10 +56,14 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
     return replace(result, avoided=tuple(sorted(avoid, key=lambda a: (str(a.skill), a.bindings, a.reason))))
 
 
-def _refuse_relations(env: Environment, doc: GoalDocument, knowledge: Knowledge) -> None:
-    """No strategy plans relations between parts yet: one that already holds is satisfied,
-    any other is refused naming the part, never planned as if the relation were not there."""
+def _refuse_relations(env: Environment, doc: GoalDocument, knowledge: Knowledge, strategy: str) -> None:
+    """The joint strategy plans a reference that is the entity matched to another part (it
+    chooses the pairing with the moves); no strategy plans next-to yet, nor does any other
+    strategy plan relations: one that already holds is satisfied, any other is refused naming
+    the part, never planned as if the relation were not there."""
     relations = part_relations(doc.goal.instance_variations, doc.source)
+    if strategy == "joint":
+        relations = tuple(r for r in relations if not isinstance(r.variation, MatchedReference))
     if not relations:
         return
     checked = check(env, doc, knowledge)
@@ -71,7 +75,8 @@ def _refuse_relations(env: Environment, doc: GoalDocument, knowledge: Knowledge)
     state = "the environment does not meet" if first.source in unmet else \
         "holds now, but planning the other parts could break"
     raise UnplannableGoalError(
-        f"kgoal plan does not plan relations between parts yet: part {names[first.source]} needs "
+        f"the {strategy} strategy does not plan {'next-to ' if strategy == 'joint' else ''}relations "
+        f"between parts: part {names[first.source]} needs "
         f"one ({first.describe(names)}), which {state}", file=doc.source,
         term=str(doc.goal.instance_variations[first.source].iri))
 
@@ -92,12 +97,12 @@ def _refuse_places_without_poses(env: Environment, doc: GoalDocument, knowledge:
                 file=env.source, term=str(iri))
 
 
-def _unplanned_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str
-                     ) -> PlanResult | None:
-    """The planners plan for one-entity parts without relative bounds only: a goal with counted
-    or universal parts or relative bounds is planned only when it already holds (nothing to
-    do); otherwise the part it cannot plan for is named, rather than a plan for the rest passed
-    off as a plan for the goal."""
+def _unplanned_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str,
+                     strategy: str) -> PlanResult | None:
+    """Only the joint strategy plans counted and universal parts and relative bounds (its goal
+    test is the check): under another strategy such a goal is planned only when it already
+    holds (nothing to do); otherwise the part it cannot plan for is named, rather than a plan
+    for the rest passed off as a plan for the goal."""
     result = check(env, doc, knowledge)
     if result.satisfied:
         return PlanResult(PlanStatus.SATISFIED, metric=metric, assignment=result.assignment,
@@ -105,11 +110,12 @@ def _unplanned_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge, 
     if not result.parts:
         variation = next(o for o in result.outcomes if o.variation.bounds)
         raise UnplannableGoalError(
-            f"the planner does not yet plan for bounds relative to another property, such as "
-            f"{variation.id}'s {variation.variation.bounds[0].describe()}", file=doc.source,
+            f"the {strategy} strategy does not plan for bounds relative to another property, such "
+            f"as {variation.id}'s {variation.variation.bounds[0].describe()} (the joint strategy "
+            "does)", file=doc.source,
             term=variation.id)
     failing = next((p for p in result.parts if not p.holds), result.parts[0])
     raise UnplannableGoalError(
-        f"the planner does not yet plan for \"{failing.part.quantifier.value}\" parts such as "
-        f"{failing.id} ({failing.part.describe()}); it plans goals whose parts each ask for one "
-        "entity", file=doc.source, term=failing.id)
+        f"the {strategy} strategy does not plan for \"{failing.part.quantifier.value}\" parts "
+        f"such as {failing.id} ({failing.part.describe()}); it plans goals whose parts each ask "
+        "for one entity (the joint strategy plans them)", file=doc.source, term=failing.id)

@@ -1,7 +1,9 @@
 """The joint planner's view of a goal: each variation's candidates, the skills, the metric.
 
 Computed once per plan and shared by the search, its moves and its heuristic, so that each of
-them reads the goal test, the step costs and the level sets the same way.
+them reads the goal test, the step costs and the level sets the same way. A goal with counted
+or universal parts is tested as the check decides it (`parts.decide` on the members of every
+evaluated shape); its moves aim at the rows of `quantified.aims`.
 """
 
 from __future__ import annotations
@@ -10,18 +12,22 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
+from kgoal.check.relations import assign_related
 from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided, avoided_entities
 from kgoal.planning.effects import assumptions
 from kgoal.planning.grasp import robot_gripper, width_across
+from kgoal.planning.quantified import Aim, aims, row_properties
 from kgoal.planning.skills import SkillDefinition, transfer_effects
 from kgoal.planning.steps import Step, failed_preconditions, robot_base
 from kgoal.planning.targets import LevelSets, admitted, aim_points
 from kgoal.variations.algebra import InstanceVariation
 from kgoal.variations.intervals import IntervalSet, is_numeric
 from kgoal.variations.matching import maximum_matching
+from kgoal.variations.parts import decide
+from kgoal.variations.relations import part_relations
 
 
 class JointProblem:
@@ -29,9 +35,18 @@ class JointProblem:
 
     def __init__(self, env: Environment, variations: tuple[InstanceVariation, ...],
                  knowledge: Knowledge, skills: dict[URIRef, SkillDefinition], metric: str = "steps",
-                 avoid: frozenset[Avoided] = frozenset(), levels: LevelSets | None = None):
+                 avoid: frozenset[Avoided] = frozenset(), levels: LevelSets | None = None,
+                 parts: tuple = ()):
         self.knowledge = knowledge
-        self.variations = variations
+        self.elements = len(variations)  # the goal's one-entity parts
+        # which part's location reference is the entity matched to which other part
+        self.relations = part_relations(variations) if not parts else ()
+        self._names = [f"part {i + 1}" for i in range(len(variations))]
+        self.parts = parts  # its counted and universal parts
+        self.evaluated = variations + tuple(s for p in parts for s in p.shapes)
+        # what the moves aim at: row i < elements is element i, then the parts' rows
+        self.rows: list[Aim] = aims(variations, parts)
+        self.variations = tuple(row.shape for row in self.rows)
         # a skill with an entity parameter that nothing in the environment fits is never called
         # (scooping without a spoon), and leaving it out keeps the heuristic's bounds tight
         self.skills = [s for s in skills.values() if bindable(s, env, knowledge)]
@@ -43,18 +58,24 @@ class JointProblem:
         self.changed = tuple(sorted(self.assumptions.changed, key=str))
         self.gripper = robot_gripper(env)  # no skill changes a robot's gripper or an entity's size
         self._across: dict[URIRef, Decimal | None] = {}
-        self.admitted = [tuple(n.id for n in admitted(v, env, knowledge)) for v in variations]
+        self.evaluated_admitted = [tuple(n.id for n in admitted(v, env, knowledge))
+                                   for v in self.evaluated]
+        self.evaluated_sets = [frozenset(a) for a in self.evaluated_admitted]
+        self.admitted = [_admitted_row(row, env, knowledge) for row in self.rows]
         self.admitted_sets = [frozenset(a) for a in self.admitted]
         self.robot = robot_base(env)  # no skill moves a robot, so its base stays where it is
         self.location_matters = metric == "duration" or self.robot is not None or any(
-            p.path[0] == KG.location for v in variations for p in v.properties)
+            p.path[0] == KG.location for v in self.evaluated for p in v.properties)
         # entities a goal names, or an avoided step binds, are told apart from their twins
-        self.pinned = {v.entity for v in variations if v.entity is not None} | avoided_entities(avoid)
+        self.pinned = {v.entity for v in self.evaluated if v.entity is not None} | avoided_entities(avoid)
+        # what the moves leave out for the parts' rows (a search that misses it proves nothing)
+        self.incomplete: set[str] = set()
+        self._row_properties: dict[tuple[int, URIRef], tuple] = {}
         # for each entity, the level sets of the variations it could meet (amounts aim at them)
         self.aims: dict[URIRef, list] = {}
-        for i, variation in enumerate(variations):
+        for i in range(len(self.rows)):
             for iri in self.admitted[i]:
-                for p in variation.properties:
+                for p in self.properties(i, env.entities[iri]):
                     if p.path == (KG.contentLevel,) and is_numeric(p.variation):
                         self.aims.setdefault(iri, []).append(p)
         # skills that move a quantity from one parameter's entity to another's, with their effects
@@ -67,6 +88,22 @@ class JointProblem:
         # membership by node identity: entity nodes are immutable and shared between states
         # until a step replaces them, so most children ask about nodes already asked about
         self._per_node: dict[tuple, tuple[Node, object]] = {}
+
+    def properties(self, row: int, node: Node) -> tuple:
+        """The property variations row `row` aims at for this entity (`quantified.row_properties`),
+        cached: they depend on the entity's own values of properties no skill changes."""
+        key = (row, node.id)
+        found = self._row_properties.get(key)
+        if found is None:
+            found = self._row_properties[key] = row_properties(self.rows[row], node, self.changed,
+                                                               self.incomplete)
+        return found
+
+    def aimed(self, row: int, node: Node) -> bool:
+        """Whether the moves aim this row at the entity now (its guard holds, its spare not)."""
+        aim = self.rows[row]
+        return (aim.guard is None or self.conforms(aim.guard, node)) and \
+            (aim.spare is None or not self.conforms(aim.spare, node))
 
     def per_node(self, key, node: Node, compute):
         """`compute(node)` cached per `key` and node (the cache keeps the node alive, so its id
@@ -109,22 +146,38 @@ class JointProblem:
         return Decimal(1) if self.metric == "steps" else step.duration(env)
 
     def members(self, env: Environment) -> list[list[URIRef]]:
-        return [[e for e in self.admitted[i] if self.conforms(v, env.entities[e])]
-                for i, v in enumerate(self.variations)]
+        """The members of every evaluated shape (the one-entity parts first)."""
+        return [[e for e in self.evaluated_admitted[i] if self.conforms(v, env.entities[e])]
+                for i, v in enumerate(self.evaluated)]
 
     def satisfied(self, env: Environment) -> bool:
-        return self.matched(self.members(env))
+        return self.matched(self.members(env), env)
 
-    def matched(self, members: list[list[URIRef]]) -> bool:
-        return len(maximum_matching(dict(enumerate(members)))) == len(self.variations)
+    def matched(self, members: list[list[URIRef]], env: Environment) -> bool:
+        """The goal test on the members of `env`: the check's own decision (with relations
+        between parts, the check's assignment under them)."""
+        if self.parts:
+            return decide(self.elements, self.parts, members).holds
+        if self.relations:
+            related = assign_related(env, self.knowledge, dict(enumerate(members)), self.relations,
+                                     self._names, self._names, 0)
+            return related is not None and len(related.matching) == self.elements
+        return len(maximum_matching(dict(enumerate(members)))) == self.elements
 
     def members_after(self, members: list[list[URIRef]], env: Environment, macro) -> list[list[URIRef]]:
         """The members after a macro, from those before it: only the entities it names change."""
         touched = {v for step in macro for _, v in step.arguments if isinstance(v, URIRef)}
         return [[e for e in before if e not in touched]
-                + [e for e in touched if e in self.admitted_sets[i]
+                + [e for e in touched if e in self.evaluated_sets[i]
                    and self.conforms(variation, env.entities[e])]
-                for i, (variation, before) in enumerate(zip(self.variations, members, strict=True))]
+                for i, (variation, before) in enumerate(zip(self.evaluated, members, strict=True))]
+
+
+def _admitted_row(row: Aim, env: Environment, knowledge: Knowledge) -> tuple[URIRef, ...]:
+    """The entities a row could aim at: admitted by its shape and, if it has one, its guard."""
+    guarded = None if row.guard is None else {n.id for n in admitted(row.guard, env, knowledge)}
+    return tuple(n.id for n in admitted(row.shape, env, knowledge)
+                 if guarded is None or n.id in guarded)
 
 
 def fits(node: Node, concept: URIRef | None, knowledge: Knowledge) -> bool:

@@ -166,7 +166,7 @@ class JointSearch:
             g = cost + added
             if g == floor:
                 members = problem.members(state) if members is None else members
-                if problem.matched(problem.members_after(members, nxt, macro)):
+                if problem.matched(problem.members_after(members, nxt, macro), nxt):
                     yield None, (*steps, *macro), g
                     return
             child = self._delta(delta, nxt, macro)

@@ -30,7 +30,8 @@ from kgoal.planning.targets import LevelSets, admitted
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.algebra import Fixed, InstanceVariation, PropertyVariation, same_value
 from kgoal.variations.intervals import interval_set, is_numeric
-from kgoal.variations.matching import min_cost_assignment
+from kgoal.variations.matching import b_matching, min_cost_assignment
+from kgoal.variations.quantifiers import CountedPart
 
 
 def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
@@ -67,7 +68,43 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
         if not fitting:
             return f"{name} cannot be met: " + "; ".join(reasons)
         needs.append([(node, _minimum_level(node, variation, levels)) for node in fitting])
-    return _not_enough_liquid(env, doc, needs, given)
+    if not given.concepts_fixed:
+        return None
+    return _too_few_entities(env, doc, levels, skills, given) or \
+        _not_enough_liquid(env, doc, needs, given)
+
+
+def _too_few_entities(env: Environment, doc: GoalDocument, levels: LevelSets,
+                      skills: tuple[SkillDefinition, ...], given: Assumptions) -> str | None:
+    """The one-entity parts and the counted parts' minimums take distinct entities (the check's
+    b-matching): each from those of its concept that no skill is missing for (the element
+    proofs' `_cannot_fix` and `_never_assigned`), and no skill makes an entity or changes what
+    it is."""
+    goal, knowledge = doc.goal, levels.knowledge
+    counted = [(j, p) for j, p in enumerate(goal.parts) if isinstance(p, CountedPart) and p.least]
+    if not counted:
+        return None
+
+    def could(variation: InstanceVariation) -> list[URIRef]:
+        return [n.id for n in admitted(variation, env, knowledge)
+                if not (_cannot_fix(n, variation, levels, given)
+                        or _never_assigned(n, variation, knowledge, skills))]
+
+    candidates = {i: could(v) for i, v in enumerate(goal.instance_variations)}
+    capacities = {}
+    for j, part in counted:
+        candidates[("part", j)] = could(part.variation)
+        capacities[("part", j)] = part.least
+        if len(candidates[("part", j)]) < part.least:
+            return (f"{_shown_id(doc.part_id(j))} asks for at least {part.least} entities in "
+                    f"[{part.variation.describe()}], but only {len(candidates[('part', j)])} of the "
+                    "environment's could come to be, whatever the skills do")
+    needed = len(goal.instance_variations) + sum(p.least for _, p in counted)
+    found = sum(len(m) for m in b_matching(candidates, capacities).values())
+    if found < needed:
+        return (f"the goal needs {needed} different entities, but at most {found} can take the "
+                "parts they would play (no skill changes what an entity is)")
+    return None
 
 
 def _totals(env: Environment) -> tuple[Decimal, Decimal]:
@@ -226,5 +263,8 @@ def _not_enough_liquid(env: Environment, doc: GoalDocument, needs, given: Assump
 
 
 def _name(doc: GoalDocument, index: int) -> str:
-    variation_id = doc.variation_id(index)
+    return _shown_id(doc.variation_id(index))
+
+
+def _shown_id(variation_id: str) -> str:
     return variation_id if variation_id.startswith("_:") else short(variation_id)
