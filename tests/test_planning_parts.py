@@ -9,6 +9,7 @@ programming and the goal decided by the check itself.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from decimal import Decimal
 
@@ -40,6 +41,7 @@ from kgoal.variations.quantifiers import CountedPart, Universal
 from kgoal.variations.shares import Comparator, RelativeBound
 
 TEA = closed("0.23", "0.27")
+KAIROS = importlib.util.find_spec("up_kairos") is not None
 
 
 def kitchen(knowledge, levels, volumes=None, carton="0.5"):
@@ -122,6 +124,7 @@ def test_plans_are_optimal_and_verified(knowledge, pouring, name, levels, volume
     assert steps.status in (PlanStatus.PLANNED, PlanStatus.SATISFIED) and steps.verified
     assert check(apply_plan(env, steps.steps), doc, knowledge).satisfied
     assert len(steps.steps) == best, [s.describe() for s in steps.steps]
+    _kairos_agrees(env, doc, knowledge, steps)
     quick = plan(env, doc, knowledge, metric="duration")
     assert check(apply_plan(env, quick.steps), doc, knowledge).satisfied
     # the least duration over plans of up to one pour more than the planner's, two at most (three
@@ -171,6 +174,18 @@ def test_random_kitchens_agree_with_brute_force(knowledge, case):
         assert result.verified and check(apply_plan(env, result.steps), doc, knowledge).satisfied
     if result.status is PlanStatus.UNREACHABLE:
         assert result.proven, result.explanation
+    _kairos_agrees(env, doc, knowledge, result)
+
+
+def _kairos_agrees(env, doc, knowledge, joint) -> None:
+    """Where up-kairos is installed, the kairos strategy (its own encoding of the parts) gives
+    the same status and a verified plan never cheaper than the joint planner's optimum."""
+    if not KAIROS:
+        return
+    other = plan(env, doc, knowledge, strategy="kairos")
+    assert other.status is joint.status, other.explanation
+    if other.status is PlanStatus.PLANNED:
+        assert other.verified and other.cost >= joint.cost, [s.describe() for s in other.steps]
 
 
 def test_a_cup_that_is_fine_is_not_poured_out(knowledge):

@@ -8,8 +8,6 @@ checking the result against the goal before returning it.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from kgoal.check.verdict import check
 from kgoal.model.errors import PlannerBugError
 from kgoal.planning.avoid import explain_avoided
@@ -22,7 +20,6 @@ from kgoal.planning.skills import load_skills
 from kgoal.planning.steps import apply_plan
 from kgoal.planning.targets import LevelSets
 from kgoal.planning.unreachable import lasting_side_effects, prove_unreachable
-from kgoal.variations.relations import MatchedReference
 
 SHOWN_BLOCKERS = 3  # reasons out of reach an explanation names at most
 
@@ -43,26 +40,10 @@ def joint_plan(request: PlanRequest) -> PlanResult:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof, proven=True)
     outside = outside_joint(env, doc.goal.evaluated, knowledge, skills.values()) + \
         parts_outside_joint(doc.goal.parts, skills.values(), env, knowledge)
-    if outside and beyond_kairos(doc):
-        # Kairos encodes one-entity parts only: the joint search answers, claiming no optimum
-        # and proving nothing by failing
-        result = _searched(request, skills, complete=False, levels=levels)
-        return replace(result, planner="joint", fallback=(
-            f"outside the joint planner's fragment ({'; '.join(outside[:SHOWN_BLOCKERS])}), and "
-            "Kairos does not encode counted, universal or share parts or relations between parts: "
-            "the joint search's answer, not proven the cheapest"))
     if outside:
         return fall_back(request, outside,
                          lambda r, ceiling: _searched(r, skills, complete=False, ceiling=ceiling))
     return _searched(request, skills, levels=levels)
-
-
-def beyond_kairos(doc) -> bool:
-    """Whether the goal uses what only the joint search plans: counted or universal parts,
-    bounds relative to another property, or relations between parts."""
-    goal = doc.goal
-    return bool(goal.parts) or any(v.bounds or v.relations or any(
-        isinstance(p.variation, MatchedReference) for p in v.properties) for v in goal.instance_variations)
 
 
 def _searched(request: PlanRequest, skills, complete: bool = True,

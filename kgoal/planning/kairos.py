@@ -11,16 +11,21 @@ expressions: pour everything, fill up, or land the source or the target on a lev
 aims at (`targets.aim_points`, on the millilitre grid). What changes is encoded as fluents:
 content levels, and the truth values skills assign (open, dirty). What no encoded skill changes
 is checked once, before the encoding: concepts, a step's reach and grasp, precondition parts
-on unchanging properties. The fragment: goals on content levels and on truth values; skills
-whose effects move, raise, lower or assign a level, or assign a constant. A skill outside it
+on unchanging properties. The fragment: goals on content levels and on truth values, with
+counted and universal parts and levels bounded by a share of a property no encoded skill changes
+(written out over the admitted entities: a universal as "each in scope meets the requirement or
+leaves the scope", a maximum m as "no m + 1 of them all in the shape", the minimums with the
+one-entity parts as a disjunction over their assignments to distinct entities); skills whose
+effects move, raise, lower or assign a level, or assign a constant. A skill outside it
 (pick-and-place) is left out and said so, and an unsolvable answer then proves nothing.
+Relations between parts are outside it.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from decimal import Decimal
 from fractions import Fraction
 
@@ -33,12 +38,16 @@ from kgoal.model.knowledge import local, short
 from kgoal.model.terms import KG
 from kgoal.planning.grasp import grasp_failures, robot_gripper, width_across
 from kgoal.planning.problem import entity_parameters, fits
+from kgoal.planning.quantified import bound_interval
 from kgoal.planning.results import PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.skills import Effect, SkillDefinition, load_skills, transfer_effects
 from kgoal.planning.steps import InfeasibleStep, Step, apply_step, free_room, reach_failures
 from kgoal.planning.targets import admitted, aim_points, level_set
-from kgoal.variations.algebra import Fixed, InstanceVariation
+from kgoal.variations.algebra import EnvironmentVariation, Fixed, InstanceVariation, PropertyVariation
 from kgoal.variations.intervals import interval_set, is_numeric
+from kgoal.variations.logic import Negation
+from kgoal.variations.quantifiers import CountedPart, Universal
+from kgoal.variations.relations import part_relations
 
 MILLILITRE = Decimal("0.001")
 MAX_ASSIGNMENTS = 5000  # disjuncts of the type-A goal the encoding writes out at most
@@ -99,7 +108,7 @@ def kairos_plan(request: PlanRequest) -> PlanResult:
         from unified_planning.shortcuts import OneshotPlanner, get_environment
     except ImportError:
         raise KairosMissing(EXTRA) from None
-    encoding = Encoding(env, doc.goal.instance_variations, knowledge, load_skills(knowledge), request)
+    encoding = Encoding(env, doc.goal, knowledge, load_skills(knowledge), request)
     up_env = get_environment()
     up_env.credits_stream = None
     if "kairos" not in up_env.factory.engines:
@@ -159,12 +168,16 @@ def _millilitres(litres: Decimal, what: str) -> int:
 class Encoding:
     """The unified-planning problem of one request, and the calls its actions stand for."""
 
-    def __init__(self, env: Environment, variations: tuple[InstanceVariation, ...], knowledge,
+    def __init__(self, env: Environment, goal: EnvironmentVariation, knowledge,
                  skills: dict[URIRef, SkillDefinition], request: PlanRequest):
         from unified_planning import shortcuts as up
 
         self.up, self.env, self.knowledge = up, env, knowledge
-        self.variations = variations
+        self.variations = goal.instance_variations
+        self.parts = goal.parts
+        self._met: dict[tuple[int, URIRef], object] = {}
+        if part_relations(self.variations):
+            raise OutsideFragment("relations between parts are outside the kairos strategy's encoding")
         self.calls: dict[str, Call] = {}
         self.left_out: list[str] = []
         self.containers = [n for n in env.entities.values()
@@ -189,10 +202,7 @@ class Encoding:
                 problem.set_initial_value(self.level(self.objects[node.id]), held)
             for prop, fluent in self.truth.items():
                 problem.set_initial_value(fluent(self.objects[node.id]), node.value(prop) is True)
-        self.points = sorted({_millilitres(p, "a level the goal aims at") * MILLILITRE
-                              for v in variations for prop in v.properties
-                              if prop.path == (KG.contentLevel,) and is_numeric(prop.variation)
-                              for n in self.containers for p in aim_points(level_set(prop, n, knowledge))})
+        self.points = sorted(self._aim_points(goal))
         gripper = robot_gripper(env)
         widths: dict[URIRef, Decimal | None] = {}
 
@@ -210,6 +220,32 @@ class Encoding:
                 self._ground(skill, bindings)
         self.goal = self._goal()
         problem.add_goal(self.goal)
+
+    def _aim_points(self, goal: EnvironmentVariation) -> set[Decimal]:
+        """The levels amounts aim at: the bounds of each numeric contentLevel variation of the
+        goal (a share bound: its interval for each container), and of their complements in the
+        shapes a part's entity may have to leave (an at-most's, a universal's scope)."""
+        left = {id(p.variation) for p in self.parts if isinstance(p, CountedPart) and p.most is not None}
+        left |= {id(p.scope) for p in self.parts if isinstance(p, Universal)}
+        points = set()
+        for shape in goal.evaluated:
+            for node in self.containers:
+                for prop in self._levels(shape, node):
+                    ways = [prop] + ([replace(prop, variation=Negation(prop.variation))]
+                                     if id(shape) in left else [])
+                    points |= {_millilitres(p, "a level the goal aims at") * MILLILITRE
+                               for way in ways for p in aim_points(level_set(way, node, self.knowledge))}
+        return points
+
+    def _levels(self, shape: InstanceVariation, node: Node) -> list[PropertyVariation]:
+        """The shape's numeric contentLevel variations for this entity, its share bounds on the
+        level among them as intervals (the other property is not encoded: no skill changes it)."""
+        levels = [p for p in shape.properties if p.path == (KG.contentLevel,) and is_numeric(p.variation)]
+        for bound in shape.bounds:
+            derived = bound_interval(bound, node) if bound.path == KG.contentLevel else None
+            if derived is not None:
+                levels.append(derived)
+        return levels
 
     def left_out_text(self) -> str:
         return "; ".join(self.left_out)
@@ -350,6 +386,13 @@ class Encoding:
         return up.Or(*parts) if parts else up.FALSE()
 
     def _meets(self, variation: InstanceVariation, node: Node):
+        """The condition that the entity is in the variation (written once per pair)."""
+        key = (id(variation), node.id)
+        if key not in self._met:
+            self._met[key] = self._condition(variation, node)
+        return self._met[key]
+
+    def _condition(self, variation: InstanceVariation, node: Node):
         up = self.up
         conditions = []
         for prop in variation.properties:
@@ -366,18 +409,65 @@ class Encoding:
             else:
                 raise OutsideFragment(f"the goal's {local(prop.path[0])} is outside the kairos "
                                       "strategy's encoding")
+        for bound in variation.bounds:
+            if bound.other in self.changed or (bound.path in self.changed and bound.path != KG.contentLevel):
+                raise OutsideFragment(f"the goal's bound {bound.describe()} is outside the kairos "
+                                      "strategy's encoding")
+            derived = bound_interval(bound, node) if node in self.containers else None
+            if bound.path not in self.changed or derived is None:
+                conditions.append(up.TRUE() if bound.contains(node) else up.FALSE())
+            else:
+                conditions.append(self._members(derived.variation, self.level(self.objects[node.id])))
         return up.And(*conditions) if conditions else up.TRUE()
 
     def _goal(self):
-        """Type-A: some assignment of the variations to distinct admitted entities meets all."""
+        """Type-A: some assignment of the variations, and of each counted part's minimum, to
+        distinct admitted entities meets all; and every universal and maximum holds."""
         up = self.up
         options = [admitted(v, self.env, self.knowledge) for v in self.variations]
-        if math.prod(len(row) for row in options) > MAX_ASSIGNMENTS:
-            raise OutsideFragment(f"the goal has more than {MAX_ASSIGNMENTS} ways to give its "
-                                  "variations entities, more than the kairos strategy writes out")
+        counted = [(p.variation, p.least, admitted(p.variation, self.env, self.knowledge))
+                   for p in self.parts if isinstance(p, CountedPart) and p.least]
+        self._too_many(math.prod(len(row) for row in options)
+                       * math.prod(math.comb(len(row), least) for _, least, row in counted))
         meets = [{n.id: self._meets(v, n) for n in row}
                  for v, row in zip(self.variations, options, strict=True)]
-        disjuncts = [up.And(*(meets[i][n.id] for i, n in enumerate(choice)))
-                     for choice in itertools.product(*options)
-                     if len({n.id for n in choice}) == len(choice)]
-        return up.Or(*disjuncts) if disjuncts else up.FALSE()
+        disjuncts = []
+        minimums = [list(itertools.combinations(row, least)) for _, least, row in counted]
+        for choice in itertools.product(*options):
+            for picks in itertools.product(*minimums):
+                taken = [n.id for n in choice] + [n.id for pick in picks for n in pick]
+                if len(set(taken)) == len(taken):
+                    disjuncts.append(_all(up, [meets[i][n.id] for i, n in enumerate(choice)]
+                                          + [self._meets(v, n) for (v, _, _), pick in zip(counted, picks,
+                                                                                         strict=True)
+                                             for n in pick]))
+        matched = up.Or(*disjuncts) if disjuncts else up.FALSE()
+        if not self.parts:
+            return matched
+        return _all(up, [matched, *(c for part in self.parts for c in self._part_conditions(part))])
+
+    def _part_conditions(self, part):
+        """A universal: each admitted entity is out of its scope or meets its requirement; a
+        maximum m: no m + 1 admitted entities are all in its variation."""
+        up = self.up
+        if isinstance(part, Universal):
+            meets = {n.id for n in admitted(part.requirement, self.env, self.knowledge)}
+            return [up.Or(up.Not(self._meets(part.scope, n)),
+                          self._meets(part.requirement, n) if n.id in meets else up.FALSE())
+                    for n in admitted(part.scope, self.env, self.knowledge)]
+        if part.most is None:
+            return []
+        row = admitted(part.variation, self.env, self.knowledge)
+        self._too_many(math.comb(len(row), part.most + 1))
+        return [up.Not(_all(up, [self._meets(part.variation, n) for n in group]))
+                for group in itertools.combinations(row, part.most + 1)]
+
+    @staticmethod
+    def _too_many(ways: int) -> None:
+        if ways > MAX_ASSIGNMENTS:
+            raise OutsideFragment(f"the goal has more than {MAX_ASSIGNMENTS} ways to give its "
+                                  "variations entities, more than the kairos strategy writes out")
+
+
+def _all(up, conditions: list):
+    return up.And(*conditions) if conditions else up.TRUE()

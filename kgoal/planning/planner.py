@@ -16,8 +16,8 @@ from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
 from kgoal.planning.avoid import Avoided
 from kgoal.planning.results import MAX_EXPANSIONS, METRICS, TIMEOUT, PlanRequest, PlanResult, PlanStatus
+from kgoal.planning.strategies import PLANS_PARTS, strategy_names
 from kgoal.planning.strategies import strategy as find_strategy
-from kgoal.planning.strategies import strategy_names
 from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.relations import MatchedReference, part_relations
 from kgoal.variations.zones import BallZone, BoxZone
@@ -43,7 +43,8 @@ def plan(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str 
         raise KGoalError("avoid takes Avoided steps (kgoal.planning.avoid.Avoided)")
     if timeout is not None and not timeout > 0:
         raise KGoalError(f"the planning timeout must be a positive number of seconds, not {timeout}")
-    if strategy != "joint" and (doc.goal.parts or any(v.bounds for v in doc.goal.instance_variations)):
+    goal = doc.goal
+    if strategy not in PLANS_PARTS and (goal.parts or any(v.bounds for v in goal.instance_variations)):
         refused = _unplanned_parts(env, doc, knowledge, metric, strategy)
         if refused is not None:
             return refused
@@ -99,8 +100,8 @@ def _refuse_places_without_poses(env: Environment, doc: GoalDocument, knowledge:
 
 def _unplanned_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge, metric: str,
                      strategy: str) -> PlanResult | None:
-    """Only the joint strategy plans counted and universal parts and relative bounds (its goal
-    test is the check): under another strategy such a goal is planned only when it already
+    """Only the joint and kairos strategies plan counted and universal parts and relative
+    bounds (`strategies.PLANS_PARTS`): under another strategy such a goal is planned only when it already
     holds (nothing to do); otherwise the part it cannot plan for is named, rather than a plan
     for the rest passed off as a plan for the goal."""
     result = check(env, doc, knowledge)
@@ -111,11 +112,11 @@ def _unplanned_parts(env: Environment, doc: GoalDocument, knowledge: Knowledge, 
         variation = next(o for o in result.outcomes if o.variation.bounds)
         raise UnplannableGoalError(
             f"the {strategy} strategy does not plan for bounds relative to another property, such "
-            f"as {variation.id}'s {variation.variation.bounds[0].describe()} (the joint strategy "
-            "does)", file=doc.source,
+            f"as {variation.id}'s {variation.variation.bounds[0].describe()} (the joint and kairos "
+            "strategies do)", file=doc.source,
             term=variation.id)
     failing = next((p for p in result.parts if not p.holds), result.parts[0])
     raise UnplannableGoalError(
         f"the {strategy} strategy does not plan for \"{failing.part.quantifier.value}\" parts "
         f"such as {failing.id} ({failing.part.describe()}); it plans goals whose parts each ask "
-        "for one entity (the joint strategy plans them)", file=doc.source, term=failing.id)
+        "for one entity (the joint and kairos strategies plan them)", file=doc.source, term=failing.id)

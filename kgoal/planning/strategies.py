@@ -24,6 +24,11 @@ STRATEGIES: dict[str, str] = {
 }
 
 
+# the strategies that plan counted and universal parts and share bounds (the others plan such a
+# goal only when it already holds)
+PLANS_PARTS = frozenset({"joint", "kairos"})
+
+
 def strategy_names() -> tuple[str, ...]:
     return tuple(STRATEGIES)
 
