@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import random
 from decimal import Decimal
 
 import pytest
 from brute_force import optimum_with_parts
 from helpers import run_cli
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 from rdflib import URIRef
 
 from kgoal.check.verdict import check
@@ -139,28 +138,29 @@ def test_plans_are_optimal_and_verified(knowledge, pouring, name, levels, volume
 GRID = [str(Decimal(k) / 20) for k in range(7)]  # 0.0, 0.05, ... 0.3 L
 
 
-@st.composite
-def random_kitchens(draw):
-    """Two or three cups of 0.2-0.3 L at levels on a 50 mL grid, a carton holding 0-0.5 L or
-    none, and one of the goals above."""
-    count = draw(st.integers(2, 3))
-    volumes = [draw(st.sampled_from(["0.2", "0.25", "0.3"])) for _ in range(count)]
-    levels = [draw(st.sampled_from([g for g in GRID if Decimal(g) <= Decimal(v)])) for v in volumes]
-    carton = draw(st.sampled_from([None, "0.0", "0.2", "0.5"]))
-    return draw(st.sampled_from(sorted(GOALS))), levels, volumes, carton
+def random_kitchen(seed: int):
+    """Two or three cups of 0.2-0.3 L at levels on a 50 mL grid, a carton holding 0.2-0.5 L
+    (none, or an empty one, one time in four), and one of the goals above."""
+    draw = random.Random(seed)
+    count = draw.choice([2, 3])
+    volumes = [draw.choice(["0.2", "0.25", "0.3"]) for _ in range(count)]
+    levels = [draw.choice([g for g in GRID if Decimal(g) <= Decimal(v)]) for v in volumes]
+    carton = draw.choice([None, "0.0", "0.2", "0.5", "0.5", "0.3", "0.4", "0.2"])
+    return draw.choice(sorted(GOALS)), levels, volumes, carton
 
 
-@settings(max_examples=14, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(case=random_kitchens())
-def test_random_kitchens_agree_with_brute_force(knowledge, case):
+@pytest.mark.parametrize("seed", range(16))
+def test_random_kitchens_agree_with_brute_force(knowledge, seed):
     """Status and fewest steps as the oracle finds them within two pours: a goal it reaches is
     planned (or satisfied) in as many steps; one it cannot reach in two is unreachable or
-    planned in more; a proven unreachable goal the oracle never reaches."""
-    name, levels, volumes, carton = case
-    env = kitchen(knowledge, levels, volumes, carton)
-    parts, elements = GOALS[name]()
-    doc = document(knowledge, parts, elements)
+    planned in more; a proven unreachable goal the oracle never reaches. A kitchen already in
+    its goal is drawn again (up to four times), so most cases ask for a plan."""
+    for attempt in range(4):
+        name, levels, volumes, carton = random_kitchen(100 * seed + attempt)
+        env = kitchen(knowledge, levels, volumes, carton)
+        doc = document(knowledge, *GOALS[name]())
+        if not check(env, doc, knowledge).satisfied:
+            break
     result = plan(env, doc, knowledge)
     best = optimum_with_parts(env, doc, knowledge, max_steps=2)
     if best is None:

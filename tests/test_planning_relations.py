@@ -8,6 +8,8 @@ from decimal import Decimal
 import pytest
 from brute_force import optimum_related
 from helpers import run_cli
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from rdflib import URIRef
 
 from kgoal.check.verdict import check
@@ -97,6 +99,39 @@ def test_pairing_and_moves_are_optimal_and_verified(knowledge, name):
         assert check(apply_plan(env, result.steps), doc, knowledge).satisfied
         if metric == "steps":
             assert len(result.steps) == best, [s.describe() for s in result.steps]
+
+
+@st.composite
+def random_tableware(draw):
+    """One or two cups, each on the table or on its own saucer, at levels 0, 0.1 or 0.25 L;
+    saucers holding 0 or 0.1 L; one of the goals above."""
+    places = [on("T", "0.6"), on("T", "0.9"), on("S1"), on("S2")]
+    count = draw(st.integers(1, 2))
+    chosen = draw(st.lists(st.sampled_from(range(len(places))), min_size=count, max_size=count, unique=True))
+    cups = {f"C{i + 1}": (places[j], draw(st.sampled_from(["0", "0.1", "0.25"])))
+            for i, j in enumerate(chosen)}
+    saucers = {name: (on("T", x), draw(st.sampled_from(["0", "0.1"])))
+               for name, x in (("S1", "-0.3"), ("S2", "0.3"))}
+    return cups, saucers, draw(st.sampled_from(sorted(CASES)))
+
+
+@settings(max_examples=12, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(case=random_tableware())
+def test_random_tableware_agrees_with_brute_force(knowledge, case):
+    """Status and fewest steps as `optimum_related` finds them over every pairing."""
+    cups, saucers, name = case
+    env = tableware(knowledge, cups, saucers)
+    doc = document(knowledge, *CASES[name][2]())
+    best = optimum_related(env, doc, knowledge)
+    result = plan(env, doc, knowledge)
+    if best is None:
+        assert result.status is PlanStatus.UNREACHABLE or len(result.steps) > 2
+    else:
+        expected = PlanStatus.SATISFIED if best == 0 else PlanStatus.PLANNED
+        assert result.status is expected and len(result.steps) == best, \
+            (result.explanation, [s.describe() for s in result.steps])
+        assert check(apply_plan(env, result.steps), doc, knowledge).satisfied
 
 
 def test_the_nearer_saucer_is_quicker(knowledge):

@@ -24,6 +24,7 @@ from kgoal.model.environment import Environment
 from kgoal.model.knowledge import Knowledge, local, short
 from kgoal.model.terms import KG
 from kgoal.planning.effects import LIQUID_CONSERVED, Assumptions, assumptions
+from kgoal.planning.quantified import changeable
 from kgoal.planning.skills import SkillDefinition
 from kgoal.planning.steps import free_room, litres_held
 from kgoal.planning.targets import LevelSets, admitted
@@ -31,7 +32,7 @@ from kgoal.rdf.goals import GoalDocument
 from kgoal.variations.algebra import Fixed, InstanceVariation, PropertyVariation, same_value
 from kgoal.variations.intervals import interval_set, is_numeric
 from kgoal.variations.matching import b_matching, min_cost_assignment
-from kgoal.variations.quantifiers import CountedPart
+from kgoal.variations.quantifiers import CountedPart, Universal
 
 
 def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
@@ -70,41 +71,61 @@ def prove_unreachable(env: Environment, doc: GoalDocument, knowledge: Knowledge,
         needs.append([(node, _minimum_level(node, variation, levels)) for node in fitting])
     if not given.concepts_fixed:
         return None
-    return _too_few_entities(env, doc, levels, skills, given) or \
-        _not_enough_liquid(env, doc, needs, given)
+    parts = _part_needs(env, doc, levels, skills, given)
+    if isinstance(parts, str):
+        return parts
+    minimums, held = parts
+    return _not_enough_liquid(env, doc, needs + minimums, given, held)
 
 
-def _too_few_entities(env: Environment, doc: GoalDocument, levels: LevelSets,
-                      skills: tuple[SkillDefinition, ...], given: Assumptions) -> str | None:
-    """The one-entity parts and the counted parts' minimums take distinct entities (the check's
-    b-matching): each from those of its concept that no skill is missing for (the element
-    proofs' `_cannot_fix` and `_never_assigned`), and no skill makes an entity or changes what
-    it is."""
+def _part_needs(env: Environment, doc: GoalDocument, levels: LevelSets,
+                skills: tuple[SkillDefinition, ...], given: Assumptions):
+    """What the counted and universal parts ask of entities (no skill makes an entity or changes
+    what it is): a sentence saying why they cannot be met, or what they add to the liquid
+    proof: a row per entity a counted minimum takes (distinct from the one-entity parts', as in
+    the check's b-matching) and the least level each entity a universal must hold for ends with.
+
+    A minimum takes entities of its concept that no skill is missing for (the element proofs'
+    `_cannot_fix` and `_never_assigned`); a universal whose scope is a concept alone (no step
+    takes an entity out of it) must hold for every entity of that concept."""
     goal, knowledge = doc.goal, levels.knowledge
-    counted = [(j, p) for j, p in enumerate(goal.parts) if isinstance(p, CountedPart) and p.least]
-    if not counted:
-        return None
 
-    def could(variation: InstanceVariation) -> list[URIRef]:
-        return [n.id for n in admitted(variation, env, knowledge)
-                if not (_cannot_fix(n, variation, levels, given)
-                        or _never_assigned(n, variation, knowledge, skills))]
+    def why_not(node, variation: InstanceVariation) -> str | None:
+        return _cannot_fix(node, variation, levels, given) or \
+            _never_assigned(node, variation, knowledge, skills)
 
-    candidates = {i: could(v) for i, v in enumerate(goal.instance_variations)}
-    capacities = {}
-    for j, part in counted:
-        candidates[("part", j)] = could(part.variation)
-        capacities[("part", j)] = part.least
-        if len(candidates[("part", j)]) < part.least:
-            return (f"{_shown_id(doc.part_id(j))} asks for at least {part.least} entities in "
-                    f"[{part.variation.describe()}], but only {len(candidates[('part', j)])} of the "
-                    "environment's could come to be, whatever the skills do")
-    needed = len(goal.instance_variations) + sum(p.least for _, p in counted)
-    found = sum(len(m) for m in b_matching(candidates, capacities).values())
-    if found < needed:
-        return (f"the goal needs {needed} different entities, but at most {found} can take the "
-                "parts they would play (no skill changes what an entity is)")
-    return None
+    candidates = {i: [n.id for n in admitted(v, env, knowledge) if not why_not(n, v)]
+                  for i, v in enumerate(goal.instance_variations)}
+    capacities, minimums, held = {}, [], {}
+    for j, part in enumerate(goal.parts):
+        if isinstance(part, CountedPart) and part.least:
+            fitting = [n for n in admitted(part.variation, env, knowledge) if not why_not(n, part.variation)]
+            if len(fitting) < part.least:
+                return (f"{_shown_id(doc.part_id(j))} asks for at least {part.least} entities in "
+                        f"[{part.variation.describe()}], but only {len(fitting)} of the "
+                        "environment's could come to be, whatever the skills do")
+            candidates[("part", j)] = [n.id for n in fitting]
+            capacities[("part", j)] = part.least
+            row = [(n, _minimum_level(n, part.variation, levels, given)) for n in fitting]
+            minimums += [row] * part.least
+        elif isinstance(part, Universal) and not changeable(part.scope):
+            meets = {n.id for n in admitted(part.requirement, env, knowledge)}
+            for node in admitted(part.scope, env, knowledge):
+                why = why_not(node, part.requirement) if node.id in meets else \
+                    f"{short(node.id)} is not an entity it admits (no skill changes what one is)"
+                if why is not None:
+                    return (f"{_shown_id(doc.part_id(j))} asks that every entity in "
+                            f"[{part.scope.describe()}] satisfy [{part.requirement.describe()}], "
+                            f"which no skill can make hold: {why}")
+                held[node.id] = max(held.get(node.id, Decimal(0)),
+                                    _minimum_level(node, part.requirement, levels, given))
+    needed = len(goal.instance_variations) + sum(capacities.values())
+    if capacities:
+        found = sum(len(m) for m in b_matching(candidates, capacities).values())
+        if found < needed:
+            return (f"the goal needs {needed} different entities, but at most {found} can take the "
+                    "parts they would play (no skill changes what an entity is)")
+    return minimums, sum(held.values(), Decimal(0))
 
 
 def _totals(env: Environment) -> tuple[Decimal, Decimal]:
@@ -226,23 +247,36 @@ def _value(node, prop: PropertyVariation) -> str:
     return ", ".join(str(v) for v in values) if values else "no value"
 
 
-def _minimum_level(node, variation: InstanceVariation, levels: LevelSets) -> Decimal:
-    """The least contentLevel the entity can end with and satisfy the variation."""
+def _minimum_level(node, variation: InstanceVariation, levels: LevelSets,
+                   given: Assumptions | None = None) -> Decimal:
+    """The least contentLevel the entity can end with and satisfy the variation (with `given`,
+    also its minimum shares of a property no skill changes, as its capacity)."""
+    least = Decimal(0)
     for prop in variation.properties:
         if prop.path == (KG.contentLevel,) and is_numeric(prop.variation):
             spans = levels.of(prop, node).spans
             if spans and spans[0].lower is not None:
-                return spans[0].lower
-    return Decimal(0)
+                least = spans[0].lower
+                break
+    for bound in variation.bounds if given is not None else ():
+        other = node.value(bound.other)
+        if bound.path == KG.contentLevel and bound.comparator.minimum and given.fixed(bound.other) \
+                and isinstance(other, Decimal):
+            least = max(least, bound.share * other)
+    return least
 
 
-def _not_enough_liquid(env: Environment, doc: GoalDocument, needs, given: Assumptions) -> str | None:
+def _not_enough_liquid(env: Environment, doc: GoalDocument, needs, given: Assumptions,
+                       held: Decimal = Decimal(0)) -> str | None:
     """Distinct entities must end with at least their minimum levels: a min-cost matching of
     variations to entities gives the least total the goal needs (which the environment must
-    hold when liquid is conserved)."""
+    hold when liquid is conserved); so must the entities a universal holds for (`held`, their
+    least levels together), which may be the same entities, so the larger of the two counts."""
     total = sum((n.value(KG.contentLevel) for n in env.entities.values()
                  if isinstance(n.value(KG.contentLevel), Decimal)), Decimal(0))
-    if len(needs) == 1:
+    if not needs:
+        least = Decimal(0)
+    elif len(needs) == 1:
         least = min(level for _, level in needs[0])
     else:
         entities = sorted({node.id for row in needs for node, _ in row}, key=str)
@@ -255,6 +289,7 @@ def _not_enough_liquid(env: Environment, doc: GoalDocument, needs, given: Assump
         if choice is None:
             return "no assignment gives every variation its own entity"
         least = sum((row[e] for row, e in zip(levels, choice, strict=True)), Decimal(0))
+    least = max(least, held)
     if least > total and given.liquid_conserved:
         return (f"{total} L in the whole environment, {least} L needed "
                 f"({'the lower bound' if len(needs) == 1 else 'the lower bounds together'}; "
