@@ -12,7 +12,7 @@ from kgoal.check.verdict import check
 from kgoal.model.errors import PlannerBugError
 from kgoal.planning.avoid import explain_avoided
 from kgoal.planning.fallback import fall_back
-from kgoal.planning.fragment import outside_joint
+from kgoal.planning.fragment import outside_joint, parts_outside_joint
 from kgoal.planning.problem import JointProblem
 from kgoal.planning.results import PlanRequest, PlanResult, PlanStatus
 from kgoal.planning.search import JointSearch
@@ -38,7 +38,8 @@ def joint_plan(request: PlanRequest) -> PlanResult:
     proof = prove_unreachable(env, doc, knowledge, tuple(skills.values()), levels)
     if proof is not None:
         return PlanResult(PlanStatus.UNREACHABLE, metric=metric, explanation=proof, proven=True)
-    outside = outside_joint(env, doc.goal.instance_variations, knowledge, skills.values())
+    outside = outside_joint(env, doc.goal.evaluated, knowledge, skills.values()) + \
+        parts_outside_joint(doc.goal.parts, skills.values(), env, knowledge)
     if outside:
         return fall_back(request, outside,
                          lambda r, ceiling: _searched(r, skills, complete=False, ceiling=ceiling))
@@ -52,7 +53,7 @@ def _searched(request: PlanRequest, skills, complete: bool = True,
     it are looked for."""
     env, doc, knowledge, metric = request.env, request.doc, request.knowledge, request.metric
     problem = JointProblem(env, doc.goal.instance_variations, knowledge, skills, metric, request.avoid,
-                           levels)
+                           levels, doc.goal.parts)
     search = JointSearch(problem, request.max_expansions, request.timeout, ceiling=ceiling)
     outcome = search.search(env)
     if outcome.steps is None:
