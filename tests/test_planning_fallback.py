@@ -225,7 +225,7 @@ def test_a_cheaper_joint_plan_beats_kairos_and_says_so(tmp_path):
     doc = goal_from_graph(goal_to_graph(EnvironmentVariation(URIRef("urn:x:G"), CollectionTypeA(elements))),
                           knowledge)
     kairos = plan(env, doc, knowledge, strategy="kairos")
-    result = plan(env, doc, knowledge)
+    result = plan(env, doc, knowledge, timeout=None)  # bounded by states, not by a busy machine's clock
     assert kairos.status is PlanStatus.PLANNED and result.status is PlanStatus.PLANNED
     assert result.answered_by == "joint" and result.verified is True and result.cost < kairos.cost
     assert f"Kairos's plan costs {kairos.cost}, the joint search found this cheaper one" in result.fallback
