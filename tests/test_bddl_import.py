@@ -126,6 +126,9 @@ BAD = {
         " (:goal (and (cooked ?cup.n.01_1)\n   (forall (?plate.n.04 - plate.n.04)\n"
         "     (forall (?cup.n.01 - cup.n.01) (ontop ?cup.n.01 ?plate.n.04))))))",
         "(forall ...) at goal line 6 is not expressible"),
+    "nested too deep": (HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init)\n (:goal "
+                        + "(not " * 3000 + "(cooked ?cup.n.01_1)" + ")" * 3001 + ")",
+                        "lists nest more than 64 deep at line 4"),
 }
 
 

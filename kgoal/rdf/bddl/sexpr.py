@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from kgoal.model.errors import KGoalError
+from kgoal.model.limits import MAX_NESTING
 
 
 class BddlError(KGoalError):
@@ -57,7 +58,8 @@ _TOKEN = re.compile(r";[^\n]*|\(|\)|[^\s();]+|\s+")
 
 def read_sexpr(text: str, file: str | Path | None = None) -> SList:
     """The one top-level list of `text`; a BddlError naming the line of an unbalanced
-    parenthesis or of text outside it."""
+    parenthesis, of text outside it, or of lists nested deeper than the shapes a goal file may
+    nest (MAX_NESTING: what is read here is walked recursively, and written as nested shapes)."""
     stack: list[tuple[list[Expr], int]] = []
     done: SList | None = None
     line = 1
@@ -70,6 +72,9 @@ def read_sexpr(text: str, file: str | Path | None = None) -> SList:
             raise BddlError(f"text after the closing parenthesis of the problem at line {line}",
                             file=file, line=line)
         if token == "(":
+            if len(stack) >= MAX_NESTING:
+                raise BddlError(f"lists nest more than {MAX_NESTING} deep at line {line}",
+                                file=file, line=line)
             stack.append(([], line))
         elif token == ")":
             if not stack:
