@@ -129,6 +129,23 @@ BAD = {
     "nested too deep": (HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init)\n (:goal "
                         + "(not " * 3000 + "(cooked ?cup.n.01_1)" + ")" * 3001 + ")",
                         "lists nest more than 64 deep at line 4"),
+    "a count of 0": (HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init)\n"
+                     " (:goal (forn (0) (?cup.n.01 - cup.n.01) (cooked ?cup.n.01))))",
+                     "the count 0 asks for nothing"),
+    "a count too large": (HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init)\n"
+                          " (:goal (forn (1000000000000000000000) (?cup.n.01 - cup.n.01)"
+                          " (cooked ?cup.n.01))))",
+                          "the count 1000000000000000000000 is too large"),
+    "an empty goal": (HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init)\n (:goal (and)))",
+                      "(and ...) at goal line 4 is not expressible: it asks for nothing"),
+    "an init whose locations loop": (
+        HEAD + " (:objects cup.n.01_1 - cup.n.01 plate.n.04_1 - plate.n.04)\n"
+        " (:init (ontop cup.n.01_1 plate.n.04_1)\n (inside plate.n.04_1 cup.n.01_1))\n"
+        " (:goal (cooked ?cup.n.01_1)))",
+        "its locations loop (cup.n.01_1 -> plate.n.04_1 -> cup.n.01_1)"),
+    "an object on itself in the init": (
+        HEAD + " (:objects cup.n.01_1 - cup.n.01)\n (:init (ontop cup.n.01_1 cup.n.01_1))\n"
+        " (:goal (cooked ?cup.n.01_1)))", "(cup.n.01_1 relative to itself)"),
 }
 
 

@@ -236,6 +236,9 @@ class GoalWriter:
         for obj, items in self.named.items():
             self.named_part(obj, items)
         self.check_distinct()
+        if not self.parts:
+            self.fail(problem.goal, "it asks for nothing a goal part can state, and a kgoal goal "
+                      "has at least one part")
         goal = self.terms.goal_ns["Goal"]
         g = self.graph
         g.add((goal, RDF.type, SH.NodeShape))

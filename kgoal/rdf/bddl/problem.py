@@ -8,9 +8,11 @@ the file and line (BddlError).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from decimal import Decimal
 from pathlib import Path
 
 from kgoal.model.files import read_text
+from kgoal.model.limits import number_problem
 from kgoal.rdf.bddl.predicates import PREDICATES, Predicate
 from kgoal.rdf.bddl.sexpr import Atom, BddlError, Expr, SList, read_sexpr
 
@@ -217,8 +219,13 @@ class _Reader:
     def count(self, expr: Expr) -> int:
         inner = expr.items[0] if isinstance(expr, SList) and len(expr.items) == 1 else expr
         text = self.atom(inner, "a count")
-        if not text.isdigit():
+        if not (text.isascii() and text.isdigit()):
             self.fail(f"the count {text!r} is not a whole number", expr.line)
+        if problem := number_problem(Decimal(text)):
+            self.fail(f"the count {text} {problem}", expr.line)
+        if int(text) == 0:
+            self.fail("the count 0 asks for nothing (every state has at least 0 such objects); "
+                      "leave the formula out", expr.line)
         return int(text)
 
     def parameter(self, expr: Expr) -> tuple[str, str]:

@@ -98,8 +98,24 @@ def init_scene(terms: ActivityTerms) -> tuple[Scene, list[str]]:
             located[fact.args[0]] = fact
         if init.positive:
             scene.make((fact.predicate.name, *fact.args), True, problem.objects)
+    _refuse_location_loops(located, problem.file)
     notes = [f"left out {name} ({LEFT_OUT[name]}): {count} fact(s)" for name, count in sorted(left.items())]
     return scene, notes
+
+
+def _refuse_location_loops(located: dict[str, Fact], file) -> None:
+    """An init whose locations loop (`ontop a a`, or a on b on a) is no kgoal environment: an
+    entity's place is found by following references to the world."""
+    for start, fact in located.items():
+        seen, obj = [start], fact.args[1]
+        while obj in located and obj not in seen:
+            seen.append(obj)
+            obj = located[obj].args[1]
+        if obj == start:
+            loop = " -> ".join([*seen, start]) if len(seen) > 1 else f"{start} relative to itself"
+            raise NotExpressible(fact.predicate.name, fact.line, f"its locations loop ({loop}), and a "
+                                 "kgoal entity's place is found by following its references",
+                                 file, section="init")
 
 
 LEFT_OUT = {"inroom": "rooms are not objects", "insource": "kgoal has no source-of-substance property"}
