@@ -353,3 +353,12 @@ def test_interchangeable_cups_are_pruned_without_losing_the_optimum(knowledge):
     result = plan(env, doc, knowledge)
     assert len(result.steps) == optimum_steps(env, doc.goal.instance_variations, knowledge) == 2
     assert result.verified
+
+
+def test_planner_is_another_name_for_strategy():
+    """The issue's `--planner joint|paper|kairos` and the README's `--strategy` are one option."""
+    by_strategy = run_cli("plan", KITCHEN_ENV, GOALS / "interval.ttl", "--strategy", "joint", "--json")
+    by_planner = run_cli("plan", KITCHEN_ENV, GOALS / "interval.ttl", "--planner", "joint", "--json")
+    assert by_strategy[0] == 0 and by_planner == by_strategy
+    code, _, err = run_cli("plan", KITCHEN_ENV, GOALS / "interval.ttl", "--planner", "astar")
+    assert code == 2 and "unknown strategy 'astar'; choose one of joint, paper, kairos" in err

@@ -59,9 +59,9 @@ FORMATS = Choices("format", "kgoal.rdf.sparql", "FORMATS")
 
 
 def add_choice(parser: argparse.ArgumentParser, flag: str, choices: Choices, default: str,
-               help: str) -> None:
+               help: str, aliases: tuple[str, ...] = ()) -> None:
     """An option taking one of `choices`; the metavar keeps argparse from listing them early."""
-    parser.add_argument(flag, choices=choices, type=choices, default=default,
+    parser.add_argument(flag, *aliases, choices=choices, type=choices, default=default,
                         metavar=choices.kind.upper(), help=help)
 
 

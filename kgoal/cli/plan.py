@@ -21,7 +21,8 @@ def add_arguments(parser) -> None:
     options.add_choice(parser, "--strategy", options.STRATEGIES, "joint",
                        "joint (default, plans all variations together), paper (the paper's "
                        "per-difference procedure) or kairos (the problem compiled for the Kairos "
-                       "planner; pip install 'kgoal[kairos]')")
+                       "planner; pip install 'kgoal[kairos]'); --planner is the same option",
+                       aliases=("--planner",))
 
 
 def run(args) -> int:
