@@ -27,6 +27,7 @@ from kgoal.variations.algebra import (
     PropertyVariation,
     closed,
 )
+from kgoal.variations.quantifiers import Universal
 from kgoal.variations.relations import MatchedReference
 
 G = "urn:goal:"
@@ -165,3 +166,38 @@ def test_plans_for_relations_are_inside_the_fragment(knowledge):
     env = tableware(knowledge, {"C1": (inside, "0")}, {"S1": (on("T", "-0.3"), "0")})
     (step,) = plan(env, doc, knowledge).steps
     assert "C1 onto S1" in step.describe()
+
+
+def every_cup_on(table_part: str) -> Universal:
+    """Every cup stands on the entity matched to `table_part` (a universal anchored to it)."""
+    requirement = InstanceVariation(properties=(
+        PropertyVariation((KG.location, KG.reference), MatchedReference(URIRef(G + table_part))),
+        PropertyVariation((KG.location, KG.relation), Fixed(KG.OnTop))))
+    return Universal(InstanceVariation(concept=ConceptVariation(KG.Cup)), requirement)
+
+
+@pytest.mark.parametrize("cups, steps", [
+    ({"C1": ("T1", "0.3"), "C2": ("T2", "0.2"), "C3": ("T1", "-0.3")}, 1),
+    ({"C1": ("T1", "0.3"), "C2": ("T2", "0.3"), "C3": ("T2", "-0.3"), "C4": ("T1", "-0.3")}, 2),
+    ({"C1": ("T2", "0.3"), "C2": ("T2", "-0.3")}, 0),
+])
+def test_every_cup_on_the_matched_table(knowledge, cups, steps):
+    """The universal anchored to a part (BDDL's `exists ?t (forall ?c (ontop ?c ?t))`): the
+    planner's goal test is the check's, so it picks the table most cups already stand on and
+    carries the others there."""
+    nodes = [entity(f"urn:e:{t}", KG.Table, width="2", depth="1") for t in ("T1", "T2")]
+    nodes += [entity(f"urn:e:{c}", KG.Cup, location=on(t, x), contentVolume="0.3", contentLevel="0",
+                     isOpen=True) for c, (t, x) in cups.items()]
+    env = build_environment("urn:e:K", nodes, knowledge)
+    table = InstanceVariation(iri=URIRef(G + "Table"), concept=ConceptVariation(KG.Table))
+    goal = EnvironmentVariation(URIRef(G + "Goal"), CollectionTypeA([table]),
+                                parts=(every_cup_on("Table"),))
+    doc = goal_from_graph(goal_to_graph(goal), knowledge)
+    result = plan(env, doc, knowledge)
+    assert result.status is (PlanStatus.SATISFIED if steps == 0 else PlanStatus.PLANNED), result.explanation
+    assert len(result.steps) == steps and (steps == 0 or result.verified)
+    after = apply_plan(env, result.steps)
+    assert check(after, doc, knowledge).satisfied
+    references = {after.entities[URIRef(f"urn:e:{c}")].values_at((KG.location, KG.reference))[0]
+                  for c in cups}
+    assert len(references) == 1  # every cup on one table

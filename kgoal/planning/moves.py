@@ -44,16 +44,18 @@ from kgoal.variations.algebra import (
     BoxZone,
     FiniteSet,
     Fixed,
+    InstanceVariation,
     closed,
     location_parts,
     same_value,
 )
 from kgoal.variations.intervals import IntervalSet, interval_set, is_numeric
 from kgoal.variations.relations import MatchedReference
-from kgoal.world.layout import ROOM
+from kgoal.world.layout import ROOM, Kind, footprint_radius, solid
 
 PRECONDITION_DEPTH = 3  # sub-plans for preconditions nest at most this deep
 ASIDE_TRIES = 4  # free places tried for each thing in the way of a set-down
+TOP_EDGE = 0.02  # metres a thing set on furniture keeps from the edge of its top
 # metres inside a zone's edges a destination is aimed, where the zone has room (at most a
 # quarter of a small one): well inside, then just inside, then anywhere in it
 ZONE_INSETS = (Decimal("0.01"), Decimal("0.003"))
@@ -113,7 +115,7 @@ class MoveGenerator:
                 self.incomplete |= problem.incomplete
                 for prop in properties:
                     if isinstance(prop.variation, MatchedReference):
-                        steps = self._onto_matched(env, node, prop.variation)
+                        steps = self._onto_matched(env, node, prop.variation, problem.variations[i])
                     elif prop.contains(node, problem.knowledge):
                         continue
                     else:
@@ -209,20 +211,23 @@ class MoveGenerator:
         if destination is not None:
             yield from self._carrying(node.id, destination)
 
-    def _onto_matched(self, env: Environment, node: Node, variation: MatchedReference):
+    def _onto_matched(self, env: Environment, node: Node, variation: MatchedReference,
+                      shape: InstanceVariation):
         """Pick-and-place onto each entity that could be matched to the part the entity's
         reference must be (the pairing is chosen by the search with the moves), except the one
-        it stands on already; an entity never goes onto itself."""
+        it stands on already; an entity never goes onto itself. `shape` holds the relation: a
+        one-entity part, or a universal's requirement naming the part it is anchored to."""
         problem = self.problem
-        relation = next(r for r in problem.relations if r.variation is variation)
+        target = next(j for j, v in enumerate(problem.variations[:problem.elements])
+                      if v.iri == variation.part)
         here, _ = location_parts(node.value(KG.location))
-        # how it is to stand there, when its part says (`( kg:location kg:relation )`)
-        how = [p.variation.value for p in problem.variations[relation.source].properties
+        # how it is to stand there, when the shape says (`( kg:location kg:relation )`)
+        how = [p.variation.value for p in shape.properties
                if p.path == (KG.location, KG.relation) and isinstance(p.variation, Fixed)]
         location_now = node.value(KG.location)
         stands = isinstance(location_now, Node) and \
             (not how or same_value(location_now.value(KG.relation), how[0]))
-        for reference in problem.admitted[relation.target]:
+        for reference in problem.admitted[target]:
             if reference == node.id or (reference == here and stands):
                 continue
             destination = self._destination(env, node, onto=reference)
@@ -273,6 +278,10 @@ class MoveGenerator:
         if reference is None:
             self.incomplete.add(f"no reference to place {short(node.id)} on")
             return None
+        if onto is not None and not {KG.x, KG.y} & set(ranges):
+            for axis, span in self._top_of(env, onto, node).items():
+                ranges[axis] = span
+                wanted.setdefault(axis, [])
         # aimed a little inside the zone's edges first (a set-down lands a few millimetres off),
         # with room for the fingers beside the neighbours where there is some, else touching
         # them; sampled nearest the middle first, then searched exactly
@@ -299,6 +308,23 @@ class MoveGenerator:
                                 "that is not one flat box")
         free = free or (inside[0] if inside else middle)
         return location(reference, *(free.get(a, Decimal(0)) for a in AXES))
+
+    def _top_of(self, env: Environment, reference: URIRef, node: Node
+                ) -> dict[URIRef, tuple[Decimal, Decimal]]:
+        """Where on a piece of furniture's top the entity may stand (its footprint inside the
+        edges), so that several things set on one table do not all aim at its middle; nothing
+        for other references (a saucer holds one thing, at its middle)."""
+        knowledge = self.problem.knowledge
+        support = env.entities.get(reference)
+        body = solid(reference, support, knowledge) if support is not None else None
+        own = solid(node.id, node, knowledge)
+        if body is None or own is None or body.kind is not Kind.FURNITURE:
+            return {}
+        margin = footprint_radius(own.shape, own.size) + TOP_EDGE
+        half = [Decimal(f"{extent / 2 - margin:.4f}") for extent in body.size[:2]]
+        if min(half) <= 0:
+            return {}
+        return {KG.x: (-half[0], half[0]), KG.y: (-half[1], half[1])}
 
     def _transfers(self, env: Environment, node: Node, prop):
         level = node.value(prop.path[0])

@@ -24,9 +24,10 @@ from kgoal.planning.skills import SkillDefinition, transfer_effects
 from kgoal.planning.steps import Step, failed_preconditions, robot_base
 from kgoal.planning.targets import LevelSets, admitted, aim_points
 from kgoal.variations.algebra import InstanceVariation
+from kgoal.variations.anchors import decide_anchored, reference_in, universal_anchors
 from kgoal.variations.intervals import IntervalSet, is_numeric
 from kgoal.variations.matching import maximum_matching
-from kgoal.variations.parts import decide
+from kgoal.variations.parts import decide, part_candidates
 from kgoal.variations.relations import part_relations
 
 
@@ -39,8 +40,10 @@ class JointProblem:
                  parts: tuple = ()):
         self.knowledge = knowledge
         self.elements = len(variations)  # the goal's one-entity parts
-        # which part's location reference is the entity matched to which other part
-        self.relations = part_relations(variations) if not parts else ()
+        # which part's location reference is the entity matched to which other part, and
+        # which universals' requirements name the entity matched to a part
+        self.relations = part_relations(variations)
+        self.anchors = universal_anchors(variations, parts)
         self._names = [f"part {i + 1}" for i in range(len(variations))]
         self.parts = parts  # its counted and universal parts
         self.evaluated = variations + tuple(s for p in parts for s in p.shapes)
@@ -156,6 +159,11 @@ class JointProblem:
     def matched(self, members: list[list[URIRef]], env: Environment) -> bool:
         """The goal test on the members of `env`: the check's own decision (with relations
         between parts, the check's assignment under them)."""
+        if self.parts and (self.relations or self.anchors):  # the check's _check_parts
+            decision, _, _ = decide_anchored(self.elements, self.parts, members, False, self.anchors,
+                                             reference_in(env.entities),
+                                             lambda trial: (self._related_decision(trial, env), None))
+            return decision.holds
         if self.parts:
             return decide(self.elements, self.parts, members).holds
         if self.relations:
@@ -163,6 +171,18 @@ class JointProblem:
                                      self._names, self._names, 0)
             return related is not None and len(related.matching) == self.elements
         return len(maximum_matching(dict(enumerate(members)))) == self.elements
+
+    def _related_decision(self, members: list[list[URIRef]], env: Environment):
+        """The decision with the relations between one-entity parts met together with the
+        counted parts' capacities, as the check takes it."""
+        if not self.relations:
+            return decide(self.elements, self.parts, members)
+        candidates, capacity = part_candidates(self.elements, self.parts, members)
+        names = [f"shape {i + 1}" for i in range(len(members))]
+        related = assign_related(env, self.knowledge, candidates, self.relations, names, names, 0,
+                                 capacity)
+        return decide(self.elements, self.parts, members,
+                      matching={i: list(e) for i, e in related.entities.items()} if related else None)
 
     def members_after(self, members: list[list[URIRef]], env: Environment, macro) -> list[list[URIRef]]:
         """The members after a macro, from those before it: only the entities it names change."""
