@@ -201,3 +201,22 @@ def test_every_cup_on_the_matched_table(knowledge, cups, steps):
     references = {after.entities[URIRef(f"urn:e:{c}")].values_at((KG.location, KG.reference))[0]
                   for c in cups}
     assert len(references) == 1  # every cup on one table
+
+
+def test_a_relation_beside_a_counted_part(knowledge):
+    """A cup on the saucer, and at least two other cups with tea: the pairing, the counted
+    part's distinct entities and the move are chosen together (one carry: C3 onto a saucer)."""
+    from kgoal.variations.quantifiers import CountedPart
+
+    cups = {"C1": (on("T", "0.6"), "0.25"), "C2": (on("T", "0.9"), "0.25"), "C3": (on("T", "-0.6"), "0")}
+    env = tableware(knowledge, cups)
+    tea = InstanceVariation(iri=URIRef(G + "Tea"), concept=ConceptVariation(KG.Cup),
+                            properties=(PropertyVariation(KG.contentLevel, TEA),))
+    parts = CollectionTypeA([cup_on("Cup", "Saucer"), saucer("Saucer")])
+    goal = EnvironmentVariation(URIRef(G + "Goal"), parts, parts=(CountedPart(tea, 2),))
+    doc = goal_from_graph(goal_to_graph(goal), knowledge)
+    result = plan(env, doc, knowledge)
+    assert result.status is PlanStatus.PLANNED and result.verified, result.explanation
+    assert len(result.steps) == 1
+    assert URIRef("urn:e:C3") in [v for _, v in result.steps[0].arguments]
+    assert check(apply_plan(env, result.steps), doc, knowledge).satisfied
