@@ -23,6 +23,7 @@ from kgoal.model.knowledge import Knowledge, short
 from kgoal.model.terms import KG
 from kgoal.variations.assignment import AssignmentProblem, Link, minimal_conflict, solve
 from kgoal.variations.comparison import Comparison
+from kgoal.variations.parts import Decision, GoalPart, decide, part_candidates
 from kgoal.variations.relations import MatchedReference, PartRelation
 from kgoal.variations.values import AXES, location_parts
 from kgoal.world.layout import LayoutError, WorldFrames, no_pose
@@ -216,3 +217,19 @@ def _failing(pairs: _Pairs, relation: PartRelation, candidates, names, ids, conf
                f"no choice among them leaves distinct entities for every part{with_others}")
     return Comparison("Relation", False, variation=source_id, target=ids[relation.target],
                       message=message)
+
+
+def related_decision(env: Environment, knowledge: Knowledge, elements: int, parts: Sequence[GoalPart],
+                     relations: Sequence[PartRelation], members: Sequence[Sequence[URIRef]],
+                     shared: bool, names: Sequence[str], ids: Sequence[str], shown: int | None = 0
+                     ) -> tuple[Decision, RelatedAssignment | None]:
+    """A goal with counted or universal parts decided on its shapes' members, with the relations
+    between its one-entity parts met by one assignment together with the counted parts'
+    capacities; and that assignment (None without relations). The check and the planner's goal
+    test both decide so."""
+    if not relations:
+        return decide(elements, parts, members, shared), None
+    candidates, capacity = part_candidates(elements, parts, members)
+    related = assign_related(env, knowledge, candidates, relations, names, ids, shown, capacity)
+    matching = {i: list(e) for i, e in related.entities.items()} if related else None
+    return decide(elements, parts, members, shared, matching), related

@@ -25,7 +25,7 @@ from kgoal.variations.anchors import decide_anchored, reference_in, universal_an
 from kgoal.variations.extremes import Empty
 from kgoal.variations.instances import InstanceVariation
 from kgoal.variations.matching import b_competing_group, competing_group, maximum_matching
-from kgoal.variations.parts import decide, part_candidates, part_indices
+from kgoal.variations.parts import decide, part_indices
 from kgoal.variations.quantifiers import CountedPart, CountVerdict, Universal, UniversalVerdict, names
 from kgoal.variations.relations import part_relations
 from kgoal.variations.spans import interval_set, is_numeric
@@ -596,14 +596,10 @@ def _related_decision(env: Environment, doc: GoalDocument, knowledge: Knowledge,
     goal = doc.goal
     variations = goal.instance_variations
     relations = part_relations(variations, doc.source)
-    related = None
-    if relations:
-        from kgoal.check.relations import assign_related  # with the world layer: only when needed
+    if not relations:
+        return decide(len(variations), goal.parts, members, goal.shared), None
+    from kgoal.check.relations import related_decision  # with the world layer: only when needed
 
-        candidates, capacity = part_candidates(len(variations), goal.parts, members)
-        ids = [doc.variation_id(i) for i in range(len(goal.evaluated))]
-        related = assign_related(env, knowledge, candidates, relations, [short_id(i) for i in ids],
-                                 ids, SHOWN_CANDIDATES, capacity)
-    decision = decide(len(variations), goal.parts, members, goal.shared,
-                      {i: list(e) for i, e in related.entities.items()} if related else None)
-    return decision, related
+    ids = [doc.variation_id(i) for i in range(len(goal.evaluated))]
+    return related_decision(env, knowledge, len(variations), goal.parts, relations, members,
+                            goal.shared, [short_id(i) for i in ids], ids, SHOWN_CANDIDATES)

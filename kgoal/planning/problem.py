@@ -12,7 +12,7 @@ from decimal import Decimal
 
 from rdflib import URIRef
 
-from kgoal.check.relations import assign_related
+from kgoal.check.relations import assign_related, related_decision
 from kgoal.model.environment import Environment, Node
 from kgoal.model.knowledge import Knowledge
 from kgoal.model.terms import KG
@@ -27,7 +27,6 @@ from kgoal.variations.algebra import InstanceVariation
 from kgoal.variations.anchors import decide_anchored, reference_in, universal_anchors
 from kgoal.variations.intervals import IntervalSet, is_numeric
 from kgoal.variations.matching import maximum_matching
-from kgoal.variations.parts import decide, part_candidates
 from kgoal.variations.relations import part_relations
 
 
@@ -47,6 +46,7 @@ class JointProblem:
         self._names = [f"part {i + 1}" for i in range(len(variations))]
         self.parts = parts  # its counted and universal parts
         self.evaluated = variations + tuple(s for p in parts for s in p.shapes)
+        self._shapes = [f"shape {i + 1}" for i in range(len(self.evaluated))]
         # what the moves aim at: row i < elements is element i, then the parts' rows
         self.rows: list[Aim] = aims(variations, parts)
         self.variations = tuple(row.shape for row in self.rows)
@@ -159,30 +159,17 @@ class JointProblem:
     def matched(self, members: list[list[URIRef]], env: Environment) -> bool:
         """The goal test on the members of `env`: the check's own decision (with relations
         between parts, the check's assignment under them)."""
-        if self.parts and (self.relations or self.anchors):  # the check's _check_parts
-            decision, _, _ = decide_anchored(self.elements, self.parts, members, False, self.anchors,
-                                             reference_in(env.entities),
-                                             lambda trial: (self._related_decision(trial, env), None))
+        if self.parts:  # as the check decides such a goal (`check.verdict._check_parts`)
+            decision, _, _ = decide_anchored(
+                self.elements, self.parts, members, False, self.anchors, reference_in(env.entities),
+                lambda trial: related_decision(env, self.knowledge, self.elements, self.parts,
+                                               self.relations, trial, False, self._shapes, self._shapes))
             return decision.holds
-        if self.parts:
-            return decide(self.elements, self.parts, members).holds
         if self.relations:
             related = assign_related(env, self.knowledge, dict(enumerate(members)), self.relations,
                                      self._names, self._names, 0)
             return related is not None and len(related.matching) == self.elements
         return len(maximum_matching(dict(enumerate(members)))) == self.elements
-
-    def _related_decision(self, members: list[list[URIRef]], env: Environment):
-        """The decision with the relations between one-entity parts met together with the
-        counted parts' capacities, as the check takes it."""
-        if not self.relations:
-            return decide(self.elements, self.parts, members)
-        candidates, capacity = part_candidates(self.elements, self.parts, members)
-        names = [f"shape {i + 1}" for i in range(len(members))]
-        related = assign_related(env, self.knowledge, candidates, self.relations, names, names, 0,
-                                 capacity)
-        return decide(self.elements, self.parts, members,
-                      matching={i: list(e) for i, e in related.entities.items()} if related else None)
 
     def members_after(self, members: list[list[URIRef]], env: Environment, macro) -> list[list[URIRef]]:
         """The members after a macro, from those before it: only the entities it names change."""
