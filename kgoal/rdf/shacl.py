@@ -166,12 +166,15 @@ class ShapeReader:
         """A cardinality (sh:minCount, sh:qualifiedMinCount): a whole number, 0 or more, written
         as an integer literal (SHACL engines refuse `2e0` or `2.0` there)."""
         number = self.number(node, key)
-        if number is not None and (number < 0 or number != number.to_integral_value()):
+        if number is None:
+            return None
+        if number < 0 or number != number.to_integral_value():
             self.fail(f"{sh_name(key)} {number} must be a whole number, 0 or more", key)
-        if number is not None and not isinstance(self.single(node, key).toPython(), int):
-            self.fail(f"{sh_name(key)} {_shown(self.single(node, key))} must be written as an "
-                      f"integer ({number.normalize():f}, an xsd:integer), as SHACL requires", key)
-        return None if number is None else int(number)
+        term = self.single(node, key)
+        if not isinstance(term.toPython(), int):
+            self.fail(f"{sh_name(key)} {_shown(term)} must be written as an integer "
+                      f"({number.normalize():f}, an xsd:integer), as SHACL requires", key)
+        return int(number)
 
     def path(self, shape: Identifier) -> tuple[URIRef, ...]:
         path = self.single(shape, SH.path)
