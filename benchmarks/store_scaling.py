@@ -57,7 +57,7 @@ mode, env_file, goal_file, location, graph = sys.argv[2:7]
 outcome = mode  # what is timed is the store's work, not imports or opening the store
 if mode == "bulk-embedded":
     import pyoxigraph as ox
-    embedded = ox.Store(location)
+    embedded = ox.Store(location + "-bulk")  # a store of its own: kgoal's folder holds segments
     started = time.perf_counter()
     embedded.bulk_load(path=env_file, format=ox.RdfFormat.TURTLE,
                        to_graph=ox.NamedNode(f"{graph}/bulk/{uuid.uuid4()}"))
@@ -68,6 +68,21 @@ elif mode == "bulk-remote":
     started = time.perf_counter()
     answer = exchange(url, "PUT", Path(env_file), {"Content-Type": "text/turtle"}, seconds=1800)
     outcome = f"HTTP {answer.status}"
+elif mode.startswith("fleet"):  # fleet-K-M: K graphs, then the first one replaced M times
+    from kgoal.rdf.store import open_store
+    _, others, rounds = mode.split("-")
+    store = open_store(location, timeout=1800)
+    for home in range(int(others)):
+        store.put(f"{graph}/home{home}", Path(env_file))
+    puts = []
+    for _ in range(int(rounds)):
+        started = time.perf_counter()
+        store.put(f"{graph}/home0", Path(env_file))
+        puts.append(time.perf_counter() - started)
+    garbage = store._garbage(None).graphs
+    outcome = json.dumps({"puts": puts, "waiting": store._weight(garbage),
+                          "rest": store._weight(store._named() - garbage)})
+    started = time.perf_counter() - sum(puts)
 elif mode in ("setup", "replace", "later", "collect"):
     from kgoal.rdf.store import open_store
     store = open_store(location, timeout=1800)
@@ -133,6 +148,25 @@ def start_virtuoso(folder: Path) -> tuple[subprocess.Popen, str]:
     return _virtuoso(folder)
 
 
+def print_fleet(work: Path, goal: Path, sizes: list[int], graphs: int, puts: int) -> None:
+    """The amortized cost of a replace in an embedded store of many graphs, where old versions
+    wait until copying the rest pays for them: every put of a sequence against the bulk load."""
+    print(f"\nEmbedded store of {graphs} graphs, the first replaced {puts} times (one process):\n")
+    print("| entities per graph | bulk s (baseline) | put median s | put max s | all puts / (puts x bulk) "
+          "| waiting at the end / rest of the store |")
+    print("|---:|---:|---:|---:|---:|---:|")
+    for n in sizes:
+        env = work / f"kitchen{n}.ttl"
+        env.write_text(kitchen_turtle(n))
+        bulk = measure(["bulk-embedded"], env, goal, str(work / f"fleet-bulk{n}"), 3)[0]["seconds"]
+        run = run_worker(f"fleet-{graphs}-{puts}", env, goal, str(work / f"fleet{n}"))
+        result = json.loads(run["outcome"])
+        times = result["puts"]
+        print(f"| {n} | {bulk:.2f} | {statistics.median(times):.2f} | {max(times):.2f} | "
+              f"{sum(times) / (len(times) * bulk):.2f} | {result['waiting'] / result['rest']:.2f} |",
+              flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000])
@@ -141,6 +175,9 @@ def main() -> None:
     parser.add_argument("--no-read", action="store_true", help="leave out get+check and file+check")
     parser.add_argument("--only", nargs="+", choices=["embedded", "oxigraph", "virtuoso"],
                         help="measure these stores only")
+    parser.add_argument("--fleet", type=int, nargs=2, metavar=("GRAPHS", "PUTS"),
+                        help="also: an embedded store of GRAPHS graphs of each size, the first one "
+                             "replaced PUTS times in one process (amortized cost of collecting)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
@@ -172,6 +209,8 @@ def main() -> None:
                           f"{replace['seconds'] / bulk['seconds']:.2f} | {later['seconds']:.2f} | "
                           f"{later['peak_mb']:.0f} | {later['seconds'] / bulk['seconds']:.2f} | "
                           f"{collect['seconds']:.2f} | {collect['peak_mb']:.0f} | {reading} |", flush=True)
+            if args.fleet:
+                print_fleet(work, goal, args.sizes, *args.fleet)
         finally:
             for server, _ in servers:
                 server.terminate()

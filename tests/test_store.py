@@ -145,3 +145,32 @@ def test_a_file_that_cannot_be_read_is_named_and_nothing_is_sent(server, tmp_pat
     assert HOMES + "hal/kitchen" not in store.graphs()
     code, _, err = run_cli("store", "put", server, HOMES + "hal/kitchen", tmp_path / "missing.ttl")
     assert code == 2 and "missing.ttl: no such file" in err
+
+
+def test_a_remote_put_ends_at_the_switch_and_a_detached_collect_empties_the_old_version(server):
+    store, graph = RemoteStore(server), HOMES + "ivy/kitchen"
+    assert run_cli("store", "put", server, graph, KITCHEN_ENV, "--collect-now")[0] == 0
+    first = store._pointers()[graph]
+    code, out, _ = run_cli("store", "put", server, graph, KITCHEN_ENV)
+    assert code == 0 and out.strip().endswith("its old version is collected in the background")
+    assert store._pointers()[graph] != first and ENV_NS + "B" in subjects(store.get(graph))
+    deadline = time.monotonic() + 60
+    while first in store._named() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert first not in store._named()  # emptied by the process the put left behind
+    code, _, err = run_cli("store", "put", server, graph, KITCHEN_ENV, "--collect-now", "--collect-later")
+    assert code == 2 and "not allowed with" in err
+
+
+def test_an_embedded_put_with_collect_now_leaves_no_old_version_even_in_a_store_of_many_graphs(tmp_path):
+    folder, graph = str(tmp_path / "db"), HOMES + "jan/kitchen"
+    for home in ("a", "b", "c"):
+        assert run_cli("store", "put", folder, HOMES + home, KITCHEN_ENV)[0] == 0
+    assert run_cli("store", "put", folder, graph, KITCHEN_ENV)[0] == 0
+    assert run_cli("store", "put", folder, graph, KITCHEN_ENV)[0] == 0
+    waiting = EmbeddedStore(folder)
+    assert waiting._garbage(None).graphs  # the old version outweighs no copy of three homes: it waits
+    del waiting
+    assert run_cli("store", "put", folder, graph, KITCHEN_ENV, "--collect-now")[0] == 0
+    store = EmbeddedStore(folder)
+    assert not store._garbage(None).graphs and len(store.graphs()) == 4

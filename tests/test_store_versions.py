@@ -142,6 +142,7 @@ def chunked_store(request, tmp_path):
     """A store that empties an old version a step at a time (Virtuoso drops it whole)."""
     store = (EmbeddedStore(tmp_path / "db") if request.param == "embedded"
              else RemoteStore(request.getfixturevalue("oxigraph_server")))
+    store.collects_by_copy = False  # an embedded store's removal, as in a folder without segments
     store.clear_chunk = 40  # a document of 600 quads takes 15 steps
     return store
 

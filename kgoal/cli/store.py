@@ -1,7 +1,17 @@
-"""`kgoal store put|get|list|drop|collect STORE [GRAPH] [FILE]`: named graphs in a shared store."""
+"""`kgoal store put|get|list|drop|collect STORE [GRAPH] [FILE]`: named graphs in a shared store.
+
+A put to a remote store ends at the switch and leaves emptying the old version (already
+invisible, and slower than the load in Oxigraph) to a `kgoal store collect` it starts detached,
+as git leaves its automatic gc to a process of its own: the writer waits for its bulk load alone,
+and whatever that process does not finish, the next write's collection does. An embedded store
+is held by one process at a time, so it collects within the put, by copying where that pays
+(`kgoal.rdf.store.EmbeddedStore`).
+"""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 from kgoal.cli import options
@@ -33,8 +43,25 @@ def _put(store, args) -> None:
     graph = _graph(args)
     if args.file is None:
         raise KGoalError("kgoal store put needs the FILE to store")
-    store.put(graph, checked_input(args.file), collect=not args.collect_later)  # streamed
-    print(f"stored {args.file} as {graph}")
+    from kgoal.rdf.store import RemoteStore
+
+    remote = isinstance(store, RemoteStore)
+    detached = remote and not (args.collect_later or args.collect_now)
+    store.put(graph, checked_input(args.file), collect=not (args.collect_later or detached))  # streamed
+    if detached:
+        _collect_detached(args.store, graph, args.timeout)
+    elif args.collect_now and not remote:
+        store.collect(graph)  # what the put left to wait for a copy that pays
+    print(f"stored {args.file} as {graph}" + ("; its old version is collected in the background"
+                                             if detached else ""))
+
+
+def _collect_detached(store: str, graph: str, timeout: float | None) -> None:
+    """`kgoal store collect STORE GRAPH` in a session of its own, which outlives this process."""
+    command = [sys.executable, "-m", "kgoal.cli", "store", "collect", store, graph]
+    command += ["--timeout", f"{timeout:g}"] if timeout is not None else []
+    subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                     stderr=subprocess.DEVNULL, start_new_session=True)
 
 
 def _get(store, args) -> None:
@@ -66,9 +93,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("store", metavar="STORE", help="a SPARQL store's URL, or a folder")
     parser.add_argument("graph", metavar="GRAPH", nargs="?", help="the named graph's IRI")
     parser.add_argument("file", metavar="FILE", nargs="?", help="put: the Turtle file; get: where to write")
-    parser.add_argument("--collect-later", action="store_true",
-                        help="put: leave the old version (already invisible) for `kgoal store collect`, "
-                             "so the write costs its bulk load alone")
+    when = parser.add_mutually_exclusive_group()
+    when.add_argument("--collect-later", action="store_true",
+                      help="put: leave the old version (already invisible) for `kgoal store collect`, "
+                           "so the write costs its bulk load alone")
+    when.add_argument("--collect-now", action="store_true",
+                      help="put: return only once the old version is removed (a remote store's is "
+                           "otherwise removed by a detached `kgoal store collect`; an embedded "
+                           "store's waits until copying it pays)")
     options.add_timeout_option(parser)
 
 

@@ -53,6 +53,10 @@ class UnplannableGoalError(KGoalError):
     were not there."""
 
 
+class StoreError(KGoalError):
+    """A store could not be reached or opened, refused a request or answered with an error."""
+
+
 class OwlToolError(KGoalError):
     """An external OWL tool (Java, HermiT, the OWL API) is missing or failed."""
 

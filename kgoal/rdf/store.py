@@ -13,12 +13,15 @@ version is being emptied. A graph written by another tool, without a pointer, is
 SPARQL queries run over the current versions only: a graph being loaded is invisible, and
 `GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
 
-Collecting a version removes its quads `clear_chunk` at a time, each step one bounded update:
-in Oxigraph one DROP GRAPH of 1.36 M quads took twice as long as these steps (53 s against 26 s)
-and held every removal in memory at once; Virtuoso, the other way round, drops a whole graph
-faster. A version stays recorded until it is empty, so a collection cut off half-way is
-finished by the next write. Emptying costs more than the bulk load did, so `put` can leave it
-for a later `collect` (the old version is invisible from the switch on).
+Removing quads costs more than bulk-loading them (Oxigraph: 1.3-2.3x the load here), so what
+no reader resolves is collected the cheapest way each backend allows. The embedded store copies
+what is still read into a fresh segment (`kgoal.rdf.segments`) and deletes the old one as files,
+when the copy costs no more than loading what it frees; otherwise the old version waits, invisible,
+until it does. A remote store cannot be copied from outside: there a version is emptied
+`clear_chunk` quads at a time, each step one bounded update (in Oxigraph one DROP GRAPH of
+1.36 M quads took twice as long as these steps and held every removal in memory; Virtuoso drops
+a whole graph faster), and `kgoal store put` leaves that to a detached process. A version stays
+recorded until it is empty, so a collection cut off half-way is finished by the next one.
 
 Every wait on a remote store is a total deadline (`http_exchange`). Values for a remote query's
 variables are appended as a VALUES block whose terms are written by the RDF library (escaped),
@@ -27,16 +30,20 @@ so a user's string is always one literal, never query text.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import threading
 import time
 import urllib.parse
 import uuid
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from pathlib import Path
 
 import pyoxigraph as ox
 
-from kgoal.model.errors import KGoalError
+from kgoal.model.errors import StoreError
+from kgoal.rdf.segments import SegmentFolder
 from kgoal.rdf.sparql import as_json
 
 TURTLE = "text/turtle"
@@ -44,10 +51,21 @@ RESULTS_JSON = "application/sparql-results+json"
 POINTERS = "urn:kgoal:store:versions"
 CURRENT = "urn:kgoal:store:current"
 VERSION_OF = "urn:kgoal:store:versionOf"
+BYTES = "urn:kgoal:store:bytes"  # the size of the Turtle a version was loaded from
 VERSION_PREFIX = "urn:kgoal:store:version:"
 READ_ATTEMPTS = 5  # a reader reads again when a version it read stopped being current meanwhile
 CLEAR_CHUNK = 100_000  # quads one collection step removes: a bounded transaction
-QUAD_BYTES = 100  # about what a quad weighs in Turtle, for the deadline of a step that removes some
+QUAD_BYTES = 100  # more than a quad weighs in Turtle: the deadline of a step that removes some
+TURTLE_BYTES_PER_QUAD = 20  # what one weighs in the kitchens of benchmarks/check_scaling.py (17)
+# what collecting costs per byte of Turtle, in bulk loads of that byte (measured here at 136 000 and
+# 1.36 M triples in Oxigraph 0.5): copying a quad into a fresh store 1.4-1.5, removing it in
+# bounded updates 1.3-2.3
+COPY_COST = 1.5
+REMOVE_COST = 2.0
+# a put copies once what the copy frees weighs this many times what it costs, so collecting costs
+# at most 1 / PAYBACK of a bulk load per byte freed (measured with 1: 2.1 x the bulk load per
+# replace, counted over the writes)
+PAYBACK = 2.0
 # seconds a version graph no pointer records may still be loading before it counts as left by
 # a write that was killed (a load of 1.36 M triples takes minutes; a day is far beyond any)
 ORPHAN_SECONDS = 24 * 3600.0
@@ -57,17 +75,27 @@ Turtle = bytes | Path  # a document in memory, or a file the store reads as a st
 _CURRENT_QUERY = (f"SELECT ?graph ?version WHERE {{ GRAPH <{POINTERS}> {{ ?graph <{CURRENT}> ?version }} }}")
 
 
-class StoreError(KGoalError):
-    """A store could not be reached, refused a request or answered with an error."""
+@dataclass(frozen=True)
+class Garbage:
+    """What no reader resolves any more."""
+
+    stale: list[tuple[str, str]]  # versions that stopped being current, with the graph of each
+    orphans: list[str]  # versions no pointer records, left by writes killed before their switch
+    hidden: list[str]  # copies under a graph's own name that a pointer hides
+
+    @property
+    def graphs(self) -> set[str]:
+        return {version for version, _ in self.stale} | set(self.orphans) | set(self.hidden)
 
 
 class GraphStore(ABC):
     """Named graphs of Turtle, each replaced atomically through a versioned pointer, and SPARQL
-    over the current versions. A backend gives the five primitives below."""
+    over the current versions. A backend gives the four primitives below."""
 
     orphan_seconds = ORPHAN_SECONDS
     clear_chunk = CLEAR_CHUNK
     removes_in_chunks = True
+    _lock: contextlib.AbstractContextManager = contextlib.nullcontext()  # a server keeps its own order
 
     # --- what a backend gives ------------------------------------------------------------------
     @abstractmethod
@@ -92,57 +120,59 @@ class GraphStore(ABC):
     # --- the interface -------------------------------------------------------------------------
     def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
         """Replace the named graph with the Turtle document (bytes, or a file's path), atomically.
-        Without `collect` the old version, invisible already, is left for `collect()`: a write
-        then costs its bulk load alone, and emptying the old version (longer than loading it, in
-        Oxigraph) can wait for a quiet moment."""
-        name = _iri(graph)
-        version = f"{VERSION_PREFIX}{time.time_ns() // 1_000_000}-{uuid.uuid4()}"  # born then
-        try:
-            self._load(version, turtle)
-        except BaseException:
+        The old version, invisible from the switch on, is then collected (an embedded store
+        may keep it until copying pays, see `EmbeddedStore`). Without `collect` it is left for
+        `collect()`: a write then costs its bulk load alone, and emptying the old version (longer
+        than loading it, in Oxigraph) can wait for a quiet moment."""
+        name, version = _iri(graph), _new_version()
+        with self._lock:
             try:
-                self._remove(version)
-            except StoreError:
-                pass  # the error that matters is the load's; the version is unreachable anyway
-            raise
-        self._update(  # the switch: readers see the old version or this one
-            f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
-            f"INSERT DATA {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> <{version}> . "
-            f"<{version}> <{VERSION_OF}> <{name}> }} }}")
-        if collect:
-            self.collect(name)
+                self._load(version, turtle)
+            except BaseException:
+                try:
+                    self._remove(version)
+                except StoreError:
+                    pass  # the error that matters is the load's; the version is unreachable anyway
+                raise
+            self._update(_switch(name, version, _size(turtle)))  # readers see the old one or this
+            if collect:
+                self.collect(name)
 
     def get(self, graph: str) -> bytes:
         """The named graph as Turtle (empty if it does not exist), all of one version."""
         name = _iri(graph)
-        for _ in range(READ_ATTEMPTS):
-            version = self._pointers().get(name)
-            data = self._dump(version or name)
-            if _still_current([version or name], self._pointers()):
-                return data
+        with self._lock:
+            for _ in range(READ_ATTEMPTS):
+                version = self._pointers().get(name)
+                data = self._dump(version or name)
+                if _still_current([version or name], self._pointers()):
+                    return data
         raise StoreError(f"graph {name} was replaced {READ_ATTEMPTS} times while it was read; "
                          "read it again")
 
     def graphs(self) -> list[str]:
         """The names of the graphs that hold something."""
-        return sorted(self._unversioned() | set(self._pointers()))
+        with self._lock:
+            return sorted(self._unversioned() | set(self._pointers()))
 
     def drop(self, graph: str) -> None:
-        """Remove the named graph: its pointer at once, its versions a step at a time."""
+        """Remove the named graph: its pointer at once, its versions as `collect` removes them."""
         name = _iri(graph)
-        self.collect(name)  # an unversioned copy goes while a pointer still hides it from readers
-        self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
-                     f"DROP SILENT GRAPH <{name}>")  # with any copy written since, at once
-        self.collect(name)
+        with self._lock:
+            self.collect(name)  # an unversioned copy goes while a pointer still hides it from readers
+            self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
+                         f"DROP SILENT GRAPH <{name}>")  # with any copy written since, at once
+            self.collect(name)
 
     def select(self, query: str, bindings: dict[str, ox.NamedNode | ox.Literal] | None = None) -> dict:
         """A SELECT or ASK query over the union of the graphs' current versions, as SPARQL 1.1
         JSON results; run again if a graph was replaced while it ran."""
-        for _ in range(READ_ATTEMPTS):
-            dataset = self._dataset(self._pointers())
-            result = self._query(query, dataset, bindings)
-            if _still_current(dataset, self._pointers()):
-                return result
+        with self._lock:
+            for _ in range(READ_ATTEMPTS):
+                dataset = self._dataset(self._pointers())
+                result = self._query(query, dataset, bindings)
+                if _still_current(dataset, self._pointers()):
+                    return result
         raise StoreError(f"the graphs of the query were replaced {READ_ATTEMPTS} times while it "
                          "ran; run it again")
 
@@ -157,29 +187,36 @@ class GraphStore(ABC):
         is never among them: a version that stopped being current never becomes current again),
         versions left by killed writes, and unversioned copies that a pointer hides. A version's
         record goes last, once it is empty. Returns how many graphs were removed."""
-        name = _iri(graph) if graph is not None else None
+        with self._lock:
+            garbage = self._garbage(_iri(graph) if graph is not None else None)
+            for version, _ in garbage.stale:
+                self._remove(version, and_then=_forget(version))
+            for orphan in garbage.orphans:
+                self._remove(orphan)
+            return (len(garbage.stale) + len(garbage.orphans)
+                    + sum(self._remove(copy) > 0 for copy in garbage.hidden))
+
+    def _garbage(self, name: str | None) -> Garbage:
+        """What `collect` removes, of the graph `name` or (None) of every graph."""
         about = f"<{name}>" if name else "?g"
         rows = self._query(f"SELECT ?v ?g WHERE {{ GRAPH <{POINTERS}> {{ ?v <{VERSION_OF}> {about} "
                            f"FILTER NOT EXISTS {{ {about} <{CURRENT}> ?v }} }} }}", None, None)
         stale = [(r["v"]["value"], r.get("g", {}).get("value", name)) for r in rows["results"]["bindings"]]
-        for version, of in stale:
-            record = f"DELETE DATA {{ GRAPH <{POINTERS}> {{ <{version}> <{VERSION_OF}> <{of}> }} }}"
-            self._remove(version, and_then=record)
         # a copy under the graph's own name is collected only while a pointer hides it: without
         # one, it is what readers read (a graph another tool wrote)
         hidden = sorted(({name} if name else self._unversioned()) & set(self._pointers()))
-        orphans = self._orphans()
-        for orphan in orphans:
-            self._remove(orphan)
-        return len(stale) + len(orphans) + sum(self._remove(copy) > 0 for copy in hidden)
+        return Garbage(stale, self._orphans(), hidden)
+
+    def _quads(self, graph: str) -> int:
+        size = self._query(f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }}",
+                           None, None)["results"]["bindings"]
+        return int(size[0]["n"]["value"]) if size and "n" in size[0] else 0
 
     def _remove(self, graph: str, and_then: str | None = None) -> int:
         """Empty a graph whose readers do not keep what they read of it, `clear_chunk` quads an
         update where `removes_in_chunks`, then drop it (and run `and_then` in that update).
         Returns how many quads it held."""
-        size = self._query(f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }}",
-                           None, None)["results"]["bindings"]
-        quads = int(size[0]["n"]["value"]) if size and "n" in size[0] else 0
+        quads = self._quads(graph)
         chunked = self.removes_in_chunks and quads > self.clear_chunk
         if chunked:
             step = (f"DELETE {{ GRAPH <{graph}> {{ ?s ?p ?o }} }} WHERE {{ {{ SELECT ?s ?p ?o WHERE "
@@ -229,16 +266,36 @@ def open_store(location: str, timeout: float | None = None) -> GraphStore:
 
 
 class EmbeddedStore(GraphStore):
-    def __init__(self, folder: str | Path | None = None):
-        try:
-            self._store = ox.Store(str(folder)) if folder is not None else ox.Store()
-        except OSError as exc:
-            raise StoreError(f"the store in {folder} cannot be opened: {exc}") from None
+    """An Oxigraph store in memory or in a folder on disk (`segments`), used by one thread at a
+    time (a lock orders the threads; Oxigraph's own lock keeps other processes out).
 
-    def _load(self, version: str, turtle: Turtle) -> None:
+    Old versions are collected by copying where that is cheaper than removing them: what is still
+    read is copied into a fresh segment, which replaces the old one whole. A put whose old version
+    outweighs the rest of the store (`payback` x `copy_cost` times over) loads the new version
+    straight into the fresh segment and copies the rest beside it, so replacing the one big graph
+    of a store costs one bulk load. Otherwise the put leaves its old version for later (readers no
+    longer see it), and a later put collects everything left once it weighs that much: collecting
+    then costs at most 1 / `payback` bulk loads of what it frees, so a replace costs at most
+    1 + 1 / `payback` bulk loads, counted over the writes, and what waits stays below `payback` x
+    `copy_cost` times the rest of the store. `collect()` removes everything now, by copying or by
+    removal, whichever costs less. A folder without segments (an older layout) is collected by
+    removal."""
+
+    copy_cost = COPY_COST
+    remove_cost = REMOVE_COST
+    payback = PAYBACK
+
+    def __init__(self, folder: str | Path | None = None):
+        self._folder = SegmentFolder(Path(folder) if folder is not None else None)
+        self._store = self._folder.open()
+        self._lock = threading.RLock()
+        self.collects_by_copy = not self._folder.legacy
+
+    def _load(self, version: str, turtle: Turtle, into: ox.Store | None = None) -> None:
         source = {"path": str(turtle)} if isinstance(turtle, Path) else {"input": turtle}
         try:  # the version graph is private until the switch: a bulk load is safe there
-            self._store.bulk_load(**source, format=ox.RdfFormat.TURTLE, to_graph=ox.NamedNode(version))
+            (self._store if into is None else into).bulk_load(**source, format=ox.RdfFormat.TURTLE,
+                                            to_graph=ox.NamedNode(version))
         except SyntaxError as exc:
             raise StoreError(f"malformed Turtle: {exc}") from None
         except OSError as exc:
@@ -262,9 +319,71 @@ class EmbeddedStore(GraphStore):
 
     def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
         try:
-            super().put(graph, turtle, collect)
+            with self._lock:
+                if not (collect and self.collects_by_copy):
+                    return super().put(graph, turtle, collect)
+                name = _iri(graph)
+                pointers = self._pointers()
+                # what this put leaves unread: the old garbage, the version it replaces, and a
+                # copy under the graph's own name that its pointer will hide
+                drop = self._garbage(None).graphs | ({pointers[name]} if name in pointers else set())
+                drop |= {name} & self._named()
+                kept = self._named() - drop - {POINTERS}
+                if self.payback * self.copy_cost * self._weight(kept) > self._weight(drop):
+                    return super().put(graph, turtle, collect=False)  # it waits until a copy pays
+                self._copy_over(drop, (name, _new_version(), turtle))
         except StoreError as exc:
             raise StoreError(f"graph {graph}: {exc}") from None
+
+    def collect(self, graph: str | None = None) -> int:
+        with self._lock:
+            if self.collects_by_copy:
+                garbage = self._garbage(None)
+                asked = garbage if graph is None else self._garbage(_iri(graph))
+                kept = self._named() - garbage.graphs - {POINTERS}
+                if asked.graphs and (self.copy_cost * self._weight(kept)
+                                     <= self.remove_cost * self._weight(asked.graphs)):
+                    self._copy_over(garbage.graphs)  # a copy leaves every graph's garbage behind
+                    return len(garbage.graphs)
+            return super().collect(graph)
+
+    def _weight(self, graphs: set[str]) -> int:
+        """What the graphs weigh in bytes of Turtle: recorded for the versions kgoal loaded,
+        estimated from a count of quads for the rest."""
+        rows = self._query(f"SELECT ?v ?b WHERE {{ GRAPH <{POINTERS}> {{ ?v <{BYTES}> ?b }} }}",
+                           None, None)["results"]["bindings"]
+        recorded = {r["v"]["value"]: int(r["b"]["value"]) for r in rows}
+        return sum(recorded[g] if g in recorded else self._quads(g) * TURTLE_BYTES_PER_QUAD
+                   for g in graphs)
+
+    def _copy_over(self, drop: set[str], load: tuple[str, str, Turtle] | None = None) -> None:
+        """Replace the segment with a fresh one holding everything but the graphs `drop` (and
+        their records), and, for `load` = (graph, version, Turtle), that Turtle bulk-loaded as
+        the graph's new current version. The switch is one rename; until it, nothing changed."""
+        path, fresh = self._folder.fresh()
+        try:
+            if load is not None:
+                self._load(load[1], load[2], into=fresh)
+            for graph in sorted(self._named() - drop):
+                quads = self._store.quads_for_pattern(None, None, None, ox.NamedNode(graph))
+                if graph == POINTERS:  # without the records of the versions dropped
+                    quads = (q for q in quads if q.subject.value not in drop
+                             or not q.subject.value.startswith(VERSION_PREFIX))
+                fresh.bulk_extend(quads)
+            fresh.bulk_extend(self._store.quads_for_pattern(None, None, None, ox.DefaultGraph()))
+            if load is not None:
+                fresh.update(_switch(load[0], load[1], _size(load[2])))
+            fresh.flush()
+        except BaseException as exc:
+            del fresh
+            self._folder.discard(path)
+            if isinstance(exc, OSError):
+                raise StoreError(f"the store could not be copied into a fresh segment ({exc})") from None
+            raise
+        old = self._folder.current
+        self._folder.switch(path)
+        self._store = fresh  # the old segment's last reference: Oxigraph closes it
+        self._folder.discard(old)
 
 
 class RemoteStore(GraphStore):
@@ -362,6 +481,26 @@ def _ask_as_boolean(results: dict) -> dict:
     rows = results["results"]["bindings"]
     true = any(r.get("__ASK_RETVAL", {}).get("value") not in (None, "0") for r in rows)
     return {"head": {}, "boolean": true}
+
+
+def _new_version() -> str:
+    return f"{VERSION_PREFIX}{time.time_ns() // 1_000_000}-{uuid.uuid4()}"  # born then
+
+
+def _switch(name: str, version: str, size: int) -> str:
+    """The update that makes `version` the graph's current one and records it with its size."""
+    return (f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
+            f"INSERT DATA {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> <{version}> . "
+            f"<{version}> <{VERSION_OF}> <{name}> . <{version}> <{BYTES}> {size} }} }}")
+
+
+def _forget(version: str) -> str:
+    """The update that removes a version's records, once the version is empty."""
+    return f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{version}> ?p ?o }} }}"
+
+
+def _size(turtle: Turtle) -> int:
+    return turtle.stat().st_size if isinstance(turtle, Path) else len(turtle)
 
 
 def _still_current(dataset: list[str], pointers: dict[str, str]) -> bool:
