@@ -3,7 +3,7 @@
 Run by hand (not a test; these machines are shared and noisy):
 
     .venv/bin/python benchmarks/store_scaling.py [--sizes 1000 10000 100000] [--repeat 3]
-        [--virtuoso] [--only embedded oxigraph virtuoso] [--no-read]
+        [--virtuoso] [--only embedded oxigraph virtuoso] [--no-read] [--fleet GRAPHS PUTS]
 
 Generates the kitchens of `check_scaling.py` (one table per 50 entities, containers and spoons)
 and measures, each in a fresh process so that its peak memory is its own (max resident set
@@ -13,10 +13,13 @@ size), the median of `--repeat` runs of:
               (embedded: `pyoxigraph.Store.bulk_load` of the file; Oxigraph server: its Graph
               Store PUT with `no_transaction`; Virtuoso: its Graph Store PUT), not atomic for a
               reader of that graph
-* replace   - `kgoal store put` of the same file over a graph that already holds it (written by
-              an earlier process): atomic (a fresh version bulk-loaded, the pointer switched, the
-              old version emptied and dropped)
-* later     - the same with `--collect-later`: the write ends once the switch is done, and
+* replace   - `GraphStore.put` of the same file over a graph that already holds it (written by
+              an earlier process), returning once the old version is collected: atomic (a fresh
+              version bulk-loaded, the pointer switched; embedded: the store's one graph, so the
+              new version goes into a fresh segment and the old one is deleted as files; remote:
+              the old version emptied in bounded updates, then dropped)
+* later     - the same with `--collect-later`: the write ends once the switch is done; this is
+              also what `kgoal store put` to a remote store waits for, before the detached
 * collect   - `kgoal store collect` afterwards, in a process of its own, empties the old version
 * get+check - read the graph back from the store and check the 5-variation goal
 * file      - read the Turtle file and check the goal (no store at all)
@@ -24,8 +27,11 @@ size), the median of `--repeat` runs of:
 embedded = a store folder on disk; oxigraph = `oxigraph serve` on loopback; virtuoso (with
 `--virtuoso`) = Virtuoso Open Source on loopback, started as the store tests start it.
 `--no-read` leaves out get+check and file+check (at 100 000 entities they take minutes).
+`--fleet GRAPHS PUTS` adds a second table: an embedded store of GRAPHS graphs of each size, the
+first one replaced PUTS times in one process, where old versions wait until copying the rest pays
+for them: each put's time, and all of them against PUTS bulk loads (the amortized cost).
 
-Prints one markdown table.
+Prints markdown tables.
 """
 
 from __future__ import annotations

@@ -106,7 +106,7 @@ def test_a_copy_cut_off_half_way_leaves_the_store_as_it_was_and_its_segment_is_d
     monkeypatch.undo()
     assert _segments(folder) == segment and values_of(store.get(graph), "contentLevel") == {"0.1"}
     (folder / SEGMENTS / "1-left-by-a-killed-copy").mkdir()
-    del store
+    store.close()
     again = EmbeddedStore(folder)
     assert _segments(folder) == segment and values_of(again.get(graph), "contentLevel") == {"0.1"}
 
@@ -137,9 +137,18 @@ def test_a_folder_written_before_segments_is_read_and_collected_by_removal(tmp_p
 def test_a_mark_naming_a_missing_segment_is_refused_naming_the_mark(tmp_path):
     folder = tmp_path / "db"
     EmbeddedStore(folder).put(HOMES + "eve", _document("0.1"))
-    (folder / MARK).write_text("gone\n")
-    with pytest.raises(StoreError, match=r"db/segment names the segment gone, which is not in"):
+    gone = "1-00000000-0000-0000-0000-000000000000"
+    (folder / MARK).write_text(gone + "\n")
+    with pytest.raises(StoreError, match=rf"db/segment names the segment {gone}, which is not in"):
         EmbeddedStore(folder)
+    for garbage, why in ((b"\xff\xfe", "cannot be read"), (b"x" * 300, "names no segment"),
+                         (b"../elsewhere", "names no segment")):
+        (folder / MARK).write_bytes(garbage)
+        with pytest.raises(StoreError, match=rf"db/segment {why}"):
+            EmbeddedStore(folder)
+    (folder / MARK).unlink()
+    with pytest.raises(StoreError, match=r"has segments \(.*\) but no mark .*db/segment naming"):
+        EmbeddedStore(folder)  # a lost mark is refused, not read as a new, empty store
 
 
 def test_an_in_memory_store_copies_too(tmp_path):
@@ -147,3 +156,92 @@ def test_an_in_memory_store_copies_too(tmp_path):
     for mark in ("0.1", "0.2", "0.3"):
         store.put(graph, _document(mark))
     assert len(_versions(store)) == 1 and values_of(store.get(graph), "contentLevel") == {"0.3"}
+
+
+def test_a_store_folder_that_is_a_file_is_refused_naming_it(tmp_path):
+    (tmp_path / "notes.txt").write_text("not a store")
+    with pytest.raises(StoreError, match=r"notes\.txt is a file, not a folder"):
+        EmbeddedStore(tmp_path / "notes.txt")
+    with pytest.raises(StoreError, match=r"notes\.txt/db cannot be written"):
+        EmbeddedStore(tmp_path / "notes.txt" / "db")
+
+
+def test_one_process_holds_the_folder_and_a_new_one_is_made_once(tmp_path):
+    folder = tmp_path / "db"
+    held = EmbeddedStore(folder)
+    with pytest.raises(StoreError, match=r"db is open in another process"):
+        EmbeddedStore(folder)
+    held.put(HOMES + "gia", _document("0.1"))
+    del held
+    assert values_of(EmbeddedStore(folder).get(HOMES + "gia"), "contentLevel") == {"0.1"}
+
+
+def test_two_processes_opening_a_new_folder_at_once_never_lose_a_write(tmp_path):
+    """Both start `kgoal store put` on a folder that does not exist yet: one writes, the other
+    is refused (the folder is held), and whatever the one said it stored is there."""
+    import subprocess
+    import sys
+
+    for trial in range(4):
+        folder = tmp_path / f"db{trial}"
+        runs = [subprocess.Popen([sys.executable, "-m", "kgoal.cli", "store", "put", str(folder),
+                                  HOMES + who, str(KITCHEN_ENV)], stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True) for who in ("a", "b")]
+        outcomes = [(run.wait(timeout=120), run.stdout.read(), run.stderr.read()) for run in runs]
+        stored = {HOMES + who for who, (code, _, _) in zip("ab", outcomes, strict=True) if code == 0}
+        assert stored and all(code == 0 or "open in another process" in err for code, _, err in outcomes)
+        assert set(EmbeddedStore(folder).graphs()) == stored
+
+
+def test_a_half_written_first_open_and_leftovers_are_cleaned_and_dotfiles_are_not_an_old_store(tmp_path):
+    folder = tmp_path / "db"
+    folder.mkdir()
+    (folder / ".gitkeep").write_text("")
+    (folder / MARK).write_text("1-00000000-0000-0000-0000-000000000000\n")  # killed before its segment
+    (folder / f".{MARK}.x1y2z3").write_text("half")  # a mark's rename cut short
+    store = EmbeddedStore(folder)
+    assert store.collects_by_copy and _segments(folder) == ["1-00000000-0000-0000-0000-000000000000"]
+    assert not list(folder.glob(f".{MARK}.*"))
+    store.put(HOMES + "hal", _document("0.1"))
+    assert store.graphs() == [HOMES + "hal"]
+
+
+def test_names_of_the_stores_own_graphs_are_refused(tmp_path):
+    store = EmbeddedStore(tmp_path / "db")
+    store.put(HOMES + "ida", _document("0.1"))
+    for name in (POINTERS, VERSION_PREFIX + "1-x"):
+        with pytest.raises(StoreError, match="are the store's own bookkeeping"):
+            store.put(name, _document("0.2"))
+        with pytest.raises(StoreError, match="are the store's own bookkeeping"):
+            store.drop(name)
+    assert values_of(store.get(HOMES + "ida"), "contentLevel") == {"0.1"}
+
+
+def test_a_failed_switch_leaves_no_copy_behind(tmp_path, monkeypatch):
+    folder, graph = tmp_path / "db", HOMES + "jon"
+    store = EmbeddedStore(folder)
+    store.put(graph, _document("0.1"))
+    segment = _segments(folder)
+
+    def refused(path):
+        raise StoreError("could not switch segments: denied")
+
+    monkeypatch.setattr(store._folder, "switch", refused)
+    for _ in range(3):
+        with pytest.raises(StoreError, match="denied"):
+            store.put(graph, _document("0.2"))
+    assert _segments(folder) == segment and values_of(store.get(graph), "contentLevel") == {"0.1"}
+
+
+def test_a_killed_put_left_waiting_is_collected_at_once_and_a_graph_named_by_a_blank_node_is_copied(tmp_path):
+    store = EmbeddedStore(tmp_path / "db")
+    for home in ("a", "b", "c"):
+        store.put(HOMES + home, _document("0.1"))
+    store._load(VERSION_PREFIX + "1797000000000-00000000-0000-0000-0000-000000000000", _document("0.9"))
+    node = ox.BlankNode()
+    store._store.add(ox.Quad(ox.NamedNode("https://example.org/e#x"), ox.NamedNode("https://example.org/e#p"),
+                             ox.Literal("kept"), node))
+    assert store.collect() == 1  # the killed put's version: no other writer can be loading it
+    store.put(HOMES + "a", _document("0.2", items=2000))
+    store.put(HOMES + "a", _document("0.3"))  # the old version outweighs the rest: a copy
+    assert [q.object.value for q in store._store.quads_for_pattern(None, None, None, node)] == ["kept"]

@@ -115,26 +115,36 @@ def test_a_graph_written_without_a_pointer_is_read_then_replaced(server):
     assert values_of(store.get(graph), "contentLevel") == {"0.5"} and store.graphs().count(graph) == 1
 
 
-def test_a_write_killed_between_load_and_switch_leaves_nothing_that_grows_the_store(tmp_path):
+def test_a_write_killed_between_load_and_switch_leaves_nothing_that_grows_the_store(oxigraph_server):
     """A process killed after its bulk load and before its switch leaves a version graph no
-    pointer records; the next write collects it once it is older than any load could take,
-    and leaves a younger one alone (it may be a concurrent writer's, still loading)."""
-    folder = tmp_path / "store"
-    store = EmbeddedStore(folder)
-    graph = HOMES + "kim/kitchen"
+    pointer records; the next write to a server collects it once it is older than any load
+    could take, and leaves a younger one alone (it may be a concurrent writer's, still loading)."""
+    store, graph = RemoteStore(oxigraph_server), HOMES + "kim/killed"
     store.put(graph, KITCHEN_ENV.read_bytes())
     killed = f"{VERSION_PREFIX}1000-00000000-0000-0000-0000-000000000000"  # born in 1970
     loading = f"{VERSION_PREFIX}{int(time.time() * 1000)}-11111111-1111-1111-1111-111111111111"
     for version in (killed, loading):
         store._load(version, KITCHEN_ENV.read_bytes())  # loaded, never switched to
-    del store  # the process that held it is gone
+    store.put(graph, KITCHEN_ENV.read_bytes())
+    left = set(_raw_graphs(store))
+    assert killed not in left and loading in left
+    assert ENV_NS + "B" in subjects(store.get(graph))
+    store._update(f"DROP SILENT GRAPH <{loading}>")
+
+
+def test_an_embedded_store_collects_a_killed_writes_version_at_once(tmp_path):
+    """An embedded store's folder is held by one process, whose writes take turns: a version no
+    pointer records cannot be another writer's still loading, so it goes, young or old."""
+    folder, graph = tmp_path / "store", HOMES + "kim/kitchen"
+    store = EmbeddedStore(folder)
+    store.put(graph, KITCHEN_ENV.read_bytes())
+    young = f"{VERSION_PREFIX}{int(time.time() * 1000)}-11111111-1111-1111-1111-111111111111"
+    store._load(young, KITCHEN_ENV.read_bytes())  # loaded, never switched to
+    store.close()  # the process that held it is gone
     again = EmbeddedStore(folder)
     again.put(graph, KITCHEN_ENV.read_bytes())
-    left = set(_raw_graphs(again))
-    assert killed not in left and loading in left
-    assert sum(g.startswith(VERSION_PREFIX) for g in left) == 2  # the current version and the young one
+    assert young not in _raw_graphs(again) and len(_raw_graphs(again)) == 2  # the version, the records
     assert ENV_NS + "B" in subjects(again.get(graph))
-
 
 
 @pytest.fixture(params=["embedded", "oxigraph"])

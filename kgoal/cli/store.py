@@ -47,13 +47,13 @@ def _put(store, args) -> None:
 
     remote = isinstance(store, RemoteStore)
     detached = remote and not (args.collect_later or args.collect_now)
-    store.put(graph, checked_input(args.file), collect=not (args.collect_later or detached))  # streamed
-    if detached:
+    replaced = store.put(graph, checked_input(args.file), collect=not (args.collect_later or detached))
+    if detached and replaced:
         _collect_detached(args.store, graph, args.timeout)
     elif args.collect_now and not remote:
         store.collect(graph)  # what the put left to wait for a copy that pays
     print(f"stored {args.file} as {graph}" + ("; its old version is collected in the background"
-                                             if detached else ""))
+                                             if detached and replaced else ""))
 
 
 def _collect_detached(store: str, graph: str, timeout: float | None) -> None:

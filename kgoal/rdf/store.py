@@ -31,6 +31,7 @@ so a user's string is always one literal, never query text.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
 import threading
 import time
@@ -53,6 +54,7 @@ CURRENT = "urn:kgoal:store:current"
 VERSION_OF = "urn:kgoal:store:versionOf"
 BYTES = "urn:kgoal:store:bytes"  # the size of the Turtle a version was loaded from
 VERSION_PREFIX = "urn:kgoal:store:version:"
+RESERVED = "urn:kgoal:store:"  # every name above starts so: a user's graph may not
 READ_ATTEMPTS = 5  # a reader reads again when a version it read stopped being current meanwhile
 CLEAR_CHUNK = 100_000  # quads one collection step removes: a bounded transaction
 QUAD_BYTES = 100  # more than a quad weighs in Turtle: the deadline of a step that removes some
@@ -118,14 +120,16 @@ class GraphStore(ABC):
         whose named graphs are those), or of the whole store when `graphs` is None."""
 
     # --- the interface -------------------------------------------------------------------------
-    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
-        """Replace the named graph with the Turtle document (bytes, or a file's path), atomically.
+    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> str | None:
+        """Replace the named graph with the Turtle document (bytes, or a file's path), atomically;
+        returns the version it replaced (None for a new graph, or one another tool wrote).
         The old version, invisible from the switch on, is then collected (an embedded store
         may keep it until copying pays, see `EmbeddedStore`). Without `collect` it is left for
         `collect()`: a write then costs its bulk load alone, and emptying the old version (longer
         than loading it, in Oxigraph) can wait for a quiet moment."""
-        name, version = _iri(graph), _new_version()
+        name, version = _user_graph(graph), _new_version()
         with self._lock:
+            replaced = self._pointers().get(name)
             try:
                 self._load(version, turtle)
             except BaseException:
@@ -137,6 +141,7 @@ class GraphStore(ABC):
             self._update(_switch(name, version, _size(turtle)))  # readers see the old one or this
             if collect:
                 self.collect(name)
+        return replaced
 
     def get(self, graph: str) -> bytes:
         """The named graph as Turtle (empty if it does not exist), all of one version."""
@@ -157,7 +162,7 @@ class GraphStore(ABC):
 
     def drop(self, graph: str) -> None:
         """Remove the named graph: its pointer at once, its versions as `collect` removes them."""
-        name = _iri(graph)
+        name = _user_graph(graph)
         with self._lock:
             self.collect(name)  # an unversioned copy goes while a pointer still hides it from readers
             self._update(f"DELETE WHERE {{ GRAPH <{POINTERS}> {{ <{name}> <{CURRENT}> ?v }} }} ;\n"
@@ -204,7 +209,7 @@ class GraphStore(ABC):
         stale = [(r["v"]["value"], r.get("g", {}).get("value", name)) for r in rows["results"]["bindings"]]
         # a copy under the graph's own name is collected only while a pointer hides it: without
         # one, it is what readers read (a graph another tool wrote)
-        hidden = sorted(({name} if name else self._unversioned()) & set(self._pointers()))
+        hidden = sorted(({name} & self._named() if name else self._unversioned()) & set(self._pointers()))
         return Garbage(stale, self._orphans(), hidden)
 
     def _quads(self, graph: str) -> int:
@@ -284,12 +289,20 @@ class EmbeddedStore(GraphStore):
     copy_cost = COPY_COST
     remove_cost = REMOVE_COST
     payback = PAYBACK
+    orphan_seconds = 0.0  # no other writer can be loading: this object holds the folder alone
 
     def __init__(self, folder: str | Path | None = None):
         self._folder = SegmentFolder(Path(folder) if folder is not None else None)
         self._store = self._folder.open()
         self._lock = threading.RLock()
         self.collects_by_copy = not self._folder.legacy
+
+    def close(self) -> None:
+        """Let go of the folder now (Oxigraph's files and the lock), not when this object is
+        collected; the store cannot be used afterwards."""
+        with self._lock:
+            self._store = None
+            self._folder.release()
 
     def _load(self, version: str, turtle: Turtle, into: ox.Store | None = None) -> None:
         source = {"path": str(turtle)} if isinstance(turtle, Path) else {"input": turtle}
@@ -317,12 +330,12 @@ class EmbeddedStore(GraphStore):
                                        substitutions=substitutions or None)
         return as_json(result)
 
-    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> None:
+    def put(self, graph: str, turtle: Turtle, collect: bool = True) -> str | None:
         try:
             with self._lock:
                 if not (collect and self.collects_by_copy):
                     return super().put(graph, turtle, collect)
-                name = _iri(graph)
+                name = _user_graph(graph)
                 pointers = self._pointers()
                 # what this put leaves unread: the old garbage, the version it replaces, and a
                 # copy under the graph's own name that its pointer will hide
@@ -332,10 +345,13 @@ class EmbeddedStore(GraphStore):
                 if self.payback * self.copy_cost * self._weight(kept) > self._weight(drop):
                     return super().put(graph, turtle, collect=False)  # it waits until a copy pays
                 self._copy_over(drop, (name, _new_version(), turtle))
+                return pointers.get(name)
         except StoreError as exc:
             raise StoreError(f"graph {graph}: {exc}") from None
 
     def collect(self, graph: str | None = None) -> int:
+        """As `GraphStore.collect`, by a copy where that costs less than removing what the graph
+        (or every graph) left: a copy leaves every graph's garbage behind at once, and counts it."""
         with self._lock:
             if self.collects_by_copy:
                 garbage = self._garbage(None)
@@ -361,29 +377,33 @@ class EmbeddedStore(GraphStore):
         their records), and, for `load` = (graph, version, Turtle), that Turtle bulk-loaded as
         the graph's new current version. The switch is one rename; until it, nothing changed."""
         path, fresh = self._folder.fresh()
+        old = self._folder.current
         try:
             if load is not None:
                 self._load(load[1], load[2], into=fresh)
-            for graph in sorted(self._named() - drop):
-                quads = self._store.quads_for_pattern(None, None, None, ox.NamedNode(graph))
-                if graph == POINTERS:  # without the records of the versions dropped
-                    quads = (q for q in quads if q.subject.value not in drop
-                             or not q.subject.value.startswith(VERSION_PREFIX))
-                fresh.bulk_extend(quads)
+            fresh.bulk_extend(itertools.chain.from_iterable(  # one bulk load, however many graphs
+                self._kept_quads(graph, drop) for graph in self._store.named_graphs()
+                if graph.value not in drop))
             fresh.bulk_extend(self._store.quads_for_pattern(None, None, None, ox.DefaultGraph()))
             if load is not None:
                 fresh.update(_switch(load[0], load[1], _size(load[2])))
             fresh.flush()
+            self._folder.switch(path)
         except BaseException as exc:
             del fresh
             self._folder.discard(path)
             if isinstance(exc, OSError):
                 raise StoreError(f"the store could not be copied into a fresh segment ({exc})") from None
             raise
-        old = self._folder.current
-        self._folder.switch(path)
         self._store = fresh  # the old segment's last reference: Oxigraph closes it
         self._folder.discard(old)
+
+    def _kept_quads(self, graph: ox.NamedNode | ox.BlankNode, drop: set[str]):
+        quads = self._store.quads_for_pattern(None, None, None, graph)
+        if graph.value != POINTERS:
+            return quads
+        return (q for q in quads  # the bookkeeping, without the records of the versions dropped
+                if q.subject.value not in drop or not q.subject.value.startswith(VERSION_PREFIX))
 
 
 class RemoteStore(GraphStore):
@@ -514,6 +534,15 @@ def _born(version: str) -> int | None:
     """When a version graph was made (milliseconds since the epoch), from its IRI."""
     stamp = version[len(VERSION_PREFIX):].split("-", 1)[0]
     return int(stamp) if stamp.isdigit() else None
+
+
+def _user_graph(name: str) -> str:
+    """A graph's IRI that is not one of kgoal's own (its bookkeeping, or a version)."""
+    iri = _iri(name)
+    if iri.startswith(RESERVED):
+        raise StoreError(f"graph {iri}: names starting with {RESERVED} are the store's own "
+                         "bookkeeping and versions; choose another name")
+    return iri
 
 
 def _iri(name: str) -> str:
