@@ -206,13 +206,16 @@ def test_a_half_written_first_open_and_leftovers_are_cleaned_and_dotfiles_are_no
     assert store.graphs() == [HOMES + "hal"]
 
 
+OWN_NAME = r"^graph urn:kgoal:store:\S+: names starting with urn:kgoal:store: are the store's own"
+
+
 def test_names_of_the_stores_own_graphs_are_refused(tmp_path):
     store = EmbeddedStore(tmp_path / "db")
     store.put(HOMES + "ida", _document("0.1"))
     for name in (POINTERS, VERSION_PREFIX + "1-x"):
-        with pytest.raises(StoreError, match="are the store's own bookkeeping"):
+        with pytest.raises(StoreError, match=OWN_NAME):
             store.put(name, _document("0.2"))
-        with pytest.raises(StoreError, match="are the store's own bookkeeping"):
+        with pytest.raises(StoreError, match=OWN_NAME):
             store.drop(name)
     assert values_of(store.get(HOMES + "ida"), "contentLevel") == {"0.1"}
 

@@ -331,11 +331,11 @@ class EmbeddedStore(GraphStore):
         return as_json(result)
 
     def put(self, graph: str, turtle: Turtle, collect: bool = True) -> str | None:
+        name = _user_graph(graph)  # its own sentence, before the errors that name the graph below
         try:
             with self._lock:
                 if not (collect and self.collects_by_copy):
                     return super().put(graph, turtle, collect)
-                name = _user_graph(graph)
                 pointers = self._pointers()
                 # what this put leaves unread: the old garbage, the version it replaces, and a
                 # copy under the graph's own name that its pointer will hide
