@@ -1,7 +1,7 @@
 """The folder of an embedded store: whole Oxigraph stores ("segments"), one of them current.
 
 Removing quads from Oxigraph costs more than bulk-loading them (measured here at 1.36 M
-triples: 2.3x the load, quad by quad in bounded updates). What an embedded store no longer needs
+triples: 2.5x the load, quad by quad in bounded updates). What an embedded store no longer needs
 is therefore collected by copying instead: what is still read goes into a fresh segment, the
 folder's mark switches to it, and the old segment is deleted as files, at no cost per quad. A
 store whose one big graph is replaced then costs one bulk load per write.

@@ -13,7 +13,7 @@ version is being emptied. A graph written by another tool, without a pointer, is
 SPARQL queries run over the current versions only: a graph being loaded is invisible, and
 `GRAPH ?g` binds version IRIs (`urn:kgoal:store:version:...`).
 
-Removing quads costs more than bulk-loading them (Oxigraph: 1.3-2.3x the load here), so what
+Removing quads costs more than bulk-loading them (Oxigraph: 1.3-2.5x the load here), so what
 no reader resolves is collected the cheapest way each backend allows. The embedded store copies
 what is still read into a fresh segment (`kgoal.rdf.segments`) and deletes the old one as files,
 when the copy costs no more than loading what it frees; otherwise the old version waits, invisible,
@@ -61,7 +61,7 @@ QUAD_BYTES = 100  # more than a quad weighs in Turtle: the deadline of a step th
 TURTLE_BYTES_PER_QUAD = 20  # what one weighs in the kitchens of benchmarks/check_scaling.py (17)
 # what collecting costs per byte of Turtle, in bulk loads of that byte (measured here at 136 000 and
 # 1.36 M triples in Oxigraph 0.5): copying a quad into a fresh store 1.4-1.5, removing it in
-# bounded updates 1.3-2.3
+# bounded updates 1.3-2.5
 COPY_COST = 1.5
 REMOVE_COST = 2.0
 # a put copies once what the copy frees weighs this many times what it costs, so collecting costs
