@@ -86,8 +86,8 @@ elif mode.startswith("fleet"):  # fleet-K-M: K graphs, then the first one replac
         store.put(f"{graph}/home0", Path(env_file))
         puts.append(time.perf_counter() - started)
     garbage = store._garbage(None).graphs
-    outcome = json.dumps({"puts": puts, "waiting": store._weight(garbage),
-                          "rest": store._weight(store._named() - garbage)})
+    waiting, rest = store._weights(garbage, store._named() - garbage)
+    outcome = json.dumps({"puts": puts, "waiting": waiting, "rest": rest})
     started = time.perf_counter() - sum(puts)
 elif mode in ("setup", "replace", "later", "collect"):
     from kgoal.rdf.store import open_store

@@ -34,7 +34,7 @@ def _versions(store) -> set[str]:
 def _garbage_weight(store) -> tuple[int, int]:
     """What waits to be collected, and what a copy would have to copy, in bytes of Turtle."""
     garbage = store._garbage(None).graphs
-    return store._weight(garbage), store._weight(store._named() - garbage - {POINTERS})
+    return store._weights(garbage, store._named() - garbage - {POINTERS})
 
 
 def test_replacing_the_one_graph_of_a_store_swaps_segments_and_leaves_nothing_behind(tmp_path):

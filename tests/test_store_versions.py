@@ -150,9 +150,11 @@ def test_an_embedded_store_collects_a_killed_writes_version_at_once(tmp_path):
 @pytest.fixture(params=["embedded", "oxigraph"])
 def chunked_store(request, tmp_path):
     """A store that empties an old version a step at a time (Virtuoso drops it whole)."""
-    store = (EmbeddedStore(tmp_path / "db") if request.param == "embedded"
-             else RemoteStore(request.getfixturevalue("oxigraph_server")))
-    store.collects_by_copy = False  # an embedded store's removal, as in a folder without segments
+    if request.param == "embedded":
+        store = EmbeddedStore(tmp_path / "db")
+        store.collects_by_copy = False  # its removal, as in a folder without segments
+    else:
+        store = RemoteStore(request.getfixturevalue("oxigraph_server"))
     store.clear_chunk = 40  # a document of 600 quads takes 15 steps
     return store
 

@@ -89,6 +89,11 @@ class Garbage:
     def graphs(self) -> set[str]:
         return {version for version, _ in self.stale} | set(self.orphans) | set(self.hidden)
 
+    def of(self, name: str) -> Garbage:
+        """What collecting the one graph `name` removes (killed writes' versions belong to none)."""
+        return Garbage([(v, g) for v, g in self.stale if g == name], self.orphans,
+                       [copy for copy in self.hidden if copy == name])
+
 
 class GraphStore(ABC):
     """Named graphs of Turtle, each replaced atomically through a versioned pointer, and SPARQL
@@ -336,13 +341,13 @@ class EmbeddedStore(GraphStore):
             with self._lock:
                 if not (collect and self.collects_by_copy):
                     return super().put(graph, turtle, collect)
-                pointers = self._pointers()
+                pointers, named = self._pointers(), self._named()
                 # what this put leaves unread: the old garbage, the version it replaces, and a
                 # copy under the graph's own name that its pointer will hide
                 drop = self._garbage(None).graphs | ({pointers[name]} if name in pointers else set())
-                drop |= {name} & self._named()
-                kept = self._named() - drop - {POINTERS}
-                if self.payback * self.copy_cost * self._weight(kept) > self._weight(drop):
+                drop |= {name} & named
+                freed, copied = self._weights(drop, named - drop - {POINTERS})
+                if self.payback * self.copy_cost * copied > freed:
                     return super().put(graph, turtle, collect=False)  # it waits until a copy pays
                 self._copy_over(drop, (name, _new_version(), turtle))
                 return pointers.get(name)
@@ -355,22 +360,21 @@ class EmbeddedStore(GraphStore):
         with self._lock:
             if self.collects_by_copy:
                 garbage = self._garbage(None)
-                asked = garbage if graph is None else self._garbage(_iri(graph))
-                kept = self._named() - garbage.graphs - {POINTERS}
-                if asked.graphs and (self.copy_cost * self._weight(kept)
-                                     <= self.remove_cost * self._weight(asked.graphs)):
+                asked = garbage if graph is None else garbage.of(_iri(graph))
+                removed, copied = self._weights(asked.graphs, self._named() - garbage.graphs - {POINTERS})
+                if asked.graphs and self.copy_cost * copied <= self.remove_cost * removed:
                     self._copy_over(garbage.graphs)  # a copy leaves every graph's garbage behind
                     return len(garbage.graphs)
             return super().collect(graph)
 
-    def _weight(self, graphs: set[str]) -> int:
-        """What the graphs weigh in bytes of Turtle: recorded for the versions kgoal loaded,
-        estimated from a count of quads for the rest."""
+    def _weights(self, *groups: set[str]) -> tuple[int, ...]:
+        """What each group of graphs weighs in bytes of Turtle: recorded for the versions kgoal
+        loaded, estimated from a count of quads for the rest."""
         rows = self._query(f"SELECT ?v ?b WHERE {{ GRAPH <{POINTERS}> {{ ?v <{BYTES}> ?b }} }}",
                            None, None)["results"]["bindings"]
         recorded = {r["v"]["value"]: int(r["b"]["value"]) for r in rows}
-        return sum(recorded[g] if g in recorded else self._quads(g) * TURTLE_BYTES_PER_QUAD
-                   for g in graphs)
+        return tuple(sum(recorded[g] if g in recorded else self._quads(g) * TURTLE_BYTES_PER_QUAD
+                         for g in graphs) for graphs in groups)
 
     def _copy_over(self, drop: set[str], load: tuple[str, str, Turtle] | None = None) -> None:
         """Replace the segment with a fresh one holding everything but the graphs `drop` (and
